@@ -1,0 +1,62 @@
+cmake_minimum_required(VERSION 3.25)
+project(sightline VERSION 0.1.0 LANGUAGES CXX)
+
+option(SIGHTLINE_OPENCL "Build the OpenCL backend (through OpenCV's cv::ocl)" ON)
+option(SIGHTLINE_PYTHON "Build the Python module" ON)
+option(SIGHTLINE_BENCH "Build the Google Benchmark programs" ON)
+option(SIGHTLINE_TESTS "Build the tests" ON)
+option(SIGHTLINE_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
+
+if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
+  set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
+endif()
+set(CMAKE_CXX_STANDARD 20)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+set(CMAKE_POSITION_INDEPENDENT_CODE ON)
+set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
+# Debian's interpreter has numpy and cv2; a pyenv shim on PATH does not.
+set(Python3_EXECUTABLE /usr/bin/python3 CACHE FILEPATH "Python interpreter with numpy and cv2")
+
+add_compile_options(-Wall -Wextra)
+if(SIGHTLINE_SANITIZE)
+  add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer)
+  add_link_options(-fsanitize=address,undefined)
+endif()
+
+include(GNUInstallDirs)
+
+find_package(OpenCV 4.5 REQUIRED COMPONENTS core imgproc imgcodecs)
+find_package(Eigen3 3.3 REQUIRED NO_MODULE)
+find_package(HWY 1.0 REQUIRED)
+find_package(TBB REQUIRED)
+find_package(embree 3 REQUIRED)
+find_package(Threads REQUIRED)
+
+# Bit-exactness across backends (DESIGN.md): no floating-point contraction anywhere a kernel lives.
+set(SIGHTLINE_EXACT_FLAGS -ffp-contract=off -fno-fast-math)
+
+add_subdirectory(fallback)
+add_subdirectory(kernels)
+add_subdirectory(core)
+add_subdirectory(bindings)
+
+if(SIGHTLINE_TESTS)
+  enable_testing()
+  add_subdirectory(tests)
+endif()
+if(SIGHTLINE_BENCH)
+  add_subdirectory(bench)
+endif()
+
+# Package config for find_package(sightline).
+include(CMakePackageConfigHelpers)
+install(EXPORT sightline-targets NAMESPACE sightline:: DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/sightline)
+configure_package_config_file(cmake/sightline-config.cmake.in
+  ${CMAKE_CURRENT_BINARY_DIR}/sightline-config.cmake
+  INSTALL_DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/sightline)
+write_basic_package_version_file(${CMAKE_CURRENT_BINARY_DIR}/sightline-config-version.cmake
+  COMPATIBILITY SameMajorVersion)
+install(FILES ${CMAKE_CURRENT_BINARY_DIR}/sightline-config.cmake
+              ${CMAKE_CURRENT_BINARY_DIR}/sightline-config-version.cmake
+        DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/sightline)

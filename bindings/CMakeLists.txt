@@ -1,0 +1,4 @@
+add_subdirectory(cli)
+if(SIGHTLINE_PYTHON)
+  add_subdirectory(python)
+endif()

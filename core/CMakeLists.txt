@@ -1,0 +1,24 @@
+# libsightline: the public API, the backend registry and the pipeline, with the kernels linked in.
+set(SIGHTLINE_CORE_SOURCES src/backend.cpp src/parallel.cpp src/harris.cpp)
+if(SIGHTLINE_OPENCL)
+  list(APPEND SIGHTLINE_CORE_SOURCES src/opencl/runtime.cpp src/opencl/harris_opencl.cpp
+       $<TARGET_OBJECTS:sightline_opencl_sources>)
+endif()
+
+add_library(sightline SHARED ${SIGHTLINE_CORE_SOURCES}
+  $<TARGET_OBJECTS:sightline_fallback> $<TARGET_OBJECTS:sightline_simd>)
+add_library(sightline::sightline ALIAS sightline)
+target_include_directories(sightline
+  PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include> $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>
+  PRIVATE ${PROJECT_SOURCE_DIR} ${CMAKE_CURRENT_SOURCE_DIR}/src)
+# OpenCV's headers warn under C++20 (deprecated enum arithmetic); treat them as system headers.
+target_include_directories(sightline SYSTEM PUBLIC ${OpenCV_INCLUDE_DIRS})
+target_link_libraries(sightline PUBLIC ${OpenCV_LIBS} PRIVATE hwy::hwy TBB::tbb Threads::Threads)
+if(SIGHTLINE_OPENCL)
+  target_compile_definitions(sightline PRIVATE SIGHTLINE_HAVE_OPENCL CL_TARGET_OPENCL_VERSION=120)
+endif()
+set_target_properties(sightline PROPERTIES VERSION ${PROJECT_VERSION} SOVERSION ${PROJECT_VERSION_MAJOR})
+
+install(TARGETS sightline EXPORT sightline-targets
+  LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR} ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR})
+install(DIRECTORY include/sightline DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})

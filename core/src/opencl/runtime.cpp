@@ -1,0 +1,136 @@
+#include "opencl/runtime.hpp"
+
+#include <map>
+#include <mutex>
+#include <tuple>
+
+#include "sightline/types.hpp"
+
+namespace sightline::opencl {
+namespace {
+
+struct State {
+  bool ok = false;
+  std::string reason;
+  bool owns_context = false;  // true when OpenCV had no default device and we made the context
+  cv::ocl::Context context;
+  cv::ocl::Device device;
+};
+
+std::string type_name(int type) {
+  if (type & cv::ocl::Device::TYPE_GPU) return "GPU";
+  if (type & cv::ocl::Device::TYPE_CPU) return "CPU";
+  if (type & cv::ocl::Device::TYPE_ACCELERATOR) return "accelerator";
+  return "other";
+}
+
+State initialise() {
+  State s;
+  try {
+    if (!cv::ocl::haveOpenCL()) {
+      s.reason = "no OpenCL runtime or platform found (install an ICD such as pocl-opencl-icd)";
+      return s;
+    }
+    cv::ocl::setUseOpenCL(true);
+    if (cv::ocl::useOpenCL() && !cv::ocl::Context::getDefault().empty() &&
+        cv::ocl::Context::getDefault().ndevices() > 0) {
+      s.context = cv::ocl::Context::getDefault();
+      s.device = cv::ocl::Device::getDefault();
+    } else {
+      // OpenCV looks only for GPUs unless told otherwise; take any device, PoCL's CPU included.
+      for (const char* config : {":GPU:", ":CPU:", ":ACCELERATOR:"}) {
+        cv::ocl::Context c = cv::ocl::Context::create(config);
+        if (!c.empty() && c.ndevices() > 0) {
+          s.context = c;
+          s.device = c.device(0);
+          s.owns_context = true;
+          break;
+        }
+      }
+      if (s.context.empty()) {
+        s.reason = "OpenCL platforms exist but OpenCV could not create a context on any device";
+        return s;
+      }
+    }
+    if (s.device.doubleFPConfig() == 0) {
+      s.reason = "OpenCL device '" + s.device.name() + "' has no float64 support (cl_khr_fp64)";
+      return s;
+    }
+    s.ok = true;
+  } catch (const cv::Exception& e) {
+    s.reason = std::string("OpenCV failed to initialise OpenCL: ") + e.what();
+  }
+  return s;
+}
+
+const State& state() {
+  static const State s = initialise();
+  return s;
+}
+
+}  // namespace
+
+bool available() { return state().ok; }
+
+std::string unavailable_reason() { return state().ok ? std::string() : state().reason; }
+
+std::string device_description() {
+  const State& s = state();
+  if (!s.ok) throw Error("OpenCL backend unavailable: " + s.reason);
+  return s.device.name() + " (" + s.device.vendorName() + ", " + type_name(s.device.type()) + ", " +
+         s.device.version() + ")";
+}
+
+bool device_is_gpu() { return state().ok && (state().device.type() & cv::ocl::Device::TYPE_GPU); }
+
+void activate() {
+  const State& s = state();
+  if (!s.ok) throw Error("OpenCL backend unavailable: " + s.reason);
+  if (!s.owns_context) return;
+  cv::ocl::OpenCLExecutionContext& current = cv::ocl::OpenCLExecutionContext::getCurrentRef();
+  if (current.empty() || current.getContext().ptr() != s.context.ptr()) {
+    cv::ocl::OpenCLExecutionContext::create(s.context, s.device).bind();
+  }
+  cv::ocl::setUseOpenCL(true);
+}
+
+cv::ocl::Kernel kernel(const char* program, const char* source, const char* name,
+                       const std::string& options) {
+  activate();
+  static std::mutex mutex;
+  static std::map<std::tuple<std::string, std::string, std::string>, cv::ocl::Program> programs;
+  std::lock_guard lock(mutex);
+  auto key = std::make_tuple(std::string(program), std::string(name), options);
+  auto it = programs.find(key);
+  if (it == programs.end()) {
+    const cv::ocl::ProgramSource src("sightline", program, source, "");
+    cv::String log;
+    cv::ocl::Context context = state().context;
+    cv::ocl::Program prog = context.getProg(src, options, log);
+    if (prog.ptr() == nullptr) {
+      throw Error(std::string("OpenCL build of kernels/opencl/") + program + ".cl failed on '" +
+                  state().device.name() + "' with options '" + options + "': " + log);
+    }
+    it = programs.emplace(std::move(key), prog).first;
+  }
+  cv::ocl::Kernel k(name, it->second);
+  if (k.empty()) {
+    throw Error(std::string("OpenCL kernel '") + name + "' not found in kernels/opencl/" + program +
+                ".cl");
+  }
+  return k;
+}
+
+void run_2d(cv::ocl::Kernel& k, const char* name, int width, int height) {
+  if (width <= 0 || height <= 0) return;
+  const bool gpu = device_is_gpu();
+  std::size_t local[2] = {gpu ? 16u : 64u, gpu ? 16u : 4u};
+  std::size_t global[2] = {(static_cast<std::size_t>(width) + local[0] - 1) / local[0] * local[0],
+                           (static_cast<std::size_t>(height) + local[1] - 1) / local[1] * local[1]};
+  if (!k.run(2, global, local, true)) {
+    throw Error(std::string("OpenCL kernel '") + name + "' failed to run on '" +
+                state().device.name() + "'");
+  }
+}
+
+}  // namespace sightline::opencl

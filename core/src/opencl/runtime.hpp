@@ -1,0 +1,33 @@
+// The OpenCL device the OpenCL backend runs on, and the cache of built kernels (through cv::ocl).
+#pragma once
+
+#include <string>
+
+#include <opencv2/core/ocl.hpp>
+
+namespace sightline::opencl {
+
+// The device is chosen once: OpenCV's default context when it has a device (OPENCV_OPENCL_DEVICE is
+// honoured, GPUs first), else the first device of any type (PoCL's CPU device on a machine without a
+// GPU), whose context is then bound as OpenCV's current one on each thread that uses the backend, so
+// that UMats allocated there live on it. A device without float64 support cannot run the kernels.
+bool available();
+std::string unavailable_reason();  // "" when available
+std::string device_description();  // throws sightline::Error when unavailable
+bool device_is_gpu();
+
+// Makes our context OpenCV's current one on this thread (a no-op when it already is).
+// Throws sightline::Error when the backend is unavailable.
+void activate();
+
+// The kernel `name` of the embedded program `program` (an OpenCL C source) built with `options`
+// (always with FP_CONTRACT OFF in the source and no relaxed-math options). Programs are built once per
+// option string and cached; a build failure is a sightline::Error carrying the build log.
+cv::ocl::Kernel kernel(const char* program, const char* source, const char* name,
+                       const std::string& options);
+
+// Runs a 2-D kernel over width x height items (rounded up to the work-group), waits for it, and
+// turns a failed launch into a sightline::Error naming the kernel.
+void run_2d(cv::ocl::Kernel& kernel, const char* name, int width, int height);
+
+}  // namespace sightline::opencl

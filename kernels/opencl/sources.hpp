@@ -1,0 +1,6 @@
+// OpenCL C sources embedded at build time (cmake/embed_opencl.cmake), one string per kernels/opencl/*.cl.
+#pragma once
+
+namespace sightline::opencl::sources {
+extern const char* const harris;
+}  // namespace sightline::opencl::sources
