@@ -5,6 +5,8 @@ option(SIGHTLINE_OPENCL "Build the OpenCL backend (through OpenCV's cv::ocl)" ON
 option(SIGHTLINE_PYTHON "Build the Python module" ON)
 option(SIGHTLINE_BENCH "Build the Google Benchmark programs" ON)
 option(SIGHTLINE_TESTS "Build the tests" ON)
+set(SIGHTLINE_TEST_OPENCL_DEVICE ":CPU:" CACHE STRING "OPENCV_OPENCL_DEVICE for the tests (empty: OpenCV's default)")
+option(SIGHTLINE_REQUIRE_OPENCL "Tests fail (not skip) when the OpenCL backend is unavailable" ON)
 option(SIGHTLINE_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
 
 if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)

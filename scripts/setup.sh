@@ -10,6 +10,7 @@ packages=(
   pybind11-dev python3-dev python3-numpy python3-opencv python3-pytest python3-scipy
   pocl-opencl-icd ocl-icd-opencl-dev clinfo
   libgtest-dev libgmock-dev libbenchmark-dev libcli11-dev
+  libtinyobjloader-dev libyaml-cpp-dev
 )
 
 install=1

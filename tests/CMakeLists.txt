@@ -1,1 +1,27 @@
+find_package(GTest REQUIRED)
 
+# Every test runs against PoCL's CPU device when there is no GPU, with kernel caches kept in the
+# build tree (nothing is written to $HOME).
+set(SIGHTLINE_TEST_ENV
+  "OPENCV_OPENCL_DEVICE=${SIGHTLINE_TEST_OPENCL_DEVICE}"
+  "POCL_CACHE_DIR=${CMAKE_BINARY_DIR}/cache/pocl"
+  "OPENCV_OPENCL_CACHE_DIR=${CMAKE_BINARY_DIR}/cache/opencv"
+  "SIGHTLINE_REQUIRE_OPENCL=${SIGHTLINE_REQUIRE_OPENCL}")
+
+add_executable(sightline_tests
+  cpp/harris_test.cpp
+  cpp/backend_test.cpp)
+target_include_directories(sightline_tests PRIVATE ${PROJECT_SOURCE_DIR} ${CMAKE_CURRENT_SOURCE_DIR}/cpp)
+target_link_libraries(sightline_tests PRIVATE sightline GTest::gtest GTest::gtest_main)
+# The test computes float64 oracles; keep its arithmetic literal too.
+target_compile_options(sightline_tests PRIVATE ${SIGHTLINE_EXACT_FLAGS})
+
+include(GoogleTest)
+gtest_discover_tests(sightline_tests PROPERTIES ENVIRONMENT "${SIGHTLINE_TEST_ENV}" DISCOVERY_TIMEOUT 60)
+
+if(SIGHTLINE_PYTHON)
+  add_test(NAME python
+    COMMAND ${Python3_EXECUTABLE} -m pytest -q -p no:cacheprovider ${CMAKE_CURRENT_SOURCE_DIR}/python)
+  set_tests_properties(python PROPERTIES ENVIRONMENT
+    "${SIGHTLINE_TEST_ENV};PYTHONPATH=${CMAKE_BINARY_DIR}/python;PYTHONDONTWRITEBYTECODE=1")
+endif()

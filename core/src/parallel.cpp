@@ -69,7 +69,9 @@ void parallel_strips(int rows, int min_rows, const std::function<void(int, int)>
       }
     }, tbb::simple_partitioner());
   };
-  shared_arena().get(threads).execute(run);
+  // More strips than cores is allowed (and tested: the bits must not depend on the split), but the
+  // arena never asks TBB for more workers than the machine has.
+  shared_arena().get(std::min(threads, hardware_threads())).execute(run);
 }
 
 void* thread_scratch(std::size_t bytes) {
