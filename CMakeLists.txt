@@ -27,6 +27,8 @@ if(SIGHTLINE_SANITIZE)
 endif()
 
 include(GNUInstallDirs)
+# Installed programs and modules find libsightline beside them.
+set(CMAKE_INSTALL_RPATH "$ORIGIN/../${CMAKE_INSTALL_LIBDIR}")
 
 find_package(OpenCV 4.5 REQUIRED COMPONENTS core imgproc imgcodecs)
 find_package(Eigen3 3.3 REQUIRED NO_MODULE)

@@ -11,6 +11,7 @@
 #include "parallel.hpp"
 #ifdef SIGHTLINE_HAVE_OPENCL
 #include "opencl/harris_opencl.hpp"
+#include "opencl/runtime.hpp"
 #endif
 
 namespace sightline {
@@ -115,7 +116,14 @@ void harris(cv::InputArray src, cv::OutputArray dst, const HarrisOptions& option
   try {
 #ifdef SIGHTLINE_HAVE_OPENCL
     if (backend == Backend::OpenCL) {
+      opencl::activate();  // before any UMat is made here, so that it lives on our device
       cv::UMat usrc = src.getUMat();
+      if (usrc.handle(cv::ACCESS_READ) == nullptr) {
+        // A UMat made before the backend's context existed lives in host memory: move it over.
+        cv::UMat moved;
+        src.getMat().copyTo(moved);
+        usrc = moved;
+      }
       cv::UMat result;
       opencl::harris_response(usrc, roi, params, result);
       if (dst.isUMat()) {

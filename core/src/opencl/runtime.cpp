@@ -1,8 +1,10 @@
 #include "opencl/runtime.hpp"
 
+#include <cstdlib>
 #include <map>
 #include <mutex>
 #include <tuple>
+#include <vector>
 
 #include "sightline/types.hpp"
 
@@ -24,6 +26,21 @@ std::string type_name(int type) {
   return "other";
 }
 
+// Whether any platform lists a device of this type (asking without creating contexts, so that OpenCV
+// logs no "device not found" errors for types the machine lacks).
+bool has_device_of_type(int type) {
+  std::vector<cv::ocl::PlatformInfo> platforms;
+  cv::ocl::getPlatfomsInfo(platforms);
+  for (const cv::ocl::PlatformInfo& platform : platforms) {
+    for (int i = 0; i < platform.deviceNumber(); ++i) {
+      cv::ocl::Device device;
+      platform.getDevice(device, i);
+      if (device.type() & type) return true;
+    }
+  }
+  return false;
+}
+
 State initialise() {
   State s;
   try {
@@ -32,13 +49,23 @@ State initialise() {
       return s;
     }
     cv::ocl::setUseOpenCL(true);
-    if (cv::ocl::useOpenCL() && !cv::ocl::Context::getDefault().empty() &&
+    // OpenCV's default context honours OPENCV_OPENCL_DEVICE and otherwise looks for a GPU only (and
+    // logs an error when there is none), so ask it only when it can succeed.
+    const char* configured = std::getenv("OPENCV_OPENCL_DEVICE");
+    const bool ask_default = (configured != nullptr && *configured != '\0') ||
+                             has_device_of_type(cv::ocl::Device::TYPE_GPU);
+    if (ask_default && cv::ocl::useOpenCL() && !cv::ocl::Context::getDefault().empty() &&
         cv::ocl::Context::getDefault().ndevices() > 0) {
       s.context = cv::ocl::Context::getDefault();
       s.device = cv::ocl::Device::getDefault();
     } else {
-      // OpenCV looks only for GPUs unless told otherwise; take any device, PoCL's CPU included.
-      for (const char* config : {":GPU:", ":CPU:", ":ACCELERATOR:"}) {
+      // OpenCV's default context looks only for GPUs (and found none): take the first CPU or
+      // accelerator device that a platform lists, PoCL's CPU device included.
+      for (const char* config : {":CPU:", ":ACCELERATOR:"}) {
+        if (!has_device_of_type(config[1] == 'C' ? cv::ocl::Device::TYPE_CPU
+                                                 : cv::ocl::Device::TYPE_ACCELERATOR)) {
+          continue;
+        }
         cv::ocl::Context c = cv::ocl::Context::create(config);
         if (!c.empty() && c.ndevices() > 0) {
           s.context = c;
