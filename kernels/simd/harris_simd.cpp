@@ -75,8 +75,31 @@ HWY_INLINE void for_each_lane_block(std::size_t n, const Body& body) {
   for (; i < n; ++i) body(d1, i);
 }
 
-void ResponseRows(const Job& job, int row_begin, int row_end, void* workspace) {
+// The sum of block consecutive column sums starting at row + 0 (the window's horizontal extent).
+template <class D>
+HWY_INLINE hn::Vec<D> WindowSum(D d, const std::int32_t* row, int block) {
+  auto sum = hn::LoadU(d, row);
+  for (int t = 1; t < block; ++t) sum = hn::Add(sum, hn::LoadU(d, row + t));
+  return sum;
+}
+
+// harris_kernel::finish() on vectors: the same float64 operations in the same order.
+template <class DD>
+HWY_INLINE void Finish(DD dd, hn::Vec<DD> a, hn::Vec<DD> b, hn::Vec<DD> c, double k, double scale,
+                       float* out) {
+  const hn::Rebind<float, DD> df;
+  const auto det = hn::Sub(hn::Mul(a, c), hn::Mul(b, b));
+  const auto trace = hn::Add(a, c);
+  const auto r = hn::Mul(hn::Sub(det, hn::Mul(hn::Set(dd, k), hn::Mul(trace, trace))), hn::Set(dd, scale));
+  hn::StoreU(hn::DemoteTo(df, r), df, out);
+}
+
+// kBlock > 0 fixes the block size at compile time (the horizontal window sum unrolls); 0 reads it
+// from the job.
+template <int kBlock>
+HWY_INLINE void ResponseRowsFor(const Job& job, int row_begin, int row_end, void* workspace) {
   const Layout L(job);
+  const int block = kBlock > 0 ? kBlock : L.block;
   const GrayView src = job.src;
   const Border border = job.params.border;
   const int cols = L.col_end - L.col_begin;
@@ -154,36 +177,54 @@ void ResponseRows(const Job& job, int row_begin, int row_end, void* workspace) {
     if (step < L.block - 1) continue;  // the window of the first output row is not full yet
 
     // 3. Border-extend the column sums, sum block_size columns, finish in float64.
-    for (int e = 0; e < L.ext_count; ++e) {
-      const int x = L.ext_begin + e;
-      if (x >= 0 && x < src.width) continue;
-      const int from = border_index(x, src.width, border) - L.ext_begin;
-      sum_xx[e] = sum_xx[from];
-      sum_xy[e] = sum_xy[from];
-      sum_yy[e] = sum_yy[from];
-    }
-    float* out = job.out.row(j - L.radius - job.roi.y);
-    for_each_lane_block<double>(static_cast<std::size_t>(job.roi.width), [&](auto dd,
-                                                                              std::size_t x) {
-      const hn::Rebind<std::int32_t, decltype(dd)> di;
-      const hn::Rebind<float, decltype(dd)> df;
-      auto a = hn::LoadU(di, sum_xx + x);
-      auto b = hn::LoadU(di, sum_xy + x);
-      auto c = hn::LoadU(di, sum_yy + x);
-      for (int t = 1; t < L.block; ++t) {
-        a = hn::Add(a, hn::LoadU(di, sum_xx + x + t));
-        b = hn::Add(b, hn::LoadU(di, sum_xy + x + t));
-        c = hn::Add(c, hn::LoadU(di, sum_yy + x + t));
+    //    Only the at most 2 radius extended columns outside the image are copies.
+    const auto extend = [&](int e_begin, int e_end) {
+      for (int e = e_begin; e < e_end; ++e) {
+        const int from = border_index(L.ext_begin + e, src.width, border) - L.ext_begin;
+        sum_xx[e] = sum_xx[from];
+        sum_xy[e] = sum_xy[from];
+        sum_yy[e] = sum_yy[from];
       }
-      const auto ad = hn::PromoteTo(dd, a);
-      const auto bd = hn::PromoteTo(dd, b);
-      const auto cd = hn::PromoteTo(dd, c);
-      const auto det = hn::Sub(hn::Mul(ad, cd), hn::Mul(bd, bd));
-      const auto trace = hn::Add(ad, cd);
-      const auto r = hn::Mul(hn::Sub(det, hn::Mul(hn::Set(dd, k), hn::Mul(trace, trace))),
-                             hn::Set(dd, scale));
-      hn::StoreU(hn::DemoteTo(df, r), df, out + x);
-    });
+    };
+    extend(0, L.col_begin - L.ext_begin);
+    extend(L.col_end - L.ext_begin, L.ext_count);
+    float* out = job.out.row(j - L.radius - job.roi.y);
+    const std::size_t width = static_cast<std::size_t>(job.roi.width);
+    std::size_t x = 0;
+#if HWY_TARGET != HWY_SCALAR
+    {
+      // Whole int32 vectors for the window sums; each half is finished in float64.
+      const hn::ScalableTag<std::int32_t> di;
+      const hn::Half<decltype(di)> dh;
+      const hn::Rebind<double, decltype(dh)> dd;
+      const std::size_t lanes = hn::Lanes(di), half = lanes / 2;
+      for (; x + lanes <= width; x += lanes) {
+        const auto a = WindowSum(di, sum_xx + x, block);
+        const auto b = WindowSum(di, sum_xy + x, block);
+        const auto c = WindowSum(di, sum_yy + x, block);
+        Finish(dd, hn::PromoteTo(dd, hn::LowerHalf(dh, a)), hn::PromoteTo(dd, hn::LowerHalf(dh, b)),
+               hn::PromoteTo(dd, hn::LowerHalf(dh, c)), k, scale, out + x);
+        Finish(dd, hn::PromoteTo(dd, hn::UpperHalf(dh, a)), hn::PromoteTo(dd, hn::UpperHalf(dh, b)),
+               hn::PromoteTo(dd, hn::UpperHalf(dh, c)), k, scale, out + x + half);
+      }
+    }
+#endif
+    const hn::CappedTag<double, 1> dd1;
+    const hn::Rebind<std::int32_t, decltype(dd1)> di1;
+    for (; x < width; ++x) {
+      Finish(dd1, hn::PromoteTo(dd1, WindowSum(di1, sum_xx + x, block)),
+             hn::PromoteTo(dd1, WindowSum(di1, sum_xy + x, block)),
+             hn::PromoteTo(dd1, WindowSum(di1, sum_yy + x, block)), k, scale, out + x);
+    }
+  }
+}
+
+void ResponseRows(const Job& job, int row_begin, int row_end, void* workspace) {
+  switch (job.params.block_size) {
+    case 3: return ResponseRowsFor<3>(job, row_begin, row_end, workspace);
+    case 5: return ResponseRowsFor<5>(job, row_begin, row_end, workspace);
+    case 7: return ResponseRowsFor<7>(job, row_begin, row_end, workspace);
+    default: return ResponseRowsFor<0>(job, row_begin, row_end, workspace);
   }
 }
 
