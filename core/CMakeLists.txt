@@ -8,6 +8,8 @@ endif()
 add_library(sightline SHARED ${SIGHTLINE_CORE_SOURCES}
   $<TARGET_OBJECTS:sightline_fallback> $<TARGET_OBJECTS:sightline_simd>)
 add_library(sightline::sightline ALIAS sightline)
+# The public headers use C++20 (defaulted comparisons, std::span): consumers need it too.
+target_compile_features(sightline PUBLIC cxx_std_20)
 target_include_directories(sightline
   PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include> $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>
   PRIVATE ${PROJECT_SOURCE_DIR} ${CMAKE_CURRENT_SOURCE_DIR}/src)

@@ -25,3 +25,14 @@ if(SIGHTLINE_PYTHON)
   set_tests_properties(python PROPERTIES ENVIRONMENT
     "${SIGHTLINE_TEST_ENV};PYTHONPATH=${CMAKE_BINARY_DIR}/python;PYTHONDONTWRITEBYTECODE=1")
 endif()
+
+# The installed package works for a downstream project (find_package), the CLI and Python.
+if(SIGHTLINE_PYTHON)
+  set(SIGHTLINE_INSTALL_CHECK_PYTHON ${Python3_EXECUTABLE})
+else()
+  set(SIGHTLINE_INSTALL_CHECK_PYTHON "")
+endif()
+add_test(NAME install
+  COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/install/check.sh ${CMAKE_BINARY_DIR} ${CMAKE_BINARY_DIR}/install-check
+          "${SIGHTLINE_INSTALL_CHECK_PYTHON}")
+set_tests_properties(install PROPERTIES ENVIRONMENT "${SIGHTLINE_TEST_ENV}" RUN_SERIAL TRUE)

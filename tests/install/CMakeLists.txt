@@ -1,0 +1,6 @@
+# A downstream project that finds an installed Sightline: run by tests/install/check.sh.
+cmake_minimum_required(VERSION 3.25)
+project(sightline_consumer LANGUAGES CXX)
+find_package(sightline 0.1 REQUIRED)
+add_executable(consumer consumer.cpp)
+target_link_libraries(consumer PRIVATE sightline::sightline)
