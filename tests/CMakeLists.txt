@@ -8,9 +8,13 @@ set(SIGHTLINE_TEST_ENV
   "OPENCV_OPENCL_CACHE_DIR=${CMAKE_BINARY_DIR}/cache/opencv"
   "SIGHTLINE_REQUIRE_OPENCL=${SIGHTLINE_REQUIRE_OPENCL}")
 
+set(SIGHTLINE_TEST_ENV_NO_DEVICE ${SIGHTLINE_TEST_ENV})
+list(FILTER SIGHTLINE_TEST_ENV_NO_DEVICE EXCLUDE REGEX "^OPENCV_OPENCL_DEVICE=")
+
 add_executable(sightline_tests
   cpp/harris_test.cpp
-  cpp/backend_test.cpp)
+  cpp/backend_test.cpp
+  cpp/opencl_runtime_test.cpp)
 target_include_directories(sightline_tests PRIVATE ${PROJECT_SOURCE_DIR} ${CMAKE_CURRENT_SOURCE_DIR}/cpp)
 target_link_libraries(sightline_tests PRIVATE sightline GTest::gtest GTest::gtest_main)
 # The test computes float64 oracles; keep its arithmetic literal too.
@@ -18,6 +22,11 @@ target_compile_options(sightline_tests PRIVATE ${SIGHTLINE_EXACT_FLAGS})
 
 include(GoogleTest)
 gtest_discover_tests(sightline_tests PROPERTIES ENVIRONMENT "${SIGHTLINE_TEST_ENV}" DISCOVERY_TIMEOUT 60)
+# The same OpenCL runtime tests with OPENCV_OPENCL_DEVICE unset: OpenCV then looks for GPUs only, and
+# the backend must find the CPU device (PoCL) by itself.
+gtest_discover_tests(sightline_tests TEST_FILTER "OpenCLRuntime.*" TEST_SUFFIX ".no_device_env"
+  PROPERTIES ENVIRONMENT "${SIGHTLINE_TEST_ENV_NO_DEVICE}" ENVIRONMENT_MODIFICATION "OPENCV_OPENCL_DEVICE=unset:"
+  DISCOVERY_TIMEOUT 60)
 
 if(SIGHTLINE_PYTHON)
   add_test(NAME python

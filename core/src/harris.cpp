@@ -116,13 +116,16 @@ void harris(cv::InputArray src, cv::OutputArray dst, const HarrisOptions& option
   try {
 #ifdef SIGHTLINE_HAVE_OPENCL
     if (backend == Backend::OpenCL) {
-      opencl::activate();  // before any UMat is made here, so that it lives on our device
-      cv::UMat usrc = src.getUMat();
-      if (usrc.handle(cv::ACCESS_READ) == nullptr) {
-        // A UMat made before the backend's context existed lives in host memory: move it over.
-        cv::UMat moved;
-        src.getMat().copyTo(moved);
-        usrc = moved;
+      const opencl::Activation active;  // before any UMat is made here, so that it lives on our device
+      cv::UMat usrc;
+      if (src.isUMat()) {
+        usrc = src.getUMat();
+      }
+      if (usrc.empty() || usrc.handle(cv::ACCESS_READ) == nullptr) {
+        // A Mat is uploaded pixel by pixel (Mat::getUMat would map rows x step bytes of memory it may
+        // not own); a UMat made before our context existed lives in host memory and moves the same way.
+        usrc.release();
+        src.copyTo(usrc);
       }
       cv::UMat result;
       opencl::harris_response(usrc, roi, params, result);

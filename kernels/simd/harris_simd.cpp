@@ -108,7 +108,7 @@ template <int kBlock>
 HWY_INLINE void ResponseRowsFor(const Job& job, int row_begin, int row_end, void* workspace) {
   const Layout L(job);
   const int block = kBlock > 0 ? kBlock : L.block;
-  const bool stream = static_cast<std::size_t>(job.roi.width) * job.roi.height * sizeof(float) >= kStreamBytes;
+  [[maybe_unused]] const bool stream = static_cast<std::size_t>(job.roi.width) * job.roi.height * sizeof(float) >= kStreamBytes;
   const GrayView src = job.src;
   const Border border = job.params.border;
   const int cols = L.col_end - L.col_begin;

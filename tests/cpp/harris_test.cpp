@@ -25,6 +25,7 @@ struct Config {
   std::string name;
   Backend backend;
   std::string target;  // SIMD target, "" otherwise
+  friend void PrintTo(const Config& c, std::ostream* os) { *os << c.name; }
 };
 
 std::vector<Config> accelerated_configs() {
@@ -37,11 +38,6 @@ std::vector<Config> accelerated_configs() {
 cv::Mat reference(const cv::Mat& img, HarrisOptions o) {
   o.backend = Backend::Scalar;
   return harris(img, o);
-}
-
-std::uint32_t test_seed() {
-  if (const char* s = std::getenv("SIGHTLINE_TEST_SEED")) return static_cast<std::uint32_t>(std::stoul(s));
-  return std::random_device{}();
 }
 
 class HarrisBackend : public ::testing::TestWithParam<Config> {
@@ -70,7 +66,7 @@ const Texture kTextures[] = {Texture::Noise, Texture::Smooth, Texture::Constant,
                              Texture::Natural};
 
 TEST_P(HarrisBackend, EqualsReferenceOnRandomImagesSizesAndParameters) {
-  const std::uint32_t seed = test_seed();
+  const std::uint32_t seed = test::test_seed();
   std::mt19937 rng(seed);
   // Widths around every vector width (lanes -1, lanes, lanes +1 for 1..64 lanes) and odd sizes.
   const std::vector<int> special = {1, 2, 3, 4, 5, 7, 8, 9, 15, 16, 17, 31, 32, 33, 63, 64, 65, 127, 129};
@@ -94,7 +90,7 @@ TEST_P(HarrisBackend, EqualsReferenceOnRandomImagesSizesAndParameters) {
 }
 
 TEST_P(HarrisBackend, EqualsReferenceAtFullHdForEveryBlockSize) {
-  const std::uint32_t seed = test_seed();
+  const std::uint32_t seed = test::test_seed();
   const cv::Mat img = make_image(1920, 1080, Texture::Natural, seed);
   for (int block : {3, 9, 15}) {
     HarrisOptions o;
@@ -105,7 +101,7 @@ TEST_P(HarrisBackend, EqualsReferenceAtFullHdForEveryBlockSize) {
 }
 
 TEST_P(HarrisBackend, EveryBorderAndBlockSizeOnExtremes) {
-  const std::uint32_t seed = test_seed();
+  const std::uint32_t seed = test::test_seed();
   const cv::Mat img = make_image(37, 23, Texture::Extremes, seed);
   for (Border border : kBorders) {
     for (int block = 3; block <= 15; block += 2) {
@@ -119,7 +115,7 @@ TEST_P(HarrisBackend, EveryBorderAndBlockSizeOnExtremes) {
 }
 
 TEST_P(HarrisBackend, RoiEqualsFullResponseCropped) {
-  const std::uint32_t seed = test_seed();
+  const std::uint32_t seed = test::test_seed();
   std::mt19937 rng(seed);
   for (int i = 0; i < 20; ++i) {
     const int width = 1 + static_cast<int>(rng() % 300), height = 1 + static_cast<int>(rng() % 200);
@@ -143,7 +139,7 @@ TEST_P(HarrisBackend, RoiEqualsFullResponseCropped) {
 }
 
 TEST_P(HarrisBackend, StridedViewEqualsContiguousCopy) {
-  const std::uint32_t seed = test_seed();
+  const std::uint32_t seed = test::test_seed();
   const cv::Mat big = make_image(301, 203, Texture::Noise, seed);
   const cv::Mat view = big(cv::Rect(13, 7, 171, 97));  // row stride 301, offset into the buffer
   ASSERT_FALSE(view.isContinuous());
@@ -154,7 +150,7 @@ TEST_P(HarrisBackend, StridedViewEqualsContiguousCopy) {
 }
 
 TEST_P(HarrisBackend, ThreadCountDoesNotChangeBits) {
-  const std::uint32_t seed = test_seed();
+  const std::uint32_t seed = test::test_seed();
   const cv::Mat img = make_image(640, 480, Texture::Natural, seed);
   HarrisOptions o;
   o.block_size = 7;
@@ -167,7 +163,7 @@ TEST_P(HarrisBackend, ThreadCountDoesNotChangeBits) {
 }
 
 TEST_P(HarrisBackend, ExtremeValuesOfK) {
-  const std::uint32_t seed = test_seed();
+  const std::uint32_t seed = test::test_seed();
   const cv::Mat img = make_image(67, 45, Texture::Noise, seed);
   for (double k : {0.0, 1e-30, -1e-30, 1e-300, 1.0, -3.5, 1e10, 0.04}) {
     HarrisOptions o;
@@ -229,7 +225,7 @@ ErrorStats error_against(const cv::Mat& exact, const cv::Mat& response) {
 }
 
 TEST(HarrisAccuracy, AtLeastAsAccurateAsOpenCV) {
-  const std::uint32_t seed = test_seed();
+  const std::uint32_t seed = test::test_seed();
   for (Texture texture : {Texture::Noise, Texture::Smooth, Texture::Natural, Texture::Extremes}) {
     for (int block : {3, 5, 9, 15}) {
       const cv::Mat img = make_image(320, 240, texture, seed + block);
@@ -252,7 +248,7 @@ TEST(HarrisAccuracy, AtLeastAsAccurateAsOpenCV) {
 }
 
 TEST(HarrisDropIn, MatchesCvCornerHarrisWithinFloatRounding) {
-  const std::uint32_t seed = test_seed();
+  const std::uint32_t seed = test::test_seed();
   const std::pair<int, Border> borders[] = {{cv::BORDER_REFLECT_101, Border::Reflect101},
                                             {cv::BORDER_REPLICATE, Border::Replicate},
                                             {cv::BORDER_REFLECT, Border::Reflect}};

@@ -16,6 +16,12 @@ namespace sightline::test {
 
 enum class Texture { Noise, Smooth, Constant, Extremes, Natural };
 
+// A fresh seed per run, or SIGHTLINE_TEST_SEED to replay one; tests print it on failure.
+inline std::uint32_t test_seed() {
+  if (const char* s = std::getenv("SIGHTLINE_TEST_SEED")) return static_cast<std::uint32_t>(std::stoul(s));
+  return std::random_device{}();
+}
+
 inline const char* texture_name(Texture t) {
   switch (t) {
     case Texture::Noise: return "noise";

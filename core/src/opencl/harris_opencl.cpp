@@ -9,7 +9,7 @@
 namespace sightline::opencl {
 
 void harris_response(const cv::UMat& src, Rect roi, const harris_kernel::Params& params, cv::UMat& dst) {
-  activate();
+  const Activation active;
   const int radius = params.block_size / 2;
   // Products are needed on the border-extended window's columns and rows that lie in the image; every
   // extended index outside maps into that range (see kernels/simd/harris_simd.cpp).

@@ -2,6 +2,7 @@
 
 #include <cstdlib>
 #include <map>
+#include <string_view>
 #include <mutex>
 #include <tuple>
 #include <vector>
@@ -48,12 +49,27 @@ State initialise() {
       s.reason = "no OpenCL runtime or platform found (install an ICD such as pocl-opencl-icd)";
       return s;
     }
-    cv::ocl::setUseOpenCL(true);
-    // OpenCV's default context honours OPENCV_OPENCL_DEVICE and otherwise looks for a GPU only (and
-    // logs an error when there is none), so ask it only when it can succeed.
     const char* configured = std::getenv("OPENCV_OPENCL_DEVICE");
+    if (configured != nullptr && std::string_view(configured) == "disabled") {
+      s.reason = "OpenCL is disabled by OPENCV_OPENCL_DEVICE=disabled";
+      return s;
+    }
+    // OpenCV's default context honours OPENCV_OPENCL_DEVICE and otherwise looks for a GPU only (and
+    // logs an error when there is none), so ask it only when it can succeed. Reading OpenCV's
+    // use-OpenCL flag makes that default context, so it is read (and restored) only then too.
     const bool ask_default = (configured != nullptr && *configured != '\0') ||
                              has_device_of_type(cv::ocl::Device::TYPE_GPU);
+    struct Restore {
+      bool active = false, use = false;
+      ~Restore() {
+        if (active) cv::ocl::setUseOpenCL(use);
+      }
+    } restore;
+    if (ask_default) {
+      restore.use = cv::ocl::useOpenCL();
+      restore.active = true;
+      cv::ocl::setUseOpenCL(true);
+    }
     if (ask_default && cv::ocl::useOpenCL() && !cv::ocl::Context::getDefault().empty() &&
         cv::ocl::Context::getDefault().ndevices() > 0) {
       s.context = cv::ocl::Context::getDefault();
@@ -110,20 +126,32 @@ std::string device_description() {
 
 bool device_is_gpu() { return state().ok && (state().device.type() & cv::ocl::Device::TYPE_GPU); }
 
-void activate() {
+namespace {
+thread_local int activation_depth = 0;  // nested activations leave the outermost one in charge
+}
+
+Activation::Activation() {
   const State& s = state();
   if (!s.ok) throw Error("OpenCL backend unavailable: " + s.reason);
+  if (activation_depth++ > 0) return;
+  // Without a default device of OpenCV's own the flag reads false, and reading it would make OpenCV
+  // try (and log) its GPU search again: take it as false.
+  previous_use_ = s.owns_context ? false : cv::ocl::useOpenCL();
+  cv::ocl::setUseOpenCL(true);
   if (!s.owns_context) return;
   cv::ocl::OpenCLExecutionContext& current = cv::ocl::OpenCLExecutionContext::getCurrentRef();
   if (current.empty() || current.getContext().ptr() != s.context.ptr()) {
     cv::ocl::OpenCLExecutionContext::create(s.context, s.device).bind();
   }
-  cv::ocl::setUseOpenCL(true);
+}
+
+Activation::~Activation() {
+  if (--activation_depth == 0) cv::ocl::setUseOpenCL(previous_use_);
 }
 
 cv::ocl::Kernel kernel(const char* program, const char* source, const char* name,
                        const std::string& options) {
-  activate();
+  const Activation active;
   static std::mutex mutex;
   static std::map<std::tuple<std::string, std::string, std::string>, cv::ocl::Program> programs;
   std::lock_guard lock(mutex);

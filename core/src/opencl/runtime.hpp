@@ -16,9 +16,19 @@ std::string unavailable_reason();  // "" when available
 std::string device_description();  // throws sightline::Error when unavailable
 bool device_is_gpu();
 
-// Makes our context OpenCV's current one on this thread (a no-op when it already is).
-// Throws sightline::Error when the backend is unavailable.
-void activate();
+// While alive, our context is OpenCV's current one on this thread and OpenCV's OpenCL use is on;
+// the caller's use-OpenCL setting comes back afterwards. Throws sightline::Error when the backend is
+// unavailable.
+class Activation {
+ public:
+  Activation();
+  ~Activation();
+  Activation(const Activation&) = delete;
+  Activation& operator=(const Activation&) = delete;
+
+ private:
+  bool previous_use_ = false;
+};
 
 // The kernel `name` of the embedded program `program` (an OpenCL C source) built with `options`
 // (always with FP_CONTRACT OFF in the source and no relaxed-math options). Programs are built once per

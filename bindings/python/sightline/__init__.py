@@ -1,0 +1,59 @@
+"""Sightline: vision-based obstacle avoidance, with bit-exact kernels on every backend.
+
+The compiled core lives in ``sightline._sightline``; this package re-exports it. Backends are named
+"scalar" (the reference), "simd" (the best SIMD target of this CPU, or a forced one) and "opencl"
+(OpenCV's OpenCL device); "auto" picks OpenCL on a GPU, else SIMD. Every backend returns the same
+bits.
+
+``sightline.cv2compat`` holds drop-in replacements for OpenCV functions; it imports ``cv2`` and is
+loaded on first use (``import sightline.cv2compat`` or ``sightline.cv2compat``).
+
+Errors: ``sightline.Error`` (a ValueError) for bad arguments, with a message that names the argument;
+``sightline.BackendUnavailableError`` (a sightline.Error and a RuntimeError) when a requested backend
+does not work on this machine; TypeError for arrays of the wrong dtype or dimension.
+"""
+
+from ._sightline import (
+    BackendUnavailableError,
+    Error,
+    __version__,
+    backends,
+    harris,
+    num_threads,
+    opencl_device,
+    opencl_unavailable_reason,
+    set_num_threads,
+    set_simd_target,
+    simd_target,
+    simd_targets,
+)
+
+__all__ = [
+    "BackendUnavailableError",
+    "Error",
+    "__version__",
+    "backends",
+    "cv2compat",
+    "harris",
+    "num_threads",
+    "opencl_device",
+    "opencl_unavailable_reason",
+    "set_num_threads",
+    "set_simd_target",
+    "simd_target",
+    "simd_targets",
+]
+
+
+def __getattr__(name):
+    """Loads ``sightline.cv2compat`` on first access, so that ``import sightline`` needs no cv2."""
+    if name == "cv2compat":
+        import importlib
+
+        return importlib.import_module(".cv2compat", __name__)
+    raise AttributeError(f"module {__name__!r} has no attribute {name!r}")
+
+
+def __dir__():
+    """The public names, ``cv2compat`` included."""
+    return sorted(set(globals()) | {"cv2compat"})
