@@ -1,5 +1,5 @@
 # Accelerated kernels: SIMD (Highway, every target compiled, dispatched at run time) and OpenCL C.
-add_library(sightline_simd OBJECT simd/harris_simd.cpp simd/targets.cpp)
+add_library(sightline_simd OBJECT simd/harris_simd.cpp simd/correlation_simd.cpp simd/targets.cpp)
 target_include_directories(sightline_simd PUBLIC
   $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}>
   $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}/core/include>)
@@ -9,12 +9,16 @@ target_compile_options(sightline_simd PRIVATE ${SIGHTLINE_EXACT_FLAGS})
 target_link_libraries(sightline_simd PUBLIC hwy::hwy)
 
 # OpenCL C sources, embedded as strings into generated C++ (like OpenCV's cl2cpp).
-set(SIGHTLINE_CL_SOURCES ${CMAKE_CURRENT_SOURCE_DIR}/opencl/harris.cl)
+set(SIGHTLINE_CL_SOURCES ${CMAKE_CURRENT_SOURCE_DIR}/opencl/harris.cl
+                         ${CMAKE_CURRENT_SOURCE_DIR}/opencl/correlation.cl)
+# A list cannot pass through a command line intact: '|' separates the files for the script.
+string(REPLACE ";" "|" SIGHTLINE_CL_SOURCES_ARG "${SIGHTLINE_CL_SOURCES}")
 set(SIGHTLINE_CL_GENERATED ${CMAKE_CURRENT_BINARY_DIR}/opencl_sources.cpp)
 add_custom_command(OUTPUT ${SIGHTLINE_CL_GENERATED}
-  COMMAND ${CMAKE_COMMAND} -DOUTPUT=${SIGHTLINE_CL_GENERATED} "-DSOURCES=${SIGHTLINE_CL_SOURCES}"
+  COMMAND ${CMAKE_COMMAND} -DOUTPUT=${SIGHTLINE_CL_GENERATED} "-DSOURCES=${SIGHTLINE_CL_SOURCES_ARG}"
           -P ${PROJECT_SOURCE_DIR}/cmake/embed_opencl.cmake
   DEPENDS ${SIGHTLINE_CL_SOURCES} ${PROJECT_SOURCE_DIR}/cmake/embed_opencl.cmake
-  COMMENT "Embedding OpenCL kernels")
+  COMMENT "Embedding OpenCL kernels"
+  VERBATIM)
 add_library(sightline_opencl_sources OBJECT ${SIGHTLINE_CL_GENERATED})
 target_include_directories(sightline_opencl_sources PRIVATE ${PROJECT_SOURCE_DIR})

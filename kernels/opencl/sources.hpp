@@ -3,4 +3,5 @@
 
 namespace sightline::opencl::sources {
 extern const char* const harris;
+extern const char* const correlation;
 }  // namespace sightline::opencl::sources

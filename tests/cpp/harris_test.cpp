@@ -11,6 +11,7 @@
 #include <opencv2/imgproc.hpp>
 
 #include "sightline/harris.hpp"
+#include "test_backends.hpp"
 #include "test_images.hpp"
 
 namespace sightline {
@@ -20,20 +21,8 @@ using test::make_image;
 using test::same_bits;
 using test::Texture;
 
-// One backend configuration under test: a SIMD target or the OpenCL device.
-struct Config {
-  std::string name;
-  Backend backend;
-  std::string target;  // SIMD target, "" otherwise
-  friend void PrintTo(const Config& c, std::ostream* os) { *os << c.name; }
-};
-
-std::vector<Config> accelerated_configs() {
-  std::vector<Config> configs;
-  for (const std::string& t : simd_targets()) configs.push_back({"simd_" + t, Backend::Simd, t});
-  if (backend_available(Backend::OpenCL)) configs.push_back({"opencl", Backend::OpenCL, ""});
-  return configs;
-}
+using test::accelerated_configs;
+using test::Config;
 
 cv::Mat reference(const cv::Mat& img, HarrisOptions o) {
   o.backend = Backend::Scalar;

@@ -1,0 +1,25 @@
+// Shared by the correlation API and the tracker: checks and the backend dispatch of the surfaces.
+#pragma once
+
+#include <span>
+
+#include <opencv2/core.hpp>
+
+#include "fallback/correlation.hpp"
+#include "sightline/backend.hpp"
+#include "sightline/types.hpp"
+
+namespace sightline::detail {
+
+correlation_kernel::Params checked_correlation_params(int template_size, int search_radius, const char* caller);
+void check_frames(cv::Size prev, int prev_type, cv::Size curr, int curr_type, const char* caller);
+bool template_fits(cv::Point p, int half, cv::Size size) noexcept;
+bool search_fits(cv::Point p, int half, int radius, cv::Size size) noexcept;
+GrayView gray_view(const cv::Mat& m) noexcept;
+
+// Surfaces of valid queries on a resolved backend (OpenCL: one launch).
+void run_surfaces(Backend backend, cv::InputArray prev, cv::InputArray curr,
+                  std::span<const correlation_kernel::Query> queries,
+                  const correlation_kernel::Params& params, cv::OutputArray surfaces);
+
+}  // namespace sightline::detail

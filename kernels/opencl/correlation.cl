@@ -1,0 +1,2 @@
+// TEMPORARY during development: replaced by the real kernel.
+#pragma OPENCL FP_CONTRACT OFF
