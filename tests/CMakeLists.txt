@@ -15,8 +15,9 @@ add_executable(sightline_tests
   cpp/harris_test.cpp
   cpp/backend_test.cpp
   cpp/opencl_runtime_test.cpp
-  cpp/correlation_test.cpp)
-target_include_directories(sightline_tests PRIVATE ${PROJECT_SOURCE_DIR} ${CMAKE_CURRENT_SOURCE_DIR}/cpp)
+  cpp/correlation_test.cpp
+  cpp/tracking_test.cpp)
+target_include_directories(sightline_tests PRIVATE ${PROJECT_SOURCE_DIR} ${PROJECT_SOURCE_DIR}/core/src ${CMAKE_CURRENT_SOURCE_DIR}/cpp)
 target_link_libraries(sightline_tests PRIVATE sightline GTest::gtest GTest::gtest_main)
 # The test computes float64 oracles; keep its arithmetic literal too.
 target_compile_options(sightline_tests PRIVATE ${SIGHTLINE_EXACT_FLAGS})

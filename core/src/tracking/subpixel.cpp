@@ -1,0 +1,78 @@
+#include "tracking/subpixel.hpp"
+
+#include <cmath>
+
+namespace sightline::detail {
+
+QuadricFit fit_quadric(const float s[9]) {
+  // The 3 x 3 grid is an orthogonal design for x, y and x y, so b, c, e are plain projections; a, d, f
+  // solve the 3 x 3 normal equations of 1, x^2, y^2 (sums 9, 6, 6, 6, 4), in closed form.
+  double s0 = 0, sx = 0, sy = 0, sxy = 0, sxx = 0, syy = 0;
+  for (int y = -1; y <= 1; ++y)
+    for (int x = -1; x <= 1; ++x) {
+      const double v = s[(y + 1) * 3 + (x + 1)];
+      s0 += v;
+      sx += x * v;
+      sy += y * v;
+      sxy += x * y * v;
+      sxx += x * x * v;
+      syy += y * y * v;
+    }
+  QuadricFit q{};
+  q.b = sx / 6;
+  q.c = sy / 6;
+  q.e = sxy / 4;
+  q.d = sxx / 2 - s0 / 3;
+  q.f = syy / 2 - s0 / 3;
+  q.a = (5 * s0 - 3 * (sxx + syy)) / 9;
+  const double det = 4 * q.d * q.f - q.e * q.e;
+  q.maximum = q.d < 0 && det > 0;
+  if (det != 0) q.offset = {(q.e * q.c - 2 * q.f * q.b) / det, (q.e * q.b - 2 * q.d * q.c) / det};
+  double sum_sq = 0;
+  for (int y = -1; y <= 1; ++y)
+    for (int x = -1; x <= 1; ++x) {
+      const double model = q.a + q.b * x + q.c * y + q.d * x * x + q.e * x * y + q.f * y * y;
+      const double r = s[(y + 1) * 3 + (x + 1)] - model;
+      sum_sq += r * r;
+    }
+  q.residual = sum_sq / 3;
+  return q;
+}
+
+PeakResult find_peak(const float* surface, int s, const TrackOptions& o) {
+  const int side = 2 * s + 1;
+  int best = 0;
+  for (int i = 1; i < side * side; ++i)
+    if (surface[i] > surface[best]) best = i;  // strict: the first of equal scores wins
+  PeakResult r{};
+  r.peak = {best % side - s, best / side - s};
+  r.offset = r.peak;
+  r.score = surface[best];
+  const int px = best % side, py = best / side;
+  if (px == 0 || py == 0 || px == side - 1 || py == side - 1) {
+    r.status = TrackStatus::PeakOnBorder;
+    return r;
+  }
+  if (r.score < o.min_score) {
+    r.status = TrackStatus::LowScore;
+    return r;
+  }
+  float n[9];
+  for (int y = -1; y <= 1; ++y)
+    for (int x = -1; x <= 1; ++x) n[(y + 1) * 3 + (x + 1)] = surface[(py + y) * side + (px + x)];
+  const QuadricFit q = fit_quadric(n);
+  r.residual = q.residual;
+  if (!q.maximum) {
+    r.status = TrackStatus::NotAMaximum;
+    return r;
+  }
+  if (std::abs(q.offset.x) > 1 || std::abs(q.offset.y) > 1) {
+    r.status = TrackStatus::SubpixelJump;
+    return r;
+  }
+  r.offset = cv::Point2d(r.peak) + q.offset;
+  r.status = q.residual > o.max_residual ? TrackStatus::BadFit : TrackStatus::Tracked;
+  return r;
+}
+
+}  // namespace sightline::detail

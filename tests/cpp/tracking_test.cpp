@@ -1,0 +1,365 @@
+// Peak, sub-pixel fit (eqs. 4-6), track() and feature selection.
+#include <algorithm>
+#include <cmath>
+#include <cstring>
+#include <random>
+#include <string>
+#include <vector>
+
+#include <gtest/gtest.h>
+#include <opencv2/imgproc.hpp>
+
+#include "photo_images.hpp"
+#include "sightline/features.hpp"
+#include "sightline/harris.hpp"
+#include "sightline/tracking.hpp"
+#include "sightline/types.hpp"
+#include "test_backends.hpp"
+#include "test_images.hpp"
+#include "tracking/subpixel.hpp"
+
+namespace sightline {
+namespace {
+
+struct ErrorStats {
+  double median = 0, p95 = 0, over_half_pixel = 0, tracked_fraction = 0;
+  int tracked = 0, total = 0;
+};
+
+// Tracks Harris-selected features of photo-like frames under known sub-pixel shifts.
+ErrorStats shift_experiment(SubpixelMethod method, std::uint32_t seed, int frames) {
+  std::mt19937 rng(seed);
+  std::vector<double> errors;
+  ErrorStats st;
+  for (int f = 0; f < frames; ++f) {
+    const cv::Mat base = test::photo_like(320, 240, seed + f);
+    cv::Mat prev;
+    base.convertTo(prev, CV_8UC1);
+    std::uniform_real_distribution<double> shift(-3.5, 3.5);
+    const double dx = shift(rng), dy = shift(rng);
+    const cv::Mat curr = test::shifted_8bit(base, dx, dy);
+    const std::vector<Feature> features = select_features(harris(prev));
+    std::vector<cv::Point2d> points;
+    for (const Feature& p : features) points.emplace_back(p.x, p.y);
+    TrackOptions o;
+    o.subpixel = method;
+    const std::vector<TrackResult> results = track(prev, curr, points, {}, o);
+    for (std::size_t i = 0; i < results.size(); ++i) {
+      ++st.total;
+      if (!results[i].ok()) continue;
+      ++st.tracked;
+      errors.push_back(std::hypot(results[i].point.x - points[i].x - dx, results[i].point.y - points[i].y - dy));
+    }
+  }
+  std::sort(errors.begin(), errors.end());
+  if (!errors.empty()) {
+    st.median = errors[errors.size() / 2];
+    st.p95 = errors[errors.size() * 95 / 100];
+    st.over_half_pixel = static_cast<double>(std::count_if(errors.begin(), errors.end(), [](double e) { return e > 0.5; })) / errors.size();
+  }
+  st.tracked_fraction = st.total ? static_cast<double>(st.tracked) / st.total : 0;
+  return st;
+}
+
+std::ostream& operator<<(std::ostream& os, const ErrorStats& s) {
+  return os << "median " << s.median << " px, p95 " << s.p95 << " px, >0.5 px " << 100 * s.over_half_pixel
+            << "%, tracked " << s.tracked << "/" << s.total << " (" << 100 * s.tracked_fraction << "%)";
+}
+
+TEST(SubpixelAccuracy, RefinedMeetsTheTargetsUnderBandLimitedShifts) {
+  const std::uint32_t seed = test::test_seed();
+  const ErrorStats s = shift_experiment(SubpixelMethod::Refined, seed, 12);
+  RecordProperty("refined", ::testing::PrintToString(s.median));
+  std::cout << "refined:     " << s << "\n";
+  SCOPED_TRACE(::testing::Message() << "seed " << seed << ": " << s);
+  EXPECT_LT(s.median, 0.06);
+  EXPECT_LT(s.p95, 0.2);
+  EXPECT_LE(s.over_half_pixel, 0.01);
+  EXPECT_GE(s.tracked_fraction, 0.85);
+}
+
+TEST(SubpixelAccuracy, PapersBiquadraticIsSelectableAndSubPixel) {
+  const std::uint32_t seed = test::test_seed();
+  const ErrorStats s = shift_experiment(SubpixelMethod::Biquadratic, seed, 12);
+  std::cout << "biquadratic: " << s << "\n";
+  SCOPED_TRACE(::testing::Message() << "seed " << seed << ": " << s);
+  // Pixel locking: sub-pixel, but clearly worse than the refinement.
+  EXPECT_LT(s.median, 0.2);
+  EXPECT_GE(s.tracked_fraction, 0.85);
+}
+
+TEST(QuadricFit, RecoversAnExactQuadricAndItsPeak) {
+  // f = 0.9 - 0.05 (x - 0.3)^2 - 0.08 (y + 0.2)^2 + 0.02 (x - 0.3)(y + 0.2)
+  float n[9];
+  const auto f = [](double x, double y) {
+    const double u = x - 0.3, v = y + 0.2;
+    return 0.9 - 0.05 * u * u - 0.08 * v * v + 0.02 * u * v;
+  };
+  for (int y = -1; y <= 1; ++y)
+    for (int x = -1; x <= 1; ++x) n[(y + 1) * 3 + (x + 1)] = static_cast<float>(f(x, y));
+  const detail::QuadricFit q = detail::fit_quadric(n);
+  EXPECT_TRUE(q.maximum);
+  EXPECT_NEAR(q.offset.x, 0.3, 1e-5);
+  EXPECT_NEAR(q.offset.y, -0.2, 1e-5);
+  EXPECT_NEAR(q.d, -0.05, 1e-6);
+  EXPECT_NEAR(q.f, -0.08, 1e-6);
+  EXPECT_NEAR(q.e, 0.02, 1e-6);
+  EXPECT_LT(q.residual, 1e-12);
+}
+
+TEST(QuadricFit, ResidualIsTheVarianceOfWhatTheQuadricCannotExplain) {
+  float n[9] = {0, 0, 0, 0, 1, 0, 0, 0, 0};  // a spike: no quadric through it
+  const detail::QuadricFit q = detail::fit_quadric(n);
+  // Projection of the spike onto the 6-dimensional quadric space leaves 9 - 6 = 3 degrees of freedom.
+  double model_sum_sq = 0;
+  for (int y = -1; y <= 1; ++y)
+    for (int x = -1; x <= 1; ++x) {
+      const double m = q.a + q.b * x + q.c * y + q.d * x * x + q.e * x * y + q.f * y * y;
+      model_sum_sq += (n[(y + 1) * 3 + (x + 1)] - m) * (n[(y + 1) * 3 + (x + 1)] - m);
+    }
+  EXPECT_NEAR(q.residual, model_sum_sq / 3, 1e-12);
+  EXPECT_GT(q.residual, 0.01);
+}
+
+// A (2s+1)^2 surface from a function of the offset.
+template <class F>
+std::vector<float> surface_of(int s, F f) {
+  const int side = 2 * s + 1;
+  std::vector<float> out(side * side);
+  for (int y = -s; y <= s; ++y)
+    for (int x = -s; x <= s; ++x) out[(y + s) * side + (x + s)] = static_cast<float>(f(x, y));
+  return out;
+}
+
+TEST(FindPeak, EveryStatusForItsReason) {
+  TrackOptions o;
+  o.min_score = 0.5;
+  o.max_residual = 1e-3;
+  const int s = 4;
+  const auto bowl = [](double cx, double cy, double top) {
+    return [=](int x, int y) { return top - 0.02 * ((x - cx) * (x - cx) + (y - cy) * (y - cy)); };
+  };
+  auto r = detail::find_peak(surface_of(s, bowl(1.3, -0.4, 0.95)).data(), s, o);
+  EXPECT_EQ(r.status, TrackStatus::Tracked);
+  EXPECT_NEAR(r.offset.x, 1.3, 1e-4);
+  EXPECT_NEAR(r.offset.y, -0.4, 1e-4);
+  EXPECT_EQ(detail::find_peak(surface_of(s, bowl(4.2, 0, 0.95)).data(), s, o).status, TrackStatus::PeakOnBorder);
+  EXPECT_EQ(detail::find_peak(surface_of(s, bowl(0, 0, 0.3)).data(), s, o).status, TrackStatus::LowScore);
+  // A centre that is the highest score but a saddle of the fitted quadric (high corners, low sides).
+  std::vector<float> saddle((2 * s + 1) * (2 * s + 1), 0.0f);
+  const float patch[9] = {0.98f, 0.99f, 0.98f, 0.5f, 1.0f, 0.5f, 0.98f, 0.99f, 0.98f};
+  for (int y = -1; y <= 1; ++y)
+    for (int x = -1; x <= 1; ++x) saddle[(s + y) * (2 * s + 1) + (s + x)] = patch[(y + 1) * 3 + (x + 1)];
+  EXPECT_EQ(detail::find_peak(saddle.data(), s, o).status, TrackStatus::NotAMaximum);
+  // A checkerboard ripple on a bowl: still a maximum, but the quadric cannot explain the ripple
+  // (its residual variance is 16 A^2 * 4/27 = 1.5e-3 for A = 0.025).
+  auto rippled = surface_of(s, [&](int x, int y) {
+    return bowl(0, 0, 0.95)(x, y) + 0.025 * (((x + y) % 2 == 0) ? 1 : -1);
+  });
+  EXPECT_EQ(detail::find_peak(rippled.data(), s, o).status, TrackStatus::BadFit);
+  // Ties: the first in row-major order wins.
+  auto flat = surface_of(s, [](int, int) { return 0.9; });
+  EXPECT_EQ(detail::find_peak(flat.data(), s, o).peak, cv::Point(-s, -s));
+}
+
+class TrackBackend : public ::testing::TestWithParam<test::Config> {
+ protected:
+  void SetUp() override {
+    if (GetParam().backend == Backend::Simd) set_simd_target(GetParam().target);
+  }
+  void TearDown() override { set_simd_target("auto"); }
+};
+
+TEST_P(TrackBackend, TracksEqualTheScalarBackendsExactly) {
+  const std::uint32_t seed = test::test_seed();
+  const cv::Mat base = test::photo_like(320, 240, seed);
+  cv::Mat prev;
+  base.convertTo(prev, CV_8UC1);
+  const cv::Mat curr = test::shifted_8bit(base, 1.7, -2.2);
+  std::vector<cv::Point2d> points;
+  for (const Feature& f : select_features(harris(prev))) points.emplace_back(f.x + 0.25, f.y - 0.5);
+  points.emplace_back(2, 2);        // template does not fit
+  points.emplace_back(NAN, 10);     // invalid
+  for (SubpixelMethod method : {SubpixelMethod::Biquadratic, SubpixelMethod::Refined}) {
+    TrackOptions o;
+    o.subpixel = method;
+    o.backend = Backend::Scalar;
+    const auto expected = track(prev, curr, points, {}, o);
+    o.backend = GetParam().backend;
+    const auto actual = track(prev, curr, points, {}, o);
+    ASSERT_EQ(actual.size(), expected.size());
+    for (std::size_t i = 0; i < actual.size(); ++i) {
+      SCOPED_TRACE(::testing::Message() << "seed " << seed << " feature " << i);
+      EXPECT_EQ(actual[i].status, expected[i].status);
+      EXPECT_EQ(actual[i].score, expected[i].score);
+      EXPECT_EQ(std::memcmp(&actual[i].point, &expected[i].point, sizeof(cv::Point2d)), 0)
+          << actual[i].point << " vs " << expected[i].point;
+      EXPECT_EQ(actual[i].residual, expected[i].residual);
+    }
+    EXPECT_EQ(actual[actual.size() - 2].status, TrackStatus::OutOfImage);
+    EXPECT_EQ(actual.back().status, TrackStatus::InvalidInput);
+  }
+}
+
+INSTANTIATE_TEST_SUITE_P(Backends, TrackBackend, ::testing::ValuesIn(test::accelerated_configs()),
+                         [](const ::testing::TestParamInfo<test::Config>& info) { return info.param.name; });
+
+TEST(Track, FollowsAPredictionAndKeepsRejectedPointsInPlace) {
+  const cv::Mat base = test::photo_like(320, 240, 11);
+  cv::Mat prev;
+  base.convertTo(prev, CV_8UC1);
+  const cv::Mat curr = test::shifted_8bit(base, 12.4, -9.6);  // beyond the default radius of 8
+  std::vector<cv::Point2d> points, predicted;
+  for (const Feature& f : select_features(harris(prev))) {
+    if (f.x < 40 || f.y < 40 || f.x > 280 || f.y > 200) continue;
+    points.emplace_back(f.x, f.y);
+    predicted.emplace_back(f.x + 12, f.y - 10);
+  }
+  ASSERT_GE(points.size(), 10u);
+  const auto with = track(prev, curr, points, predicted);
+  int ok = 0;
+  for (std::size_t i = 0; i < with.size(); ++i) {
+    if (!with[i].ok()) {
+      EXPECT_EQ(with[i].point, points[i]);  // never silently moved
+      continue;
+    }
+    ++ok;
+    EXPECT_NEAR(with[i].point.x - points[i].x, 12.4, 0.3);
+    EXPECT_NEAR(with[i].point.y - points[i].y, -9.6, 0.3);
+  }
+  EXPECT_GT(ok, static_cast<int>(0.8 * points.size()));
+  // Without the prediction the true match lies outside the search area: nothing may be "tracked" there.
+  int wrongly_tracked = 0;
+  for (const TrackResult& r : track(prev, curr, points)) wrongly_tracked += r.ok();
+  EXPECT_LT(wrongly_tracked, static_cast<int>(0.1 * points.size()));
+}
+
+TEST(Track, BadInputIsAClearError) {
+  const cv::Mat a = test::make_image(64, 48, test::Texture::Noise, 1);
+  const std::vector<cv::Point2d> pts = {{30, 20}};
+  const std::vector<cv::Point2d> two = {{30, 20}, {31, 21}};
+  EXPECT_THROW(track(a, test::make_image(65, 48, test::Texture::Noise, 1), pts), Error);
+  EXPECT_THROW(track(a, a, pts, two), Error);
+  TrackOptions even;
+  even.template_size = 4;
+  EXPECT_THROW(track(a, a, pts, {}, even), Error);
+  TrackOptions nan_score;
+  nan_score.min_score = NAN;
+  EXPECT_THROW(track(a, a, pts, {}, nan_score), Error);
+  EXPECT_TRUE(track(a, a, {}).empty());
+}
+
+// The paper's selection, literally: repeatedly take the strongest remaining local maximum and zero its
+// neighbourhood. O(n^2), for checking the fast one.
+std::vector<Feature> naive_selection(const cv::Mat& r, const FeatureOptions& o) {
+  double peak = 0;
+  const cv::Rect inner(o.margin, o.margin, r.cols - 2 * o.margin, r.rows - 2 * o.margin);
+  cv::minMaxLoc(r(inner), nullptr, &peak);
+  const double threshold = std::max({o.min_strength, o.min_relative_strength * peak, 0.0});
+  std::vector<Feature> candidates;
+  for (int y = inner.y; y < inner.y + inner.height; ++y)
+    for (int x = inner.x; x < inner.x + inner.width; ++x) {
+      const float v = r.at<float>(y, x);
+      if (!(v > 0) || v < threshold) continue;
+      bool is_max = true;
+      for (int dy = -1; dy <= 1; ++dy)
+        for (int dx = -1; dx <= 1; ++dx) {
+          if (!dx && !dy) continue;
+          const int yy = y + dy, xx = x + dx;
+          if (yy < 0 || xx < 0 || yy >= r.rows || xx >= r.cols) continue;
+          const float w = r.at<float>(yy, xx);
+          const bool earlier = dy < 0 || (dy == 0 && dx < 0);
+          if (earlier ? w >= v : w > v) is_max = false;
+        }
+      if (is_max) candidates.push_back({x, y, v});
+    }
+  std::vector<Feature> picked;
+  std::vector<bool> taken(candidates.size(), false);
+  while (static_cast<int>(picked.size()) < o.max_features) {
+    int best = -1;
+    for (std::size_t i = 0; i < candidates.size(); ++i) {
+      if (taken[i]) continue;
+      const Feature& c = candidates[i];
+      if (best < 0 || c.strength > candidates[best].strength ||
+          (c.strength == candidates[best].strength && (c.y < candidates[best].y || (c.y == candidates[best].y && c.x < candidates[best].x))))
+        best = static_cast<int>(i);
+    }
+    if (best < 0) break;
+    const Feature b = candidates[best];
+    picked.push_back(b);
+    for (std::size_t i = 0; i < candidates.size(); ++i)
+      if (std::max(std::abs(candidates[i].x - b.x), std::abs(candidates[i].y - b.y)) <= o.min_distance) taken[i] = true;
+  }
+  return picked;
+}
+
+TEST(SelectFeatures, EqualsThePapersGreedySuppression) {
+  const std::uint32_t seed = test::test_seed();
+  std::mt19937 rng(seed);
+  for (int round = 0; round < 6; ++round) {
+    const cv::Mat img = test::make_image(std::uniform_int_distribution<int>(40, 300)(rng),
+                                         std::uniform_int_distribution<int>(40, 200)(rng),
+                                         round % 2 ? test::Texture::Natural : test::Texture::Noise, seed + round);
+    FeatureOptions o;
+    o.max_features = std::uniform_int_distribution<int>(1, 300)(rng);
+    o.min_distance = std::uniform_int_distribution<int>(1, 12)(rng);
+    o.margin = std::uniform_int_distribution<int>(0, 15)(rng);
+    const cv::Mat r = harris(img);
+    SCOPED_TRACE(::testing::Message() << "seed " << seed << " round " << round);
+    const auto fast = select_features(r, o), slow = naive_selection(r, o);
+    ASSERT_EQ(fast.size(), slow.size());
+    for (std::size_t i = 0; i < fast.size(); ++i) {
+      EXPECT_EQ(fast[i].x, slow[i].x);
+      EXPECT_EQ(fast[i].y, slow[i].y);
+      EXPECT_EQ(fast[i].strength, slow[i].strength);
+    }
+  }
+}
+
+TEST(SelectFeatures, RespectsRoiMarginDistanceAndEpipoleWeighting) {
+  const cv::Mat img = test::make_image(320, 240, test::Texture::Natural, 5);
+  const cv::Mat r = harris(img);
+  FeatureOptions o;
+  o.roi = Rect{80, 60, 160, 120};
+  o.min_distance = 6;
+  const auto inside = select_features(r, o);
+  ASSERT_FALSE(inside.empty());
+  for (const Feature& f : inside) {
+    EXPECT_TRUE(f.x >= 80 && f.x < 240 && f.y >= 60 && f.y < 180);
+    EXPECT_EQ(f.strength, r.at<float>(f.y, f.x));
+  }
+  for (std::size_t i = 0; i < inside.size(); ++i)
+    for (std::size_t j = 0; j < i; ++j)
+      EXPECT_GT(std::max(std::abs(inside[i].x - inside[j].x), std::abs(inside[i].y - inside[j].y)), 6);
+  // Full weighting: strength falls to zero at the epipole, so nothing is chosen right beside it.
+  FeatureOptions e;
+  e.epipole = cv::Point2d(160, 120);
+  e.epipole_weight = 1.0;
+  const auto weighted = select_features(r, e);
+  ASSERT_FALSE(weighted.empty());
+  const double d_max = std::hypot(160, 120);
+  for (const Feature& f : weighted) {
+    const double d = std::hypot(f.x - 160.0, f.y - 120.0);
+    EXPECT_FLOAT_EQ(f.strength, static_cast<float>(r.at<float>(f.y, f.x) * (d / d_max)));
+  }
+  EXPECT_TRUE(select_features(r, [] { FeatureOptions f; f.max_features = 0; return f; }()).empty());
+}
+
+TEST(SelectFeatures, BadInputIsAClearError) {
+  const cv::Mat r = harris(test::make_image(64, 48, test::Texture::Noise, 1));
+  EXPECT_THROW(select_features(cv::Mat()), Error);
+  EXPECT_THROW(select_features(cv::Mat(10, 10, CV_8UC1, cv::Scalar(0))), Error);
+  cv::Mat bad = r.clone();
+  bad.at<float>(3, 3) = NAN;
+  EXPECT_THROW(select_features(bad), Error);
+  EXPECT_THROW(select_features(r, [] { FeatureOptions f; f.min_distance = 0; return f; }()), Error);
+  FeatureOptions roi;
+  roi.roi = Rect{50, 40, 30, 30};
+  EXPECT_THROW(select_features(r, roi), Error);
+  FeatureOptions w;
+  w.epipole_weight = 2;
+  EXPECT_THROW(select_features(r, w), Error);
+}
+
+}  // namespace
+}  // namespace sightline
