@@ -361,5 +361,84 @@ TEST(SelectFeatures, BadInputIsAClearError) {
   EXPECT_THROW(select_features(r, w), Error);
 }
 
+// A camera panning over a photo-like scene: frame k is the scene shifted by k * step.
+std::vector<cv::Mat> panning(cv::Point2d step, int frames, std::uint32_t seed) {
+  const cv::Mat scene = test::photo_like(480, 360, seed);
+  std::vector<cv::Mat> out;
+  for (int k = 0; k < frames; ++k) out.push_back(test::shifted_8bit(scene, k * step.x, k * step.y)(cv::Rect(80, 60, 320, 240)).clone());
+  return out;
+}
+
+TEST(Tracker, FollowsAPanDropsWhatLeavesAndTopsUp) {
+  const cv::Point2d step(2.3, -1.1);
+  const auto frames = panning(step, 12, 21);
+  TrackerOptions o;
+  o.target_count = 80;
+  o.features.min_relative_strength = 0.001;  // the texture's corners, not just the shapes'
+  Tracker tracker(o);
+  tracker.update(frames[0]);
+  ASSERT_EQ(tracker.tracks().size(), 80u);
+  int lost_out_of_image = 0, max_id = -1;
+  std::vector<double> step_errors;
+  for (std::size_t k = 1; k < frames.size(); ++k) {
+    const auto& tracks = tracker.update(frames[k]);
+    EXPECT_EQ(tracks.size(), 80u) << "topped up to the target";
+    for (const LostTrack& l : tracker.lost()) lost_out_of_image += l.status == TrackStatus::OutOfImage;
+    for (const Track& t : tracks) {
+      EXPECT_EQ(t.window.size(), cv::Size(11, 11));
+      max_id = std::max(max_id, t.id);
+      if (t.age == 0) continue;
+      // Each step of the history moves by the pan (within the tracker's accuracy).
+      const cv::Point2d d = t.history.back() - t.history[t.history.size() - 2];
+      step_errors.push_back(std::hypot(d.x - step.x, d.y - step.y));
+    }
+  }
+  ASSERT_GT(step_errors.size(), 500u);
+  std::sort(step_errors.begin(), step_errors.end());
+  EXPECT_LT(step_errors[step_errors.size() / 2], 0.06);
+  EXPECT_LT(step_errors[step_errors.size() * 99 / 100], 0.5);
+  EXPECT_GT(lost_out_of_image, 0) << "the pan moves features out of the frame";
+  EXPECT_GT(max_id, 80) << "new features were added";
+  std::vector<int> ids;
+  for (const Track& t : tracker.tracks()) ids.push_back(t.id);
+  std::sort(ids.begin(), ids.end());
+  EXPECT_EQ(std::adjacent_find(ids.begin(), ids.end()), ids.end()) << "ids are unique";
+}
+
+TEST(Tracker, AHomographyKeepsTheSearchSmallForLargeMotion) {
+  const cv::Point2d step(13.0, 6.5);  // beyond the search radius of 8
+  const auto frames = panning(step, 5, 8);
+  TrackerOptions o;
+  o.target_count = 60;
+  Tracker with(o), without(o);
+  with.update(frames[0]);
+  without.update(frames[0]);
+  const cv::Matx33d h(1, 0, step.x, 0, 1, step.y, 0, 0, 1);
+  std::size_t kept_with = 0, kept_without = 0;
+  for (std::size_t k = 1; k < frames.size(); ++k) {
+    with.update(frames[k], h);
+    without.update(frames[k]);
+    for (const Track& t : with.tracks()) kept_with += t.age > 0;
+    for (const Track& t : without.tracks()) kept_without += t.age > 0;
+  }
+  EXPECT_GT(kept_with, 4 * kept_without + 20);
+}
+
+TEST(Tracker, BadInputIsAClearError) {
+  Tracker tracker;
+  EXPECT_THROW(tracker.update(cv::Mat()), Error);
+  const cv::Mat a = test::make_image(64, 48, test::Texture::Natural, 1);
+  tracker.update(a);
+  EXPECT_THROW(tracker.update(test::make_image(65, 48, test::Texture::Natural, 1)), Error);
+  EXPECT_THROW(tracker.update(a, cv::Matx33d(NAN, 0, 0, 0, 1, 0, 0, 0, 1)), Error);
+  const std::vector<cv::Point2d> none;
+  if (!tracker.tracks().empty()) {
+    EXPECT_THROW(tracker.update(a, none), Error);
+  }
+  TrackerOptions bad;
+  bad.max_history = 0;
+  EXPECT_THROW(Tracker{bad}, Error);
+}
+
 }  // namespace
 }  // namespace sightline

@@ -11,6 +11,8 @@
 #include <opencv2/core.hpp>
 
 #include "sightline/backend.hpp"
+#include "sightline/features.hpp"
+#include "sightline/harris.hpp"
 
 namespace sightline {
 
@@ -74,5 +76,59 @@ struct TrackResult {
 // displacement is that window's, so sub-pixel positions carry over.
 std::vector<TrackResult> track(const cv::Mat& prev, const cv::Mat& curr, std::span<const cv::Point2d> points,
                                std::span<const cv::Point2d> predicted = {}, const TrackOptions& options = {});
+
+// One feature followed across frames.
+struct Track {
+  int id = 0;                         // unique within a Tracker, increasing
+  std::vector<cv::Point2d> history;   // positions, oldest first (at most max_history of them)
+  cv::Mat window;                     // the w x w window (CV_8UC1) searched for in the next frame
+  int age = 0;                        // frames it has been tracked through (0 when just found)
+  float score = 0;                    // correlation score of the last match (0 when just found)
+  cv::Point2d position() const { return history.back(); }
+};
+
+// A track that ended in the last update, and why.
+struct LostTrack {
+  Track track;
+  TrackStatus status;
+};
+
+struct TrackerOptions {
+  TrackOptions tracking;               // template size, search radius, checks, sub-pixel method, backend
+  HarrisOptions harris;                // the response new features are selected from
+  FeatureOptions features;             // selection of new features (max_features is ignored)
+  int target_count = 150;              // top up with new features when fewer tracks remain
+  int max_history = 64;                // positions kept per track (>= 1)
+};
+
+// Follows features frame to frame: tracks the live set, drops lost ones with their status, and tops
+// the set up with new features away from existing tracks when it falls under the target count.
+class Tracker {
+ public:
+  explicit Tracker(TrackerOptions options = {});
+
+  // The next frame (CV_8UC1, the size of the first). The prediction of each live track's position
+  // is its position mapped by `homography` (previous-frame pixels to this frame's, e.g. the
+  // rotation-only K R K^-1 while the vehicle banks), or its position when none is given.
+  const std::vector<Track>& update(const cv::Mat& frame, const std::optional<cv::Matx33d>& homography = std::nullopt);
+  // The same with an explicit prediction per live track, in the order of tracks().
+  const std::vector<Track>& update(const cv::Mat& frame, std::span<const cv::Point2d> predicted);
+
+  const std::vector<Track>& tracks() const noexcept { return tracks_; }
+  const std::vector<LostTrack>& lost() const noexcept { return lost_; }  // in the last update
+  const TrackerOptions& options() const noexcept { return options_; }
+  void reset();
+
+ private:
+  const std::vector<Track>& advance(const cv::Mat& frame, std::span<const cv::Point2d> predicted);
+  void top_up(const cv::Mat& frame);
+  void refresh_windows(const cv::Mat& frame);
+
+  TrackerOptions options_;
+  cv::Mat previous_;
+  std::vector<Track> tracks_;
+  std::vector<LostTrack> lost_;
+  int next_id_ = 0;
+};
 
 }  // namespace sightline

@@ -1,0 +1,120 @@
+#include <algorithm>
+#include <cmath>
+#include <string>
+
+#include "sightline/tracking.hpp"
+#include "sightline/types.hpp"
+
+namespace sightline {
+
+Tracker::Tracker(TrackerOptions options) : options_(std::move(options)) {
+  if (options_.target_count < 0)
+    throw Error("Tracker: target_count must be >= 0, got " + std::to_string(options_.target_count));
+  if (options_.max_history < 1)
+    throw Error("Tracker: max_history must be >= 1, got " + std::to_string(options_.max_history));
+}
+
+void Tracker::reset() {
+  previous_.release();
+  tracks_.clear();
+  lost_.clear();
+}
+
+const std::vector<Track>& Tracker::update(const cv::Mat& frame, const std::optional<cv::Matx33d>& homography) {
+  std::vector<cv::Point2d> predicted;
+  if (homography) {
+    const cv::Matx33d& h = *homography;
+    for (int i = 0; i < 9; ++i)
+      if (!std::isfinite(h.val[i])) throw Error("Tracker::update: homography has a non-finite element");
+    predicted.reserve(tracks_.size());
+    for (const Track& t : tracks_) {
+      const cv::Vec3d p = h * cv::Vec3d(t.position().x, t.position().y, 1.0);
+      // A point mapped to or behind infinity cannot be predicted: keep it where it was (the
+      // tracker then reports whatever the search finds there).
+      predicted.push_back(p[2] > 1e-12 ? cv::Point2d(p[0] / p[2], p[1] / p[2]) : t.position());
+    }
+  }
+  return advance(frame, predicted);
+}
+
+const std::vector<Track>& Tracker::update(const cv::Mat& frame, std::span<const cv::Point2d> predicted) {
+  if (predicted.size() != tracks_.size()) {
+    throw Error("Tracker::update: predicted has " + std::to_string(predicted.size()) + " positions for " +
+                std::to_string(tracks_.size()) + " tracks");
+  }
+  return advance(frame, predicted);
+}
+
+const std::vector<Track>& Tracker::advance(const cv::Mat& frame, std::span<const cv::Point2d> predicted) {
+  if (frame.empty()) throw Error("Tracker::update: frame is empty");
+  if (frame.type() != CV_8UC1)
+    throw Error("Tracker::update: frame must be CV_8UC1, got " + cv::typeToString(frame.type()));
+  if (!previous_.empty() && frame.size() != previous_.size()) {
+    throw Error("Tracker::update: frame is " + std::to_string(frame.cols) + "x" + std::to_string(frame.rows) +
+                ", the earlier frames " + std::to_string(previous_.cols) + "x" + std::to_string(previous_.rows));
+  }
+  lost_.clear();
+  if (!previous_.empty() && !tracks_.empty()) {
+    std::vector<cv::Point2d> points;
+    points.reserve(tracks_.size());
+    for (const Track& t : tracks_) points.push_back(t.position());
+    const std::vector<TrackResult> results = track(previous_, frame, points, predicted, options_.tracking);
+    std::vector<Track> alive;
+    alive.reserve(tracks_.size());
+    for (std::size_t i = 0; i < tracks_.size(); ++i) {
+      Track& t = tracks_[i];
+      if (!results[i].ok()) {
+        lost_.push_back({std::move(t), results[i].status});
+        continue;
+      }
+      t.history.push_back(results[i].point);
+      if (static_cast<int>(t.history.size()) > options_.max_history) t.history.erase(t.history.begin());
+      ++t.age;
+      t.score = results[i].score;
+      alive.push_back(std::move(t));
+    }
+    tracks_ = std::move(alive);
+  }
+  if (static_cast<int>(tracks_.size()) < options_.target_count) top_up(frame);
+  previous_ = frame.clone();
+  refresh_windows(previous_);
+  return tracks_;
+}
+
+void Tracker::top_up(const cv::Mat& frame) {
+  HarrisOptions h = options_.harris;
+  h.backend = options_.tracking.backend;
+  FeatureOptions f = options_.features;
+  const int wanted = options_.target_count - static_cast<int>(tracks_.size());
+  // Ask for more than needed: some candidates fall beside existing tracks and are skipped.
+  f.max_features = wanted + static_cast<int>(tracks_.size());
+  const std::vector<Feature> candidates = select_features(harris(frame, h), f);
+  int added = 0;
+  for (const Feature& c : candidates) {
+    if (added == wanted) break;
+    const bool beside = std::any_of(tracks_.begin(), tracks_.end(), [&](const Track& t) {
+      return std::max(std::abs(t.position().x - c.x), std::abs(t.position().y - c.y)) <= f.min_distance;
+    });
+    if (beside) continue;
+    Track t;
+    t.id = next_id_++;
+    t.history.emplace_back(c.x, c.y);
+    tracks_.push_back(std::move(t));
+    ++added;
+  }
+}
+
+void Tracker::refresh_windows(const cv::Mat& frame) {
+  const int w = options_.tracking.template_size, half = w / 2;
+  for (Track& t : tracks_) {
+    const cv::Point c(cvRound(t.position().x), cvRound(t.position().y));
+    const cv::Rect r(c.x - half, c.y - half, w, w);
+    if ((r & cv::Rect(0, 0, frame.cols, frame.rows)) == r) {
+      t.window = frame(r).clone();
+    } else {
+      t.window.release();  // the next update reports it out of the image
+    }
+  }
+}
+
+}  // namespace sightline
