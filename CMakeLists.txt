@@ -30,7 +30,7 @@ include(GNUInstallDirs)
 # Installed programs and modules find libsightline beside them.
 set(CMAKE_INSTALL_RPATH "$ORIGIN/../${CMAKE_INSTALL_LIBDIR}")
 
-find_package(OpenCV 4.5 REQUIRED COMPONENTS core imgproc imgcodecs)
+find_package(OpenCV 4.5 REQUIRED COMPONENTS core imgproc imgcodecs calib3d)
 find_package(Eigen3 3.3 REQUIRED NO_MODULE)
 find_package(HWY 1.0 REQUIRED)
 find_package(TBB REQUIRED)

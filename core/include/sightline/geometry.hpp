@@ -1,0 +1,101 @@
+// Camera, gimbal and vehicle frames (DESIGN.md "Frames and units"), rays through pixels, and the
+// localisation of a feature from its rays (reference paper, II.E, eqs. 7-12, and beyond it, N rays).
+//
+// Metres, radians. Inertial frame north-east-down (NED). Body attitude yaw psi, pitch theta, roll
+// phi (Z-Y-X): R_body_to_ned = Rz(psi) Ry(theta) Rx(phi). Gimbal azimuth (about body z, positive to
+// the right) then elevation (about the gimbal's y, positive up): R_gimbal_to_body = Rz(az) Ry(el).
+// The gimbal frame has x along the optical axis, y right, z down; the camera frame has x right,
+// y down, z along the optical axis (Beard & McLain, Small Unmanned Aircraft, ch. 2 and 13).
+#pragma once
+
+#include <optional>
+#include <span>
+#include <string_view>
+#include <vector>
+
+#include <Eigen/Core>
+#include <Eigen/Geometry>
+#include <opencv2/core.hpp>
+
+namespace sightline {
+
+// Pinhole intrinsics with OpenCV's distortion model (k1 k2 p1 p2 [k3 [k4 k5 k6]]).
+struct Camera {
+  double fx = 0, fy = 0, cx = 0, cy = 0;
+  int width = 0, height = 0;
+  std::vector<double> distortion;  // empty, 4, 5 or 8 coefficients
+
+  // A distortion-free camera with the given horizontal field of view, principal point at the centre.
+  static Camera from_fov(int width, int height, double horizontal_fov);
+  cv::Matx33d matrix() const;
+  void validate() const;  // throws Error naming the bad field
+};
+
+struct Gimbal {
+  double azimuth = 0, elevation = 0;           // radians
+  Eigen::Vector3d offset = Eigen::Vector3d::Zero();  // camera centre in the body frame, metres
+};
+
+struct Pose {
+  Eigen::Vector3d position = Eigen::Vector3d::Zero();  // NED, metres
+  double yaw = 0, pitch = 0, roll = 0;                  // radians
+};
+
+Eigen::Matrix3d body_to_ned(const Pose& pose);
+Eigen::Matrix3d gimbal_to_body(const Gimbal& gimbal);
+Eigen::Matrix3d camera_to_gimbal();
+// The camera's orientation and centre in the inertial frame.
+Eigen::Matrix3d camera_to_ned(const Pose& pose, const Gimbal& gimbal);
+Eigen::Vector3d camera_centre(const Pose& pose, const Gimbal& gimbal);
+
+struct Ray {
+  Eigen::Vector3d origin;     // the camera centre, NED
+  Eigen::Vector3d direction;  // unit vector through the undistorted pixel, NED
+};
+
+// The ray through pixel (u, v); the pixel is undistorted with OpenCV (iterated to 1e-12).
+Ray pixel_to_ray(const Camera& camera, const Pose& pose, const Gimbal& gimbal, cv::Point2d pixel);
+std::vector<Ray> pixels_to_rays(const Camera& camera, const Pose& pose, const Gimbal& gimbal,
+                                std::span<const cv::Point2d> pixels);
+
+// The pixel a point projects to (with distortion), or nullopt when it lies behind the camera.
+std::optional<cv::Point2d> project(const Camera& camera, const Pose& pose, const Gimbal& gimbal,
+                                   const Eigen::Vector3d& point);
+std::vector<std::optional<cv::Point2d>> project(const Camera& camera, const Pose& pose, const Gimbal& gimbal,
+                                                std::span<const Eigen::Vector3d> points);
+
+// The rotation-only homography K R K^-1 that maps pixels of the first pose's image to the second's
+// for points at infinity (distortion ignored): the tracker's search prediction while the vehicle turns.
+cv::Matx33d rotation_homography(const Camera& camera, const Pose& from, const Pose& to, const Gimbal& gimbal);
+
+// Why a feature could not be localised.
+enum class RayStatus : std::uint8_t { Ok, Parallel, BehindCamera, NonFinite };
+std::string_view ray_status_name(RayStatus status) noexcept;
+
+// The closest points of two rays (eqs. 7-12): k1, k2 minimise |p1 + k1 v1 - (p2 + k2 v2)|^2, the
+// estimate is the midpoint, the gap the distance between the two points.
+struct RayIntersection {
+  RayStatus status = RayStatus::Ok;
+  Eigen::Vector3d point = Eigen::Vector3d::Zero();  // the midpoint
+  double gap = 0;
+  double k1 = 0, k2 = 0;
+};
+// min_angle: rays closer to parallel than this (radians) give RayStatus::Parallel.
+RayIntersection closest_points(const Ray& a, const Ray& b, double min_angle = 1e-4);
+// The same, throwing Error (a ValueError in Python) on parallel, behind-camera or non-finite rays.
+RayIntersection intersect_rays(const Eigen::Vector3d& p1, const Eigen::Vector3d& v1, const Eigen::Vector3d& p2,
+                               const Eigen::Vector3d& v2, double min_angle = 1e-4);
+
+// Beyond the paper: the least-squares point closest to all of a feature's rays, weighted by the
+// angular pixel noise at each ray's range, with its covariance
+//   C = (sum_i w_i (I - v_i v_i^T))^-1,   w_i = 1 / (range_i * sigma_angle)^2,
+// where sigma_angle = pixel_sigma / focal length. One reweighting pass uses the ranges of the
+// unweighted solution. Fails (status) for fewer than two rays, near-parallel sets, points behind.
+struct Triangulation {
+  RayStatus status = RayStatus::Ok;
+  Eigen::Vector3d point = Eigen::Vector3d::Zero();
+  Eigen::Matrix3d covariance = Eigen::Matrix3d::Zero();
+};
+Triangulation triangulate(std::span<const Ray> rays, double sigma_angle = 1e-3, double min_angle = 1e-4);
+
+}  // namespace sightline
