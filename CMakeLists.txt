@@ -35,6 +35,7 @@ find_package(Eigen3 3.3 REQUIRED NO_MODULE)
 find_package(HWY 1.0 REQUIRED)
 find_package(TBB REQUIRED)
 find_package(embree 3 REQUIRED)
+find_package(tinyobjloader REQUIRED)
 find_package(Threads REQUIRED)
 
 # Bit-exactness across backends (DESIGN.md): no floating-point contraction anywhere a kernel lives.

@@ -1,6 +1,6 @@
 # libsightline: the public API, the backend registry and the pipeline, with the kernels linked in.
 set(SIGHTLINE_CORE_SOURCES src/backend.cpp src/parallel.cpp src/harris.cpp src/io.cpp
-    src/geometry/geometry.cpp
+    src/geometry/geometry.cpp src/mapping/clustering.cpp src/mapping/cylinders.cpp src/mapping/terrain.cpp
     src/tracking/correlation.cpp src/tracking/features.cpp src/tracking/subpixel.cpp src/tracking/track.cpp src/tracking/tracker.cpp)
 if(SIGHTLINE_OPENCL)
   list(APPEND SIGHTLINE_CORE_SOURCES src/opencl/runtime.cpp src/opencl/harris_opencl.cpp src/opencl/correlation_opencl.cpp
@@ -17,7 +17,7 @@ target_include_directories(sightline
   PRIVATE ${PROJECT_SOURCE_DIR} ${CMAKE_CURRENT_SOURCE_DIR}/src)
 # OpenCV's headers warn under C++20 (deprecated enum arithmetic); treat them as system headers.
 target_include_directories(sightline SYSTEM PUBLIC ${OpenCV_INCLUDE_DIRS})
-target_link_libraries(sightline PUBLIC ${OpenCV_LIBS} Eigen3::Eigen PRIVATE hwy::hwy TBB::tbb Threads::Threads)
+target_link_libraries(sightline PUBLIC ${OpenCV_LIBS} Eigen3::Eigen PRIVATE hwy::hwy TBB::tbb embree tinyobjloader::tinyobjloader Threads::Threads)
 if(SIGHTLINE_OPENCL)
   target_compile_definitions(sightline PRIVATE SIGHTLINE_HAVE_OPENCL CL_TARGET_OPENCL_VERSION=120)
 endif()
