@@ -18,7 +18,8 @@ add_executable(sightline_tests
   cpp/correlation_test.cpp
   cpp/tracking_test.cpp
   cpp/geometry_test.cpp
-  cpp/mapping_test.cpp)
+  cpp/mapping_test.cpp
+  cpp/guidance_test.cpp)
 target_include_directories(sightline_tests PRIVATE ${PROJECT_SOURCE_DIR} ${PROJECT_SOURCE_DIR}/core/src ${CMAKE_CURRENT_SOURCE_DIR}/cpp)
 target_link_libraries(sightline_tests PRIVATE sightline GTest::gtest GTest::gtest_main)
 # The test computes float64 oracles; keep its arithmetic literal too.
