@@ -27,7 +27,7 @@ Linkage parse_linkage(std::string_view name);  // "single", "complete", "average
 // min_size get -1 (the paper's wrong correlations fall away here).
 // Single linkage runs in O(n log n) expected time (a grid of threshold-sized cells); complete and
 // average use the nearest-neighbour chain on a distance matrix: O(n^2) time and memory, at most
-// 10000 points.
+// 6000 points.
 std::vector<int> cluster(std::span<const Eigen::Vector3d> points, double threshold, Linkage linkage = Linkage::Single,
                          int min_size = 1);
 

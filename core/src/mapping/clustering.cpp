@@ -15,6 +15,9 @@
 namespace sightline {
 namespace {
 
+// Complete and average linkage keep n (n - 1) / 2 distances: 6000 points take 144 MB.
+constexpr std::size_t kMaxChainPoints = 6000;
+
 // Euclidean distance in scipy's order of operations (pdist "euclidean": sqrt of the summed squares).
 double distance(const Eigen::Vector3d& a, const Eigen::Vector3d& b) {
   const double dx = a.x() - b.x(), dy = a.y() - b.y(), dz = a.z() - b.z();
@@ -80,9 +83,15 @@ void single_linkage(std::span<const Eigen::Vector3d> points, double t, DisjointS
 // with Lance-Williams updates; every merge of height <= t is applied to the sets.
 void chain_linkage(std::span<const Eigen::Vector3d> points, double t, Linkage linkage, DisjointSets& sets) {
   const std::size_t n = points.size();
-  std::vector<double> d(n * n);
-  for (std::size_t i = 0; i < n; ++i)
-    for (std::size_t j = 0; j < n; ++j) d[i * n + j] = i == j ? 0.0 : distance(points[i], points[j]);
+  if (n < 2) return;
+  // The condensed (strictly lower-triangular) distance matrix: n (n - 1) / 2 doubles.
+  std::vector<double> d(n * (n - 1) / 2);
+  const auto at = [&](std::size_t i, std::size_t j) -> double& {
+    if (i < j) std::swap(i, j);
+    return d[i * (i - 1) / 2 + j];
+  };
+  for (std::size_t i = 1; i < n; ++i)
+    for (std::size_t j = 0; j < i; ++j) at(i, j) = distance(points[i], points[j]);
   std::vector<int> size(n, 1);
   std::vector<bool> active(n, true);
   std::vector<int> member(n);  // a representative point of each active cluster, for the sets
@@ -104,11 +113,11 @@ void chain_linkage(std::span<const Eigen::Vector3d> points, double t, Linkage li
       double best = std::numeric_limits<double>::infinity();
       if (prev >= 0) {  // prefer the previous element on ties, so the chain terminates
         y = prev;
-        best = d[static_cast<std::size_t>(x) * n + prev];
+        best = at(x, prev);
       }
       for (std::size_t i = 0; i < n; ++i) {
         if (!active[i] || static_cast<int>(i) == x) continue;
-        const double v = d[static_cast<std::size_t>(x) * n + i];
+        const double v = at(x, i);
         if (v < best) {
           best = v;
           y = static_cast<int>(i);
@@ -121,11 +130,11 @@ void chain_linkage(std::span<const Eigen::Vector3d> points, double t, Linkage li
         if (best <= t) sets.unite(member[x], member[y]);
         for (std::size_t k = 0; k < n; ++k) {
           if (!active[k] || static_cast<int>(k) == x || static_cast<int>(k) == y) continue;
-          const double dx = d[static_cast<std::size_t>(x) * n + k], dy = d[static_cast<std::size_t>(y) * n + k];
+          const double dx = at(x, k), dy = at(y, k);
           const double merged = linkage == Linkage::Complete
                                     ? std::max(dx, dy)
                                     : (size[x] * dx + size[y] * dy) / static_cast<double>(size[x] + size[y]);
-          d[static_cast<std::size_t>(y) * n + k] = d[k * n + y] = merged;
+          at(y, k) = merged;
         }
         size[y] += size[x];
         active[x] = false;
@@ -160,9 +169,9 @@ std::vector<int> cluster(std::span<const Eigen::Vector3d> points, double thresho
   if (min_size < 1) throw Error("cluster: min_size must be >= 1, got " + std::to_string(min_size));
   for (std::size_t i = 0; i < points.size(); ++i)
     if (!points[i].allFinite()) throw Error("cluster: point " + std::to_string(i) + " is not finite");
-  if (linkage != Linkage::Single && points.size() > 10000) {
+  if (linkage != Linkage::Single && points.size() > kMaxChainPoints) {
     throw Error("cluster: " + std::string(linkage_name(linkage)) + " linkage needs O(n^2) memory and takes at most " +
-                "10000 points, got " + std::to_string(points.size()) + " (single linkage has no such limit)");
+                std::to_string(kMaxChainPoints) + " points, got " + std::to_string(points.size()) + " (single linkage has no such limit)");
   }
   const std::size_t n = points.size();
   DisjointSets sets(n);
