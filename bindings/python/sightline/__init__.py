@@ -5,6 +5,11 @@ The compiled core lives in ``sightline._sightline``; this package re-exports it.
 (OpenCV's OpenCL device); "auto" picks OpenCL on a GPU, else SIMD. Every backend returns the same
 bits.
 
+Tracking (reference paper, II.C-D): ``select_features`` picks spread-out corners of a ``harris``
+response, ``correlation_surface(s)`` scores templates against a search area (eq. 3), ``track``
+follows points into the next frame with sub-pixel peaks and the paper's checks (``TrackResults``,
+``TrackStatus``), and ``Tracker`` keeps tracks (``Track``, ``LostTrack``) across frames.
+
 ``sightline.cv2compat`` holds drop-in replacements for OpenCV functions; it imports ``cv2`` and is
 loaded on first use (``import sightline.cv2compat`` or ``sightline.cv2compat``).
 
@@ -16,32 +21,50 @@ does not work on this machine; TypeError for arrays of the wrong dtype or dimens
 from ._sightline import (
     BackendUnavailableError,
     Error,
+    LostTrack,
+    Track,
+    Tracker,
+    TrackResults,
+    TrackStatus,
     __version__,
     backends,
+    correlation_surface,
+    correlation_surfaces,
     harris,
     num_threads,
     opencl_device,
     opencl_unavailable_reason,
+    select_features,
     set_num_threads,
     set_simd_target,
     simd_target,
     simd_targets,
+    track,
 )
 
 __all__ = [
     "BackendUnavailableError",
     "Error",
+    "LostTrack",
+    "Track",
+    "TrackResults",
+    "TrackStatus",
+    "Tracker",
     "__version__",
     "backends",
+    "correlation_surface",
+    "correlation_surfaces",
     "cv2compat",
     "harris",
     "num_threads",
     "opencl_device",
     "opencl_unavailable_reason",
+    "select_features",
     "set_num_threads",
     "set_simd_target",
     "simd_target",
     "simd_targets",
+    "track",
 ]
 
 

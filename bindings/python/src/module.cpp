@@ -36,4 +36,5 @@ PYBIND11_MODULE(_sightline, m) {
 
   sightline::python::bind_backend(m);
   sightline::python::bind_harris(m);
+  sightline::python::bind_tracking(m);
 }

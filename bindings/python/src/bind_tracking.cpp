@@ -1,0 +1,881 @@
+// sightline.select_features, correlation_surface(s), track and Tracker: numpy in, numpy out.
+//
+// Frames and responses are viewed in place (a cv::Mat header over the numpy buffer), as in
+// bind_harris.cpp: layouts that no header describes are a ValueError, never a silent copy. Small
+// inputs (points, a homography) are converted. The GIL is released while the library computes.
+#include <climits>
+#include <cmath>
+#include <cstdint>
+#include <cstring>
+#include <memory>
+#include <mutex>
+#include <optional>
+#include <span>
+#include <stdexcept>
+#include <string>
+#include <string_view>
+#include <utility>
+#include <vector>
+
+#include <pybind11/numpy.h>
+#include <pybind11/pybind11.h>
+#include <pybind11/stl.h>
+
+#include "bindings.hpp"
+#include "sightline/backend.hpp"
+#include "sightline/features.hpp"
+#include "sightline/harris.hpp"
+#include "sightline/tracking.hpp"
+#include "sightline/types.hpp"
+
+namespace py = pybind11;
+
+namespace sightline::python {
+namespace {
+
+// Argument conversion. `who` is the Python call ("track", "Tracker.update"), `what` the argument;
+// every message starts "who: what ...".
+
+std::string type_name(const py::handle& obj) {
+  return py::str(py::type::handle_of(obj).attr("__name__")).cast<std::string>();
+}
+
+std::string repr_of(const py::handle& obj) { return py::repr(obj).cast<std::string>(); }
+
+std::string describe_array(const py::array& a) {
+  return py::str(a.dtype()).cast<std::string>() + " with shape " +
+         py::str(a.attr("shape")).cast<std::string>();
+}
+
+// What an argument is, for a message: an array's dtype and shape, otherwise its type.
+std::string describe(const py::handle& obj) {
+  if (py::isinstance<py::array>(obj)) return describe_array(py::reinterpret_borrow<py::array>(obj));
+  return type_name(obj);
+}
+
+// An Error from the library with its caller's name ("track: ", "Tracker::update: ") replaced by
+// `who`; a message without one ("backend 'gpu' is not one of: ...") is prefixed.
+Error renamed(const Error& e, std::string_view who) {
+  std::string message = e.what();
+  const std::size_t colon = message.find(": ");
+  if (colon != std::string::npos && message.find(' ') > colon) message.erase(0, colon + 2);
+  return Error(std::string(who) + ": " + message);
+}
+
+// A header over a 2-D numpy array of `item`-byte elements, or a ValueError naming the argument when
+// no (pointer, row step) view describes its layout. The header does not own the memory: the caller
+// keeps the array alive.
+cv::Mat header_of(const py::array& a, int cv_type, const std::string& who, const char* what) {
+  const std::size_t item = static_cast<std::size_t>(a.itemsize());
+  const std::string name = who + ": " + what;
+  const std::string strides = py::str(a.attr("strides")).cast<std::string>();
+  const std::string copy_hint =
+      "; pass numpy.ascontiguousarray(" + std::string(what) + ") to copy it";
+  if (a.shape(0) > INT_MAX || a.shape(1) > INT_MAX)
+    throw Error(name + " is too large, got " + describe_array(a));
+  const int rows = static_cast<int>(a.shape(0)), cols = static_cast<int>(a.shape(1));
+  const auto row_bytes = static_cast<py::ssize_t>(cols * item);
+  if (cols > 1 && a.strides(1) != static_cast<py::ssize_t>(item)) {
+    throw Error(name + " must have unit column stride (strides[1] == itemsize == " +
+                std::to_string(item) + "), got strides " + strides + copy_hint);
+  }
+  if (rows > 1 && a.strides(0) < row_bytes) {
+    throw Error(name + " rows must have a positive stride of at least " +
+                std::to_string(row_bytes) +
+                " bytes (no reversed or overlapping rows), got strides " + strides + copy_hint);
+  }
+  // A single row's stride is irrelevant (numpy may report anything there).
+  const py::ssize_t step = rows > 1 ? a.strides(0) : row_bytes;
+  if (reinterpret_cast<std::uintptr_t>(a.data()) % item != 0 ||
+      step % static_cast<py::ssize_t>(item) != 0) {
+    throw Error(name + " must be aligned to its " + std::to_string(item) +
+                "-byte elements, got strides " + strides + copy_hint);
+  }
+  return cv::Mat(rows, cols, cv_type, const_cast<void*>(a.data()), static_cast<std::size_t>(step));
+}
+
+// A numpy frame and the header that views it.
+struct Frame {
+  py::array array;
+  cv::Mat mat;
+};
+
+Frame frame_of(const py::object& obj, const std::string& who, const char* what) {
+  const std::string name = who + ": " + what;
+  if (!py::isinstance<py::array>(obj))
+    throw py::type_error(name + " must be a 2-D uint8 numpy array, got " + type_name(obj));
+  Frame f{py::reinterpret_borrow<py::array>(obj), {}};
+  if (f.array.ndim() != 2 || !py::isinstance<py::array_t<std::uint8_t>>(f.array)) {
+    throw py::type_error(name + " must be a 2-D uint8 array, got " + describe_array(f.array));
+  }
+  if (f.array.size() == 0) throw Error(name + " is empty, got " + describe_array(f.array));
+  f.mat = header_of(f.array, CV_8UC1, who, what);
+  return f;
+}
+
+// The library's concrete backend for `name`; an unavailable one is a BackendUnavailable.
+Backend resolved_backend(const std::string& name, const std::string& who) {
+  const Backend requested = [&] {
+    try {
+      return parse_backend(name);
+    } catch (const Error& e) {
+      throw renamed(e, who);
+    }
+  }();
+  try {
+    return resolve_backend(requested);
+  } catch (const Error& e) {
+    throw BackendUnavailable(who + ": " + e.what());
+  }
+}
+
+SubpixelMethod parse_subpixel(const std::string& name, const std::string& who) {
+  if (name == "refined") return SubpixelMethod::Refined;
+  if (name == "biquadratic") return SubpixelMethod::Biquadratic;
+  throw Error(who + ": subpixel must be \"refined\" or \"biquadratic\", got \"" + name + "\"");
+}
+
+// A sequence (not a string) of `count` items, else a TypeError that says what was wanted.
+py::sequence sequence_of(const py::object& obj, std::size_t count, const std::string& wanted) {
+  if (!py::isinstance<py::sequence>(obj) || py::isinstance<py::str>(obj) ||
+      py::isinstance<py::bytes>(obj) || py::len(obj) != count) {
+    throw py::type_error(wanted + repr_of(obj));
+  }
+  return obj.cast<py::sequence>();
+}
+
+// Integers by __index__ only (2.5 is not a pixel); values must fit in an int.
+std::vector<int> ints_of(const py::object& obj, std::size_t count, const std::string& wanted,
+                         const std::string& too_large) {
+  const py::sequence seq = sequence_of(obj, count, wanted);
+  std::vector<int> v(count);
+  for (std::size_t i = 0; i < count; ++i) {
+    const py::object item = seq[i];
+    PyObject* index = PyNumber_Index(item.ptr());
+    if (index == nullptr) {
+      PyErr_Clear();
+      throw py::type_error(wanted + repr_of(obj));
+    }
+    const long long value = PyLong_AsLongLong(index);
+    Py_DECREF(index);
+    const bool overflow = value == -1 && PyErr_Occurred();
+    if (overflow) PyErr_Clear();
+    if (overflow || value < INT_MIN || value > INT_MAX) throw Error(too_large + repr_of(obj));
+    v[i] = static_cast<int>(value);
+  }
+  return v;
+}
+
+std::optional<Rect> roi_of(const py::object& roi, const std::string& who) {
+  if (roi.is_none()) return std::nullopt;
+  const std::vector<int> v = ints_of(
+      roi, 4, who + ": roi must be None or a sequence (x, y, width, height) of 4 ints, got ",
+      who + ": roi values must fit in an int, got ");
+  return Rect{v[0], v[1], v[2], v[3]};
+}
+
+cv::Point int_pair_of(const py::object& obj, const std::string& who, const char* what) {
+  const std::string name = who + ": " + what;
+  const std::vector<int> v = ints_of(obj, 2, name + " must be None or a pair (x, y) of ints, got ",
+                                     name + " values must fit in an int, got ");
+  return {v[0], v[1]};
+}
+
+// A pair of real numbers (anything with __float__ or __index__, not a string).
+cv::Point2d real_pair_of(const py::object& obj, const std::string& who, const char* what) {
+  const std::string wanted = who + ": " + what + " must be None or a pair (x, y) of numbers, got ";
+  const py::sequence seq = sequence_of(obj, 2, wanted);
+  double v[2];
+  for (int i = 0; i < 2; ++i) {
+    const py::object item = seq[i];
+    v[i] = PyFloat_AsDouble(item.ptr());
+    if (v[i] == -1.0 && PyErr_Occurred()) {
+      PyErr_Clear();
+      throw py::type_error(wanted + repr_of(obj));
+    }
+  }
+  return {v[0], v[1]};
+}
+
+// An array-like of numbers as a numpy array (lists welcome), else a TypeError. `integers`: only
+// integer dtypes (pixel positions), else any real one.
+py::array numbers_of(const py::object& obj, bool integers, const std::string& name,
+                     const std::string& wanted) {
+  py::object a;
+  if (py::isinstance<py::array>(obj)) {
+    a = obj;
+  } else if (!obj.is_none() && !py::isinstance<py::str>(obj) && !py::isinstance<py::bytes>(obj)) {
+    a = py::array::ensure(obj);  // a null handle when numpy cannot read it (ragged lists)
+  }
+  if (!a) throw py::type_error(name + " must be " + wanted + ", got " + type_name(obj));
+  py::array array = py::reinterpret_borrow<py::array>(a);
+  const char kind = array.dtype().kind();
+  if (!(kind == 'i' || kind == 'u' || (!integers && kind == 'f'))) {
+    throw py::type_error(name + " must be " + wanted + ", got " + describe(obj) +
+                         (py::isinstance<py::array>(obj) ? "" : " of " + describe_array(array)));
+  }
+  return array;
+}
+
+// (N, 2) rows of an array; an empty array of any shape counts as N = 0.
+py::ssize_t rows_of_pairs(const py::array& a, const std::string& name) {
+  if (a.size() == 0) return 0;
+  if (a.ndim() != 2 || a.shape(1) != 2)
+    throw Error(name + " must have shape (N, 2), got " + describe_array(a));
+  return a.shape(0);
+}
+
+// An (N, 2) array-like of real numbers: sub-pixel positions.
+std::vector<cv::Point2d> points_of(const py::object& obj, const std::string& who,
+                                   const char* what) {
+  const std::string name = who + ": " + what;
+  const py::array raw = numbers_of(obj, false, name, "an (N, 2) array-like of numbers");
+  const py::ssize_t n = rows_of_pairs(raw, name);
+  std::vector<cv::Point2d> points(static_cast<std::size_t>(n));
+  if (n == 0) return points;
+  const auto a = py::array_t<double, py::array::c_style | py::array::forcecast>::ensure(raw);
+  if (!a) throw py::error_already_set();
+  const double* p = a.data();
+  for (py::ssize_t i = 0; i < n; ++i)
+    points[static_cast<std::size_t>(i)] = {p[2 * i], p[2 * i + 1]};
+  return points;
+}
+
+// An (N, 2) array-like of integers: pixel positions.
+std::vector<cv::Point> pixels_of(const py::object& obj, const std::string& who, const char* what) {
+  const std::string name = who + ": " + what;
+  py::array raw;
+  // numpy reads [] as float64; an empty list is no positions whatever its dtype.
+  const bool empty_list = py::isinstance<py::list>(obj) && py::len(obj) == 0;
+  if (!empty_list) raw = numbers_of(obj, true, name, "an (N, 2) array-like of ints");
+  const py::ssize_t n = empty_list ? 0 : rows_of_pairs(raw, name);
+  std::vector<cv::Point> pixels(static_cast<std::size_t>(n));
+  if (n == 0) return pixels;
+  const auto a = py::array_t<long long, py::array::c_style | py::array::forcecast>::ensure(raw);
+  if (!a) throw py::error_already_set();
+  const long long* p = a.data();
+  for (py::ssize_t i = 0; i < 2 * n; ++i) {
+    if (p[i] < INT_MIN || p[i] > INT_MAX) {
+      throw Error(name + " values must fit in an int, got " + std::to_string(p[i]) + " in row " +
+                  std::to_string(i / 2));
+    }
+  }
+  for (py::ssize_t i = 0; i < n; ++i) {
+    pixels[static_cast<std::size_t>(i)] = {static_cast<int>(p[2 * i]),
+                                           static_cast<int>(p[2 * i + 1])};
+  }
+  return pixels;
+}
+
+cv::Matx33d homography_of(const py::object& obj, const std::string& who) {
+  const std::string name = who + ": homography";
+  const py::array raw = numbers_of(obj, false, name, "None or a 3x3 array-like of numbers");
+  if (raw.ndim() != 2 || raw.shape(0) != 3 || raw.shape(1) != 3) {
+    throw Error(name + " must have shape (3, 3), got " + describe_array(raw));
+  }
+  const auto a = py::array_t<double, py::array::c_style | py::array::forcecast>::ensure(raw);
+  if (!a) throw py::error_already_set();
+  cv::Matx33d h;
+  std::memcpy(h.val, a.data(), sizeof h.val);
+  return h;
+}
+
+// Results.
+
+// A numpy array over a library-owned cv::Mat (continuous, CV_32FC1), which it keeps alive.
+py::array float_array_owning(cv::Mat mat, std::vector<py::ssize_t> shape) {
+  if (mat.empty()) return py::array_t<float>(shape);
+  if (!mat.isContinuous() || mat.type() != CV_32FC1) {
+    throw std::logic_error("sightline: the library returned a non-continuous surface matrix");
+  }
+  auto owner = std::make_unique<cv::Mat>(std::move(mat));
+  float* data = owner->ptr<float>();
+  const py::capsule base(owner.get(), [](void* p) { delete static_cast<cv::Mat*>(p); });
+  owner.release();  // the capsule owns it now
+  return py::array_t<float>(shape, data, base);
+}
+
+// track()'s results as arrays; built with the GIL held, from the library's vector.
+struct TrackResults {
+  py::array points, ok, status, score, residual;
+
+  explicit TrackResults(const std::vector<TrackResult>& results) {
+    const auto n = static_cast<py::ssize_t>(results.size());
+    py::array_t<double> p({n, py::ssize_t{2}});
+    py::array_t<bool> k(n);
+    py::array_t<std::uint8_t> s(n);
+    py::array_t<float> c(n);
+    py::array_t<double> r(n);
+    double* pp = p.mutable_data();
+    bool* kp = k.mutable_data();
+    std::uint8_t* sp = s.mutable_data();
+    float* cp = c.mutable_data();
+    double* rp = r.mutable_data();
+    for (py::ssize_t i = 0; i < n; ++i) {
+      const TrackResult& t = results[static_cast<std::size_t>(i)];
+      pp[2 * i] = t.point.x;
+      pp[2 * i + 1] = t.point.y;
+      kp[i] = t.ok();
+      sp[i] = static_cast<std::uint8_t>(t.status);
+      cp[i] = t.score;
+      rp[i] = t.residual;
+    }
+    points = std::move(p);
+    ok = std::move(k);
+    status = std::move(s);
+    score = std::move(c);
+    residual = std::move(r);
+  }
+
+  std::vector<std::string> status_names() const {
+    const auto codes = py::array_t<std::uint8_t>::ensure(status);
+    std::vector<std::string> names;
+    names.reserve(static_cast<std::size_t>(codes.size()));
+    for (py::ssize_t i = 0; i < codes.size(); ++i) {
+      names.emplace_back(status_name(static_cast<TrackStatus>(codes.data()[i])));
+    }
+    return names;
+  }
+};
+
+py::array history_of(const Track& t) {
+  py::array_t<double> h({static_cast<py::ssize_t>(t.history.size()), py::ssize_t{2}});
+  double* p = h.mutable_data();
+  for (std::size_t i = 0; i < t.history.size(); ++i) {
+    p[2 * i] = t.history[i].x;
+    p[2 * i + 1] = t.history[i].y;
+  }
+  return h;
+}
+
+py::object window_of(const Track& t) {
+  if (t.window.empty()) return py::none();
+  py::array_t<std::uint8_t> w(
+      {static_cast<py::ssize_t>(t.window.rows), static_cast<py::ssize_t>(t.window.cols)});
+  for (int y = 0; y < t.window.rows; ++y) {
+    std::memcpy(w.mutable_data(y, 0), t.window.ptr<std::uint8_t>(y),
+                static_cast<std::size_t>(t.window.cols));
+  }
+  return w;
+}
+
+std::string track_repr(const Track& t) {
+  return "Track(id=" + std::to_string(t.id) + ", position=" +
+         py::repr(py::make_tuple(t.position().x, t.position().y)).cast<std::string>() +
+         ", age=" + std::to_string(t.age) +
+         ", score=" + py::repr(py::float_(t.score)).cast<std::string>() + ")";
+}
+
+// The functions.
+
+py::array select_features_py(const py::object& response, int max_features, int min_distance,
+                             double min_strength, double min_relative_strength,
+                             const py::object& roi, const py::object& epipole,
+                             double epipole_weight, std::optional<int> margin) {
+  const std::string who = "select_features";
+  if (!py::isinstance<py::array>(response)) {
+    throw py::type_error(who + ": response must be a 2-D float32 numpy array, got " +
+                         type_name(response));
+  }
+  const py::array array = py::reinterpret_borrow<py::array>(response);
+  if (array.ndim() != 2 || !py::isinstance<py::array_t<float>>(array)) {
+    throw py::type_error(who + ": response must be a 2-D float32 array, got " +
+                         describe_array(array));
+  }
+  if (array.size() == 0) throw Error(who + ": response is empty, got " + describe_array(array));
+  FeatureOptions o;
+  o.max_features = max_features;
+  o.min_distance = min_distance;
+  o.min_strength = min_strength;
+  o.min_relative_strength = min_relative_strength;
+  o.roi = roi_of(roi, who);
+  if (!epipole.is_none()) o.epipole = real_pair_of(epipole, who, "epipole");
+  o.epipole_weight = epipole_weight;
+  if (margin) o.margin = *margin;
+  const cv::Mat mat = header_of(array, CV_32FC1, who, "response");
+  std::vector<Feature> features;
+  {
+    py::gil_scoped_release release;
+    features = select_features(mat, o);
+  }
+  py::array_t<double> out({static_cast<py::ssize_t>(features.size()), py::ssize_t{3}});
+  double* p = out.mutable_data();
+  for (std::size_t i = 0; i < features.size(); ++i) {
+    p[3 * i] = features[i].x;
+    p[3 * i + 1] = features[i].y;
+    p[3 * i + 2] = features[i].strength;
+  }
+  return out;
+}
+
+CorrelationOptions correlation_options(int template_size, int search_radius,
+                                       const std::string& backend, const std::string& who) {
+  CorrelationOptions o;
+  o.template_size = template_size;
+  o.search_radius = search_radius;
+  o.backend = resolved_backend(backend, who);
+  return o;
+}
+
+// The batch on the library's backend; the result is the library's own matrix, viewed, not copied.
+py::array surfaces_of(const Frame& prev, const Frame& curr, const std::vector<cv::Point>& templates,
+                      const std::vector<cv::Point>& searches, const CorrelationOptions& o,
+                      const std::string& who) {
+  cv::Mat rows;
+  try {
+    py::gil_scoped_release release;
+    correlation_surfaces(prev.mat, curr.mat, templates, searches, rows, o);
+  } catch (const Error& e) {
+    if (who == "correlation_surfaces") throw;
+    // correlation_surface: its one feature is "feature 0" to the batch; name the call instead.
+    std::string message = renamed(e, who).what();
+    const std::string feature = who + ": feature 0: ";
+    if (message.rfind(feature, 0) == 0) message = who + ": " + message.substr(feature.size());
+    throw Error(message);
+  }
+  const py::ssize_t side = 2 * o.search_radius + 1;
+  return float_array_owning(std::move(rows),
+                            {static_cast<py::ssize_t>(templates.size()), side, side});
+}
+
+py::array correlation_surfaces_py(const py::object& prev, const py::object& curr,
+                                  const py::object& templates, const py::object& searches,
+                                  int template_size, int search_radius,
+                                  const std::string& backend) {
+  const std::string who = "correlation_surfaces";
+  const Frame f1 = frame_of(prev, who, "prev"), f2 = frame_of(curr, who, "curr");
+  const std::vector<cv::Point> t = pixels_of(templates, who, "templates");
+  const std::vector<cv::Point> s = pixels_of(searches, who, "searches");
+  return surfaces_of(f1, f2, t, s, correlation_options(template_size, search_radius, backend, who),
+                     who);
+}
+
+py::array correlation_surface_py(const py::object& prev, const py::object& curr, int x, int y,
+                                 int template_size, int search_radius, const std::string& backend,
+                                 const py::object& predicted) {
+  const std::string who = "correlation_surface";
+  const Frame f1 = frame_of(prev, who, "prev"), f2 = frame_of(curr, who, "curr");
+  const cv::Point at(x, y);
+  const cv::Point search = predicted.is_none() ? at : int_pair_of(predicted, who, "predicted");
+  const py::array batch = surfaces_of(
+      f1, f2, {at}, {search}, correlation_options(template_size, search_radius, backend, who), who);
+  return batch.attr("reshape")(batch.shape(1), batch.shape(2));
+}
+
+TrackOptions track_options(int template_size, int search_radius, double min_score,
+                           double max_residual, const std::string& subpixel,
+                           const std::string& backend, const std::string& who) {
+  TrackOptions o;
+  o.template_size = template_size;
+  o.search_radius = search_radius;
+  o.min_score = min_score;
+  o.max_residual = max_residual;
+  o.subpixel = parse_subpixel(subpixel, who);
+  o.backend = resolved_backend(backend, who);
+  return o;
+}
+
+TrackResults track_py(const py::object& prev, const py::object& curr, const py::object& points,
+                      int template_size, int search_radius, const py::object& predicted,
+                      double min_score, double max_residual, const std::string& subpixel,
+                      const std::string& backend) {
+  const std::string who = "track";
+  const Frame f1 = frame_of(prev, who, "prev"), f2 = frame_of(curr, who, "curr");
+  const std::vector<cv::Point2d> p = points_of(points, who, "points");
+  const std::vector<cv::Point2d> q =
+      predicted.is_none() ? std::vector<cv::Point2d>{} : points_of(predicted, who, "predicted");
+  if (!predicted.is_none() && q.size() != p.size()) {
+    throw Error(who + ": predicted must be None or as long as points (" + std::to_string(q.size()) +
+                " and " + std::to_string(p.size()) + ")");
+  }
+  const TrackOptions o =
+      track_options(template_size, search_radius, min_score, max_residual, subpixel, backend, who);
+  std::vector<TrackResult> results;
+  {
+    py::gil_scoped_release release;
+    results = track(f1.mat, f2.mat, p, q, o);
+  }
+  return TrackResults(results);
+}
+
+// Tracker.
+
+// A Tracker that several Python threads may share: every call releases the GIL, then takes the
+// lock, and hands back copies (Track copies share their window's pixels, which the tracker never
+// overwrites: it gives each track a new window every frame).
+class PyTracker {
+ public:
+  explicit PyTracker(TrackerOptions options) : tracker_(std::move(options)) {}
+
+  template <class F>
+  auto locked(F&& f) {
+    py::gil_scoped_release release;
+    const std::lock_guard<std::mutex> lock(mutex_);
+    return f(tracker_);
+  }
+
+ private:
+  std::mutex mutex_;
+  Tracker tracker_;
+};
+
+std::unique_ptr<PyTracker> make_tracker(int template_size, int search_radius, int target_count,
+                                        int max_history, double min_score, double max_residual,
+                                        const std::string& subpixel, const std::string& backend,
+                                        int min_distance, double min_strength,
+                                        double min_relative_strength, std::optional<int> margin,
+                                        const py::object& roi, const py::object& epipole,
+                                        double epipole_weight, int block_size, double k,
+                                        const std::string& border) {
+  const std::string who = "Tracker";
+  TrackerOptions o;
+  o.tracking =
+      track_options(template_size, search_radius, min_score, max_residual, subpixel, backend, who);
+  o.target_count = target_count;
+  o.max_history = max_history;
+  o.features.min_distance = min_distance;
+  o.features.min_strength = min_strength;
+  o.features.min_relative_strength = min_relative_strength;
+  // New features must leave room for the template and the search area at the next frame.
+  o.features.margin = margin.value_or(template_size / 2 + search_radius);
+  o.features.roi = roi_of(roi, who);
+  if (!epipole.is_none()) o.features.epipole = real_pair_of(epipole, who, "epipole");
+  o.features.epipole_weight = epipole_weight;
+  o.harris.block_size = block_size;
+  o.harris.k = k;
+  try {
+    o.harris.border = parse_border(border);
+    // The library checks the options where it uses them, some only at the second frame; check them
+    // all now, on a one-pixel frame, so that a bad option fails here and names itself.
+    const cv::Mat pixel(1, 1, CV_8UC1, cv::Scalar(0));
+    track(pixel, pixel, {}, {}, o.tracking);
+    HarrisOptions harris_check = o.harris;
+    harris_check.backend = Backend::Scalar;
+    (void)harris(pixel, harris_check);
+    FeatureOptions features_check = o.features;
+    features_check.roi.reset();  // checked against the frame's size at the first update
+    (void)select_features(cv::Mat(1, 1, CV_32FC1, cv::Scalar(0)), features_check);
+    if (o.features.roi && o.features.roi->empty()) throw Error("Tracker: roi is empty");
+    return std::make_unique<PyTracker>(o);
+  } catch (const Error& e) {
+    throw renamed(e, who);
+  }
+}
+
+std::vector<Track> update_py(PyTracker& self, const py::object& frame, const py::object& homography,
+                             const py::object& predicted) {
+  const std::string who = "Tracker.update";
+  const Frame f = frame_of(frame, who, "frame");
+  if (!homography.is_none() && !predicted.is_none()) {
+    throw Error(who + ": give homography or predicted, not both");
+  }
+  std::optional<cv::Matx33d> h;
+  if (!homography.is_none()) h = homography_of(homography, who);
+  std::optional<std::vector<cv::Point2d>> q;
+  if (!predicted.is_none()) q = points_of(predicted, who, "predicted");
+  try {
+    return self.locked([&](Tracker& t) {
+      return q ? t.update(f.mat, std::span<const cv::Point2d>(*q)) : t.update(f.mat, h);
+    });
+  } catch (const Error& e) {
+    throw renamed(e, who);
+  }
+}
+
+}  // namespace
+
+void bind_tracking(py::module_& m) {
+  // The classes first, so that the functions' signatures name them.
+
+  // An enum.IntEnum rather than a pybind11 enum: its members are ints, so that they compare equal
+  // to the uint8 codes of TrackResults.status (numpy arrays included). Names from status_name().
+  py::list members;
+  for (int code = 0; code <= static_cast<int>(TrackStatus::InvalidInput); ++code) {
+    members.append(py::make_tuple(std::string(status_name(static_cast<TrackStatus>(code))), code));
+  }
+  py::object status_enum = py::module_::import("enum").attr("IntEnum")(
+      "TrackStatus", members, py::arg("module") = "sightline");
+  status_enum.attr("__doc__") =
+      R"doc(What became of a tracked point: the codes of TrackResults.status (uint8), an enum.IntEnum.
+
+tracked         found: every check passed
+out_of_image    the template or search area does not fit in its frame
+peak_on_border  the best score lies on the edge of the search area (the true peak may be beyond)
+low_score       the best score is under min_score
+not_a_maximum   the fitted quadric is not negative definite (a saddle or a ridge)
+subpixel_jump   the sub-pixel peak lies more than a pixel from the integer peak
+bad_fit         the residual variance of the fit exceeds max_residual
+invalid_input   a non-finite position or prediction
+
+Members are ints (TrackStatus.tracked == 0); .name is the library's stable name.)doc";
+  m.attr("TrackStatus") = status_enum;
+  // Kept for the process's lifetime (the module holds it too), so no destructor runs after Python.
+  const py::handle status_type = status_enum.release();
+
+  py::class_<TrackResults>(
+      m, "TrackResults",
+      R"doc(The results of sightline.track(), one entry per point, as numpy arrays.
+
+points    (N, 2) float64: new positions in curr (the old ones where not tracked)
+ok        (N,) bool: status == TrackStatus.tracked
+status    (N,) uint8: TrackStatus codes
+score     (N,) float32: best correlation score (0 where no surface was computed)
+residual  (N,) float64: residual variance of the 3x3 quadric fit)doc")
+      .def_readonly("points", &TrackResults::points,
+                    "(N, 2) float64: the new (x, y) positions in curr.")
+      .def_readonly("ok", &TrackResults::ok, "(N,) bool: whether each point was tracked.")
+      .def_readonly("status", &TrackResults::status, "(N,) uint8: sightline.TrackStatus codes.")
+      .def_readonly("score", &TrackResults::score, "(N,) float32: the best correlation score.")
+      .def_readonly("residual", &TrackResults::residual,
+                    "(N,) float64: residual variance of the quadric fit.")
+      .def_property_readonly(
+          "status_names", &TrackResults::status_names,
+          "list[str]: the status of each point by name (\"tracked\", \"low_score\", ...).")
+      .def(
+          "__len__", [](const TrackResults& r) { return r.status.size(); }, "The number of points.")
+      .def(
+          "__repr__",
+          [](const TrackResults& r) {
+            const auto ok = py::array_t<bool>::ensure(r.ok);
+            py::ssize_t tracked = 0;
+            for (py::ssize_t i = 0; i < ok.size(); ++i) tracked += ok.data()[i] ? 1 : 0;
+            return "TrackResults(" + std::to_string(ok.size()) + " points, " +
+                   std::to_string(tracked) + " tracked)";
+          },
+          "TrackResults(N points, M tracked).");
+
+  py::class_<Track>(m, "Track",
+                    R"doc(One feature followed across frames by a sightline.Tracker (a snapshot).
+
+id        unique within its Tracker, increasing
+history   (K, 2) float64: positions, oldest first (at most max_history)
+window    (w, w) uint8: the template searched for in the next frame, or None when it does not fit
+age       frames it has been tracked through (0 when just found)
+score     correlation score of the last match (0 when just found)
+position  (x, y): the newest position)doc")
+      .def_readonly("id", &Track::id, "int: unique within its Tracker, increasing.")
+      .def_property_readonly("history", &history_of,
+                             "(K, 2) float64 array: positions, oldest first.")
+      .def_property_readonly(
+          "window", &window_of,
+          "(w, w) uint8 array: the template searched for in the next frame; None "
+          "when it does not fit in the frame.")
+      .def_readonly("age", &Track::age, "int: frames tracked through (0 when just found).")
+      .def_readonly("score", &Track::score,
+                    "float: correlation score of the last match (0 when just found).")
+      .def_property_readonly(
+          "position", [](const Track& t) { return py::make_tuple(t.position().x, t.position().y); },
+          "(x, y): the newest position.")
+      .def("__repr__", &track_repr, "Track(id=..., position=(x, y), age=..., score=...).");
+
+  py::class_<LostTrack>(m, "LostTrack",
+                        R"doc(A track that ended in the last Tracker.update(), and why.
+
+track        the sightline.Track as it was before the frame that lost it
+status       the sightline.TrackStatus that ended it
+status_name  its name ("out_of_image", "low_score", ...))doc")
+      .def_readonly("track", &LostTrack::track,
+                    "sightline.Track: the track as it was before it was lost.")
+      .def_property_readonly(
+          "status",
+          [status_type](const LostTrack& l) { return status_type(static_cast<int>(l.status)); },
+          "sightline.TrackStatus: why it was lost.")
+      .def_property_readonly(
+          "status_name", [](const LostTrack& l) { return std::string(status_name(l.status)); },
+          "str: the status's name.")
+      .def(
+          "__repr__",
+          [](const LostTrack& l) {
+            return "LostTrack(" + track_repr(l.track) +
+                   ", status=" + std::string(status_name(l.status)) + ")";
+          },
+          "LostTrack(Track(...), status=...).");
+
+  py::class_<PyTracker>(
+      m, "Tracker",
+      R"doc(Tracker(*, template_size=11, search_radius=8, target_count=150, max_history=64, min_score=0.8, max_residual=1e-3, subpixel="refined", backend="auto", min_distance=8, min_strength=0.0, min_relative_strength=0.01, margin=None, roi=None, epipole=None, epipole_weight=0.0, block_size=3, k=0.04, border="reflect101")
+
+Follows features frame to frame: each update() tracks the live set into the new frame (as
+sightline.track()), drops the lost ones with their status, and tops the set up with new Harris
+features (as sightline.select_features() on sightline.harris()) away from existing tracks when
+fewer than target_count remain.
+
+Tracking: template_size, search_radius, min_score, max_residual, subpixel and backend as in
+track(). New features: min_distance, min_strength, min_relative_strength, roi, epipole and
+epipole_weight as in select_features(); margin None: template_size // 2 + search_radius, so that
+new features can be searched for at the next frame; block_size, k and border as in harris().
+target_count (>= 0) live tracks are aimed for; max_history (>= 1) positions are kept per track.
+
+Every option is checked here: ValueError (sightline.Error) names a bad one;
+sightline.BackendUnavailableError when the backend does not work here. One Tracker may be shared
+by Python threads (calls are serialised); the GIL is released while it computes.)doc")
+      .def(py::init(&make_tracker), py::kw_only(), py::arg("template_size") = 11,
+           py::arg("search_radius") = 8, py::arg("target_count") = 150, py::arg("max_history") = 64,
+           py::arg("min_score") = 0.8, py::arg("max_residual") = 1e-3,
+           py::arg("subpixel") = "refined", py::arg("backend") = "auto",
+           py::arg("min_distance") = 8, py::arg("min_strength") = 0.0,
+           py::arg("min_relative_strength") = 0.01, py::arg("margin") = py::none(),
+           py::arg("roi") = py::none(), py::arg("epipole") = py::none(),
+           py::arg("epipole_weight") = 0.0, py::arg("block_size") = 3, py::arg("k") = 0.04,
+           py::arg("border") = "reflect101",
+           "Creates a Tracker with no tracks; every option is keyword-only (see the class).")
+      .def("update", &update_py, py::arg("frame"), py::arg("homography") = py::none(),
+           py::arg("predicted") = py::none(),
+           R"doc(update(frame, homography=None, predicted=None) -> list[sightline.Track]
+
+Tracks the live tracks into the next frame, then tops them up with new features. Returns the
+live tracks (as .tracks); those lost in this frame are in .lost.
+
+frame       2-D uint8 array, the shape of the first frame; viewed in place (the tracker keeps its
+            own copy as the next template source).
+homography  None, or a 3x3 array-like mapping previous-frame pixels to this frame's (e.g. the
+            rotation-only K R K^-1 while the vehicle banks): it predicts each track's position.
+predicted   None, or an (N, 2) array-like: the predicted position of each live track, in the order
+            of .tracks. Give homography or predicted, not both; with neither, each track is
+            searched for around its last position.
+
+Raises TypeError for a frame that is not a 2-D uint8 array; ValueError (sightline.Error) for a frame
+of another shape than the first, a homography not 3x3 or not finite, or predicted of the wrong
+length.)doc")
+      .def_property_readonly(
+          "tracks",
+          [](PyTracker& self) { return self.locked([](Tracker& t) { return t.tracks(); }); },
+          "list[sightline.Track]: the live tracks (snapshots), oldest first.")
+      .def_property_readonly(
+          "lost", [](PyTracker& self) { return self.locked([](Tracker& t) { return t.lost(); }); },
+          "list[sightline.LostTrack]: the tracks lost in the last update, with their status.")
+      .def(
+          "reset", [](PyTracker& self) { self.locked([](Tracker& t) { t.reset(); }); },
+          "Forgets every track and the previous frame (ids keep increasing); the next update() "
+          "starts "
+          "afresh, with a frame of any shape.")
+      .def(
+          "__len__",
+          [](PyTracker& self) { return self.locked([](Tracker& t) { return t.tracks().size(); }); },
+          "The number of live tracks.")
+      .def(
+          "__repr__",
+          [](PyTracker& self) {
+            const auto [live, lost] = self.locked(
+                [](Tracker& t) { return std::pair(t.tracks().size(), t.lost().size()); });
+            return "Tracker(" + std::to_string(live) + " tracks, " + std::to_string(lost) +
+                   " lost in the last update)";
+          },
+          "Tracker(N tracks, M lost in the last update).");
+
+  m.def(
+      "select_features", &select_features_py, py::arg("response"), py::arg("max_features") = 200,
+      py::arg("min_distance") = 8, py::arg("min_strength") = 0.0,
+      py::arg("min_relative_strength") = 0.01, py::arg("roi") = py::none(),
+      py::arg("epipole") = py::none(), py::arg("epipole_weight") = 0.0,
+      py::arg("margin") = py::none(),
+      R"doc(select_features(response, max_features=200, min_distance=8, min_strength=0.0, min_relative_strength=0.01, roi=None, epipole=None, epipole_weight=0.0, margin=None) -> numpy.ndarray
+
+The strongest corners of a Harris response, spread out (reference paper, II.C): the 3x3 local
+maxima, strongest first (ties by row, then column), each more than min_distance pixels (Chebyshev)
+from every stronger pick.
+
+response               2-D float32 array (H, W), e.g. sightline.harris(img); any positive row
+                       stride with unit column stride is viewed in place. Non-finite values are a
+                       ValueError.
+max_features           at most this many (>= 0).
+min_distance           suppression distance in pixels (>= 1): picks differ by more than this in x
+                       or y.
+min_strength           absolute threshold on the (weighted) response.
+min_relative_strength  threshold as a fraction of the largest response in the searched area, in
+                       [0, 1].
+roi                    None, or (x, y, width, height): choose only there.
+epipole                None, or (x, y): the pixel without parallax; strengths are weighted by
+                       (1 - epipole_weight) + epipole_weight * d / d_max, d the distance to it and
+                       d_max the largest over the image's corners.
+epipole_weight         in [0, 1]; 0 disables the weighting.
+margin                 pixels next to the image's edges never chosen (>= 0); None: 13, which fits
+                       an 11x11 template searched within radius 8.
+
+Returns a float64 array (N, 3) of x, y (integer pixels) and strength (the response, weighted when
+an epipole is given). The GIL is released while it computes.
+
+Raises TypeError when response is not a 2-D float32 array; ValueError (sightline.Error) for an
+empty or non-finite response, an unusable layout or an option out of range, naming it.)doc");
+
+  m.def(
+      "correlation_surface", &correlation_surface_py, py::arg("prev"), py::arg("curr"),
+      py::arg("x"), py::arg("y"), py::arg("template_size") = 11, py::arg("search_radius") = 8,
+      py::arg("backend") = "auto", py::arg("predicted") = py::none(),
+      R"doc(correlation_surface(prev, curr, x, y, template_size=11, search_radius=8, backend="auto", predicted=None) -> numpy.ndarray
+
+The correlation scores of one feature (reference paper, eq. 3): the w x w template of prev centred
+at (x, y) against the window of curr centred at (px + dx, py + dy) for every |dx|, |dy| <= s, by
+
+    score = 2 sum(T W) / (sum(T^2) + sum(W^2))     (0 when both windows are black),
+
+the sums exact integers, the division in float64, rounded to float32: the same bits on every
+backend and SIMD target.
+
+prev, curr     2-D uint8 arrays of the same shape, viewed in place (unit column stride).
+x, y           the template's centre in prev (ints).
+template_size  w: odd, 3..31.
+search_radius  s: 1..32.
+backend        "auto", "scalar", "simd" or "opencl".
+predicted      None, or (px, py) ints: the centre of the search in curr; None: (x, y).
+
+Returns a float32 array (2s+1, 2s+1); element [dy + s, dx + s] is the score at offset (dx, dy).
+The template and the whole search area must lie inside their frames (ValueError otherwise; track()
+gives such features a status instead). The GIL is released while it computes.
+
+Raises TypeError for frames that are not 2-D uint8 arrays; ValueError (sightline.Error) for frames
+of different shapes, bad sizes, positions outside the frames or an unusable layout;
+sightline.BackendUnavailableError when the backend does not work here.)doc");
+
+  m.def(
+      "correlation_surfaces", &correlation_surfaces_py, py::arg("prev"), py::arg("curr"),
+      py::arg("templates"), py::arg("searches"), py::arg("template_size") = 11,
+      py::arg("search_radius") = 8, py::arg("backend") = "auto",
+      R"doc(correlation_surfaces(prev, curr, templates, searches, template_size=11, search_radius=8, backend="auto") -> numpy.ndarray
+
+The correlation surfaces of a batch of features in one call (one OpenCL launch): surface i scores
+the template of prev centred at templates[i] against curr around searches[i], exactly as
+correlation_surface().
+
+templates, searches  (N, 2) integer array-likes of (x, y) pixel positions, of the same length.
+
+Returns a float32 array (N, 2s+1, 2s+1); [i, dy + s, dx + s] is feature i's score at offset
+(dx, dy). Every template and search area must lie inside its frame: a ValueError names the first
+feature that does not. Other arguments and errors as correlation_surface(); TypeError also for
+templates or searches that are not integer arrays.)doc");
+
+  m.def(
+      "track", &track_py, py::arg("prev"), py::arg("curr"), py::arg("points"),
+      py::arg("template_size") = 11, py::arg("search_radius") = 8,
+      py::arg("predicted") = py::none(), py::arg("min_score") = 0.8, py::arg("max_residual") = 1e-3,
+      py::arg("subpixel") = "refined", py::arg("backend") = "auto",
+      R"doc(track(prev, curr, points, template_size=11, search_radius=8, predicted=None, min_score=0.8, max_residual=1e-3, subpixel="refined", backend="auto") -> sightline.TrackResults
+
+Tracks points of prev into curr by correlation (reference paper, II.D): the w x w template at each
+point's nearest pixel is searched for within search_radius of its prediction, the best score's 3x3
+neighbourhood fitted by a quadric for the sub-pixel peak (eqs. 4-6), with the paper's checks.
+
+prev, curr     2-D uint8 arrays of the same shape, viewed in place (unit column stride).
+points         (N, 2) array-like of (x, y) positions in prev (sub-pixel positions carry over).
+template_size  w: odd, 3..31.
+search_radius  s: 1..32.
+predicted      None, or (N, 2) array-like: where to centre each search in curr; None: the points.
+min_score      a peak under this score is "low_score".
+max_residual   a fit whose residual variance exceeds this is "bad_fit" (>= 0).
+subpixel       "refined" (the quadric's peak refined by Lucas-Kanade on the template; the more
+               accurate) or "biquadratic" (the paper's quadric alone).
+backend        "auto", "scalar", "simd" or "opencl" for the surfaces; results are the same bits
+               on every one.
+
+Returns a sightline.TrackResults of N entries: points (N, 2) float64 (the new positions; the old
+ones where not tracked), ok (N,) bool, status (N,) uint8 (sightline.TrackStatus codes), score (N,)
+float32, residual (N,) float64. Points whose template or search does not fit are "out_of_image",
+non-finite ones "invalid_input": a status, not an exception. The GIL is released while it computes.
+
+Raises TypeError for frames that are not 2-D uint8 arrays or points that are not numbers;
+ValueError (sightline.Error) for frames of different shapes, bad sizes, options out of range,
+points not of shape (N, 2), an unknown subpixel or backend name; sightline.BackendUnavailableError
+when the backend does not work here.)doc");
+}
+
+}  // namespace sightline::python
