@@ -79,7 +79,9 @@ TEST_P(CorrelationBackend, EqualsReferenceOnRandomFramesWindowsAndRadii) {
   std::mt19937 rng(seed);
   const Texture textures[] = {Texture::Noise, Texture::Smooth, Texture::Natural, Texture::Extremes,
                               Texture::Constant};
-  for (int round = 0; round < 24; ++round) {
+  // Each (w, s) pair is a separate OpenCL program build (~0.5 s on PoCL): fewer rounds there.
+  const int rounds = GetParam().backend == Backend::OpenCL ? 10 : 24;
+  for (int round = 0; round < rounds; ++round) {
     const int w = 2 * std::uniform_int_distribution<int>(1, 15)(rng) + 1;
     const int s = round < 4 ? std::array{1, 2, 31, 32}[round] : std::uniform_int_distribution<int>(1, 20)(rng);
     const int reach = w / 2 + s;

@@ -126,6 +126,12 @@ std::string device_description() {
 
 bool device_is_gpu() { return state().ok && (state().device.type() & cv::ocl::Device::TYPE_GPU); }
 
+const cv::ocl::Device& device() {
+  const State& s = state();
+  if (!s.ok) throw Error("OpenCL backend unavailable: " + s.reason);
+  return s.device;
+}
+
 namespace {
 thread_local int activation_depth = 0;  // nested activations leave the outermost one in charge
 }
@@ -182,7 +188,13 @@ void run_2d(cv::ocl::Kernel& k, const char* name, int width, int height) {
   std::size_t local[2] = {gpu ? 16u : 64u, gpu ? 16u : 4u};
   std::size_t global[2] = {(static_cast<std::size_t>(width) + local[0] - 1) / local[0] * local[0],
                            (static_cast<std::size_t>(height) + local[1] - 1) / local[1] * local[1]};
-  if (!k.run(2, global, local, true)) {
+  run(k, name, 2, global, local);
+}
+
+void run(cv::ocl::Kernel& k, const char* name, int dims, const std::size_t* global,
+         const std::size_t* local) {
+  // cv::ocl::Kernel::run takes non-const arrays that it only reads.
+  if (!k.run(dims, const_cast<std::size_t*>(global), const_cast<std::size_t*>(local), true)) {
     throw Error(std::string("OpenCL kernel '") + name + "' failed to run on '" +
                 state().device.name() + "'");
   }

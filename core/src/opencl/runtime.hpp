@@ -1,6 +1,7 @@
 // The OpenCL device the OpenCL backend runs on, and the cache of built kernels (through cv::ocl).
 #pragma once
 
+#include <cstddef>
 #include <string>
 
 #include <opencv2/core/ocl.hpp>
@@ -15,6 +16,7 @@ bool available();
 std::string unavailable_reason();  // "" when available
 std::string device_description();  // throws sightline::Error when unavailable
 bool device_is_gpu();
+const cv::ocl::Device& device();  // throws sightline::Error when unavailable
 
 // While alive, our context is OpenCV's current one on this thread and OpenCV's OpenCL use is on;
 // the caller's use-OpenCL setting comes back afterwards. Throws sightline::Error when the backend is
@@ -39,5 +41,10 @@ cv::ocl::Kernel kernel(const char* program, const char* source, const char* name
 // Runs a 2-D kernel over width x height items (rounded up to the work-group), waits for it, and
 // turns a failed launch into a sightline::Error naming the kernel.
 void run_2d(cv::ocl::Kernel& kernel, const char* name, int width, int height);
+
+// Runs a kernel over `global` items in groups of `local` ones (global a multiple of local in each of
+// the `dims` dimensions), waits for it, and turns a failed launch into a sightline::Error.
+void run(cv::ocl::Kernel& kernel, const char* name, int dims, const std::size_t* global,
+         const std::size_t* local);
 
 }  // namespace sightline::opencl
