@@ -17,7 +17,10 @@ pybind11_add_module(sightline_python MODULE
   src/module.cpp
   src/bind_backend.cpp
   src/bind_harris.cpp
-  src/bind_tracking.cpp)
+  src/bind_tracking.cpp
+  src/bind_geometry.cpp
+  src/bind_mapping.cpp
+  src/bind_guidance.cpp)
 target_link_libraries(sightline_python PRIVATE sightline::sightline)
 target_include_directories(sightline_python PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src)
 target_compile_definitions(sightline_python PRIVATE SIGHTLINE_VERSION="${PROJECT_VERSION}")

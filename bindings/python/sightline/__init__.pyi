@@ -217,3 +217,425 @@ class Tracker:
     def reset(self) -> None:
         """Forgets every track and the previous frame."""
     def __len__(self) -> int: ...
+
+# ---------------------------------------------------------------------------------------------
+# Geometry (geometry.hpp), mapping and terrain (mapping.hpp, terrain.hpp), guidance (guidance.hpp).
+# Metres, radians, seconds; NED (north, east, down); course from north, clockwise positive.
+import os
+from typing import overload
+
+Vector2 = npt.ArrayLike  # (2,) numbers
+Vector3 = npt.ArrayLike  # (3,) numbers
+Rows2 = npt.ArrayLike  # (N, 2) numbers
+Rows3 = npt.ArrayLike  # (N, 3) numbers
+PathLike = str | os.PathLike[str]
+
+class Camera:
+    """Pinhole intrinsics with OpenCV's distortion model (k1 k2 p1 p2 [k3 [k4 k5 k6]])."""
+
+    def __init__(
+        self,
+        fx: float,
+        fy: float,
+        cx: float,
+        cy: float,
+        width: int,
+        height: int,
+        distortion: Sequence[float] | npt.ArrayLike = (),
+    ) -> None: ...
+    @staticmethod
+    def from_fov(width: int, height: int, fov: float) -> Camera:
+        """A distortion-free camera with horizontal field of view fov (radians), centred."""
+    def matrix(self) -> npt.NDArray[np.float64]:
+        """The 3x3 intrinsic matrix K."""
+    fx: float
+    fy: float
+    cx: float
+    cy: float
+    width: int
+    height: int
+    @property
+    def distortion(self) -> npt.NDArray[np.float64]:
+        """The distortion coefficients (a copy); empty for none."""
+    @distortion.setter
+    def distortion(self, value: Sequence[float] | npt.ArrayLike) -> None: ...
+
+class Pose:
+    """Position (north, east, down) and Z-Y-X attitude (yaw, pitch, roll)."""
+
+    def __init__(self, position: Vector3 = (0, 0, 0), yaw: float = 0.0, pitch: float = 0.0, roll: float = 0.0) -> None: ...
+    @property
+    def position(self) -> npt.NDArray[np.float64]:
+        """(north, east, down), a copy."""
+    @position.setter
+    def position(self, value: Vector3) -> None: ...
+    yaw: float
+    pitch: float
+    roll: float
+
+class Gimbal:
+    """Camera azimuth (right positive) and elevation (up positive), and its body-frame offset."""
+
+    def __init__(self, azimuth: float = 0.0, elevation: float = 0.0, offset: Vector3 = (0, 0, 0)) -> None: ...
+    azimuth: float
+    elevation: float
+    @property
+    def offset(self) -> npt.NDArray[np.float64]:
+        """(forward, right, down) metres, a copy."""
+    @offset.setter
+    def offset(self, value: Vector3) -> None: ...
+
+def body_to_ned(pose: Pose) -> npt.NDArray[np.float64]:
+    """The 3x3 body-to-NED rotation Rz(yaw) Ry(pitch) Rx(roll)."""
+
+def camera_to_ned(pose: Pose, gimbal: Optional[Gimbal] = None) -> npt.NDArray[np.float64]:
+    """The 3x3 camera-to-NED rotation (camera x right, y down, z optical axis)."""
+
+def camera_centre(pose: Pose, gimbal: Optional[Gimbal] = None) -> npt.NDArray[np.float64]:
+    """The camera centre in NED, (3,)."""
+
+def pixel_to_ray(
+    camera: Camera, pose: Pose, pixels: npt.ArrayLike, gimbal: Optional[Gimbal] = None
+) -> tuple[npt.NDArray[np.float64], npt.NDArray[np.float64]]:
+    """(origin, unit direction): (3,) and (3,) for one pixel (x, y), (N, 3) and (N, 3) for (N, 2) pixels."""
+
+def project(
+    camera: Camera, pose: Pose, points: npt.ArrayLike, gimbal: Optional[Gimbal] = None
+) -> npt.NDArray[np.float64]:
+    """Pixels (2,) of one NED point or (N, 2) of (N, 3) points; NaN for points behind the camera."""
+
+def rotation_homography(
+    camera: Camera, pose_from: Pose, pose_to: Pose, gimbal: Optional[Gimbal] = None
+) -> npt.NDArray[np.float64]:
+    """The 3x3 homography K R K^-1 between the two poses' images for points at infinity."""
+
+class RayStatus(enum.IntEnum):
+    """Why a feature could not be localised from its rays."""
+
+    ok = 0
+    parallel = 1
+    behind_camera = 2
+    non_finite = 3
+
+class RayIntersection:
+    """The closest points of two rays (closest_points())."""
+
+    @property
+    def status(self) -> RayStatus: ...
+    @property
+    def point(self) -> npt.NDArray[np.float64]:
+        """The midpoint of the closest points, (3,)."""
+    @property
+    def gap(self) -> float: ...
+    @property
+    def k1(self) -> float: ...
+    @property
+    def k2(self) -> float: ...
+    @property
+    def ok(self) -> bool: ...
+
+def closest_points(p1: Vector3, v1: Vector3, p2: Vector3, v2: Vector3, min_angle: float = 1e-4) -> RayIntersection:
+    """The closest points of two rays; failures in .status, not raised."""
+
+def intersect_rays(
+    p1: Vector3, v1: Vector3, p2: Vector3, v2: Vector3, min_angle: float = 1e-4
+) -> tuple[npt.NDArray[np.float64], float]:
+    """(midpoint of the closest points, gap); ValueError on parallel or behind-camera rays."""
+
+def triangulate(
+    origins: Rows3, directions: Rows3, sigma_angle: float = 1e-3, min_angle: float = 1e-4
+) -> tuple[npt.NDArray[np.float64], npt.NDArray[np.float64]]:
+    """(point (3,), covariance (3, 3)) of N >= 2 rays; ValueError naming the RayStatus on failure."""
+
+LinkageName = Literal["single", "complete", "average"]
+
+def cluster(
+    points: Rows3, threshold: float, linkage: LinkageName | str = "single", min_size: int = 1
+) -> npt.NDArray[np.int64]:
+    """Flat agglomerative clusters cut at threshold (as scipy's fcluster); -1 for dropped points."""
+
+def minimum_enclosing_circle(points: Rows2) -> tuple[npt.NDArray[np.float64], float]:
+    """(centre (2,), radius) of the smallest circle enclosing (N, 2) points."""
+
+class Terrain:
+    """The known ground: an Embree scene of triangles (altitude up positive)."""
+
+    @staticmethod
+    def flat(altitude: float, half_extent: float = 1e5) -> Terrain:
+        """A horizontal plane at altitude."""
+    @staticmethod
+    def from_heightmap(
+        heightmap: npt.ArrayLike | PathLike,
+        origin: Vector2 = (0, 0),
+        cell_size: float = 1.0,
+        height_scale: float = 1.0,
+        height_offset: float = 0.0,
+    ) -> Terrain:
+        """A grid of triangles from a 2-D array or a 8/16-bit PNG or TIFF path; row 0 is the northern edge."""
+    @staticmethod
+    def from_mesh(path: PathLike) -> Terrain:
+        """A mesh from an OBJ or PLY file of (north, east, altitude) vertices."""
+    @staticmethod
+    def from_triangles(vertices: Rows3, triangles: npt.ArrayLike) -> Terrain:
+        """A mesh from (N, 3) vertices (north, east, altitude) and (M, 3) vertex indices."""
+    def height_at(self, north: float, east: float) -> Optional[float]:
+        """The altitude of the highest ground there, or None."""
+    def heights_at(self, north_east: Rows2) -> npt.NDArray[np.float64]:
+        """(N,) altitudes of (N, 2) positions; NaN where there is no ground."""
+    @overload
+    def raycast(self, origins: Vector3, directions: Vector3) -> float: ...
+    @overload
+    def raycast(self, origins: npt.ArrayLike, directions: npt.ArrayLike) -> npt.NDArray[np.float64]:
+        """(N,) distances along each ray (in direction lengths) to its first hit; inf for none."""
+    def lowest_ground(self, centre: Vector2, radius: float) -> Optional[float]:
+        """NED down of the lowest ground under the disc, or None."""
+    @property
+    def triangle_count(self) -> int: ...
+
+class Cylinder:
+    """A vertical cylinder around an obstacle cluster; floor None when open below."""
+
+    def __init__(
+        self, centre: Vector2, radius: float, top: float, floor: Optional[float] = None, label: int = 0, count: int = 0
+    ) -> None: ...
+    label: int
+    count: int
+    @property
+    def centre(self) -> npt.NDArray[np.float64]:
+        """(north, east), a copy."""
+    @centre.setter
+    def centre(self, value: Vector2) -> None: ...
+    radius: float
+    top: float
+    floor: Optional[float]
+    def spans(self, down: float) -> bool:
+        """Whether NED down lies within the cylinder's height range."""
+
+def bounding_cylinders(points: Rows3, labels: npt.ArrayLike, terrain: Optional[Terrain] = None) -> list[Cylinder]:
+    """One cylinder per label >= 0, in label order; floors from the terrain (None: open)."""
+
+class PathCrossing:
+    """Where a segment crosses a cylinder."""
+
+    @property
+    def entry(self) -> float: ...
+    @property
+    def exit(self) -> float: ...
+    @property
+    def distance(self) -> float: ...
+
+def path_crossing(cylinder: Cylinder, start: Vector3, end: Vector3, margin: float = 0.0) -> Optional[PathCrossing]:
+    """Where the segment start -> end enters the cylinder inflated by margin, or None."""
+
+def nearest_crossing(cylinders: Sequence[Cylinder], start: Vector3, end: Vector3, margin: float = 0.0) -> Optional[int]:
+    """The index of the cylinder crossed nearest start, or None."""
+
+class MapPoint:
+    """A located feature: track id, NED position, covariance, time last seen."""
+
+    def __init__(
+        self, id: int, position: Vector3, covariance: Optional[npt.ArrayLike] = None, last_seen: float = 0.0
+    ) -> None: ...
+    id: int
+    @property
+    def position(self) -> npt.NDArray[np.float64]: ...
+    @position.setter
+    def position(self, value: Vector3) -> None: ...
+    @property
+    def covariance(self) -> npt.NDArray[np.float64]: ...
+    @covariance.setter
+    def covariance(self, value: npt.ArrayLike) -> None: ...
+    last_seen: float
+
+class FeatureMap:
+    """A sparse map of located features keyed by track id."""
+
+    def __init__(self, max_age: float = 10.0) -> None: ...
+    def update(self, point: MapPoint) -> None: ...
+    def erase(self, id: int) -> bool: ...
+    def age_out(self, now: float) -> int: ...
+    def points(self) -> list[MapPoint]: ...
+    def positions(self) -> npt.NDArray[np.float64]: ...
+    @property
+    def max_age(self) -> float: ...
+    def __len__(self) -> int: ...
+
+GRAVITY: float
+
+@overload
+def wrap_angle(angle: float) -> float: ...
+@overload
+def wrap_angle(angle: npt.ArrayLike) -> npt.NDArray[np.float64]:
+    """The angle wrapped into (-pi, pi], element-wise."""
+
+def min_turn_radius(airspeed: float, max_bank: float = ...) -> float:
+    """V^2 / (g tan max_bank); max_bank defaults to 30 degrees."""
+
+class VehicleState:
+    """The kinematic model's state; heading onward are derived by VehicleModel."""
+
+    def __init__(
+        self,
+        north: float = 0.0,
+        east: float = 0.0,
+        altitude: float = 0.0,
+        course: float = 0.0,
+        airspeed: float = 13.0,
+        *,
+        heading: Optional[float] = None,
+        ground_speed: Optional[float] = None,
+        roll: float = 0.0,
+        pitch: float = 0.0,
+        course_rate: float = 0.0,
+        climb_rate: float = 0.0,
+    ) -> None: ...
+    north: float
+    east: float
+    altitude: float
+    course: float
+    airspeed: float
+    heading: float
+    ground_speed: float
+    roll: float
+    pitch: float
+    course_rate: float
+    climb_rate: float
+    @property
+    def position(self) -> npt.NDArray[np.float64]:
+        """(north, east, -altitude)."""
+    def pose(self) -> Pose:
+        """The body pose for the camera."""
+
+class VehicleCommand:
+    """Commanded course, altitude and airspeed."""
+
+    def __init__(self, course: float = 0.0, altitude: float = 0.0, airspeed: float = 13.0) -> None: ...
+    course: float
+    altitude: float
+    airspeed: float
+
+class VehicleModel:
+    """Beard & McLain's kinematic guidance model with first-order responses, limits and wind."""
+
+    def __init__(
+        self,
+        *,
+        alpha_course: float = 1.5,
+        alpha_altitude: float = 0.8,
+        alpha_airspeed: float = 1.0,
+        max_bank: float = ...,
+        max_climb_rate: float = 3.0,
+        min_airspeed: float = 8.0,
+        max_airspeed: float = 25.0,
+        wind: Vector2 = (0, 0),
+    ) -> None: ...
+    def step(self, state: VehicleState, command: VehicleCommand, dt: float) -> VehicleState:
+        """The state dt seconds later (RK4)."""
+    def derive(self, state: VehicleState, command: VehicleCommand) -> VehicleState:
+        """The state with its derived quantities."""
+    def min_turn_radius(self, airspeed: float) -> float:
+        """V^2 / (g tan max_bank)."""
+    @property
+    def alpha_course(self) -> float: ...
+    @property
+    def alpha_altitude(self) -> float: ...
+    @property
+    def alpha_airspeed(self) -> float: ...
+    @property
+    def max_bank(self) -> float: ...
+    @property
+    def max_climb_rate(self) -> float: ...
+    @property
+    def min_airspeed(self) -> float: ...
+    @property
+    def max_airspeed(self) -> float: ...
+    @property
+    def wind(self) -> npt.NDArray[np.float64]: ...
+
+class Waypoint:
+    """A point of the path (altitude up positive)."""
+
+    def __init__(self, north: float, east: float, altitude: float) -> None: ...
+    north: float
+    east: float
+    altitude: float
+    @property
+    def position(self) -> npt.NDArray[np.float64]: ...
+
+Waypoints = Sequence[Waypoint | Sequence[float]] | npt.NDArray[np.float64]
+
+class WaypointFollower:
+    """Straight-line path following with half-plane switching."""
+
+    def __init__(self, waypoints: Waypoints, *, chi_inf: float = 1.0472, k_path: float = 0.02) -> None: ...
+    def command(self, state: VehicleState, airspeed: float) -> VehicleCommand: ...
+    def restart_from(self, north_east: Vector2) -> None: ...
+    @property
+    def finished(self) -> bool: ...
+    @property
+    def target_index(self) -> int: ...
+    @property
+    def target(self) -> Waypoint: ...
+    @property
+    def leg_start(self) -> npt.NDArray[np.float64]: ...
+    @property
+    def waypoints(self) -> list[Waypoint]: ...
+
+class OrbitController:
+    """The sliding-mode orbit law; direction +1 clockwise, -1 counter-clockwise."""
+
+    def __init__(self, *, k: float = 0.05, kappa: float = 0.6, epsilon: float = 0.1, alpha: float = 1.5) -> None: ...
+    def command(self, state: VehicleState, centre: Vector2, radius: float, direction: int) -> float: ...
+    def desired_course(self, position: Vector2, centre: Vector2, radius: float, direction: int) -> float: ...
+    @property
+    def k(self) -> float: ...
+    @property
+    def kappa(self) -> float: ...
+    @property
+    def epsilon(self) -> float: ...
+    @property
+    def alpha(self) -> float: ...
+
+class AvoidanceStatus:
+    """What the AvoidanceManager is doing and why."""
+
+    @property
+    def avoiding(self) -> bool: ...
+    @property
+    def obstacle(self) -> Optional[Cylinder]: ...
+    @property
+    def direction(self) -> int: ...
+    @property
+    def orbit_radius(self) -> float: ...
+    @property
+    def radius_raised(self) -> bool: ...
+    @property
+    def cannot_avoid(self) -> bool: ...
+    @property
+    def message(self) -> str: ...
+
+class AvoidanceManager:
+    """Waypoint following that flies around the cylinders crossing the path."""
+
+    def __init__(
+        self,
+        waypoints: Waypoints,
+        model: Optional[VehicleModel] = None,
+        *,
+        safety_margin: float = 15.0,
+        association_distance: float = 30.0,
+        k: float = 0.05,
+        kappa: float = 0.6,
+        epsilon: float = 0.1,
+        chi_inf: float = 1.0472,
+        k_path: float = 0.02,
+    ) -> None: ...
+    def update(self, state: VehicleState, cylinders: Sequence[Cylinder], airspeed: float) -> VehicleCommand: ...
+    @property
+    def status(self) -> AvoidanceStatus: ...
+    @property
+    def finished(self) -> bool: ...
+    @property
+    def target_index(self) -> int: ...
+    @property
+    def target(self) -> Waypoint: ...

@@ -18,5 +18,8 @@ class BackendUnavailable : public std::runtime_error {
 void bind_backend(pybind11::module_& m);
 void bind_harris(pybind11::module_& m);
 void bind_tracking(pybind11::module_& m);
+void bind_geometry(pybind11::module_& m);
+void bind_mapping(pybind11::module_& m);
+void bind_guidance(pybind11::module_& m);
 
 }  // namespace sightline::python

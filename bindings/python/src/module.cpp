@@ -37,4 +37,7 @@ PYBIND11_MODULE(_sightline, m) {
   sightline::python::bind_backend(m);
   sightline::python::bind_harris(m);
   sightline::python::bind_tracking(m);
+  sightline::python::bind_geometry(m);
+  sightline::python::bind_mapping(m);
+  sightline::python::bind_guidance(m);
 }

@@ -184,6 +184,7 @@ struct Terrain::Impl {
   RTCDevice device = nullptr;
   RTCScene scene = nullptr;
   std::size_t triangles = 0;
+  float top_down = 0;  // NED down of the scene's highest point (its bounds' lower z)
 
   void check(const char* what) {
     std::lock_guard lock(errors.mutex);
@@ -228,6 +229,9 @@ std::unique_ptr<Terrain::Impl> build(const Mesh& mesh, const std::string& source
   rtcCommitScene(impl->scene);
   impl->check(("building the scene of " + source).c_str());
   impl->triangles = nt;
+  RTCBounds bounds;
+  rtcGetSceneBounds(impl->scene, &bounds);
+  impl->top_down = bounds.lower_z;
   return impl;
 }
 
@@ -333,7 +337,9 @@ std::vector<double> Terrain::raycast(std::span<const Ray> rays) const {
 }
 
 std::vector<std::optional<double>> Terrain::heights_at(std::span<const Eigen::Vector2d> ne) const {
-  constexpr double kAbove = -1e7;  // NED down of the rays' origin: far above any terrain
+  // Rays start a metre above the highest point: Embree's float32 hit distance then resolves heights
+  // to the terrain's own precision (a start 1e7 m up would round them to whole metres).
+  const double kAbove = static_cast<double>(impl_->top_down) - 1.0;
   std::vector<Ray> rays;
   rays.reserve(ne.size());
   for (std::size_t i = 0; i < ne.size(); ++i) {
