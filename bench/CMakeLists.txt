@@ -1,1 +1,17 @@
+# Google Benchmark programs: every Sightline backend side by side with OpenCV in one binary.
+# Run them with scripts/bench.sh (JSON to bench/results/latest.json, a markdown table on stdout).
+find_package(benchmark REQUIRED)
 
+add_executable(sightline_bench harris_bench.cpp)
+target_include_directories(sightline_bench PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
+# Our own main(): the SIMD targets are only known at run time, so benchmarks are registered there.
+target_link_libraries(sightline_bench PRIVATE sightline ${OpenCV_LIBS} benchmark::benchmark)
+
+# Correlation search (per backend and SIMD target, against cv::matchTemplate), selection, track().
+add_executable(sightline_bench_tracking tracking_bench.cpp)
+target_include_directories(sightline_bench_tracking PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
+target_link_libraries(sightline_bench_tracking PRIVATE sightline ${OpenCV_LIBS} benchmark::benchmark)
+
+# Clustering, terrain ray casts, triangulation.
+add_executable(sightline_bench_mapping mapping_bench.cpp)
+target_link_libraries(sightline_bench_mapping PRIVATE sightline benchmark::benchmark)

@@ -33,8 +33,10 @@ mkdir -p "$POCL_CACHE_DIR" "$OPENCV_OPENCL_CACHE_DIR" "$root/bench/results"
 tmp=$(mktemp "$root/bench/results/.latest.XXXXXX.json")
 trap 'rm -f "$tmp"' EXIT
 echo "bench: load average $(cut -d' ' -f1-3 /proc/loadavg), $(nproc) CPUs" >&2
-"$binary" --benchmark_repetitions="$repetitions" --benchmark_out="$tmp" \
-  --benchmark_out_format=json "$@"
+# Repetitions run in random order across benchmarks, so a burst of outside load spreads over many
+# medians instead of ruining one benchmark.
+"$binary" --benchmark_repetitions="$repetitions" --benchmark_enable_random_interleaving=true \
+  --benchmark_out="$tmp" --benchmark_out_format=json "$@"
 chmod 644 "$tmp"
 mv "$tmp" "$root/bench/results/latest.json"
 trap - EXIT

@@ -55,7 +55,9 @@ namespace detail {
 void parallel_strips(int rows, int min_rows, const std::function<void(int, int)>& body) {
   if (rows <= 0) return;
   const int threads = num_threads();
-  const int strips = std::clamp(rows / std::max(1, min_rows), 1, threads);
+  // Several strips per thread: a worker that wakes late still finds strips left to take, instead of
+  // the calling thread doing all of them (2 strips on 2 cores often ran on one).
+  const int strips = threads == 1 ? 1 : std::clamp(rows / std::max(1, min_rows), 1, 4 * threads);
   if (strips == 1) {
     body(0, rows);
     return;

@@ -210,7 +210,8 @@ namespace {
 std::unique_ptr<Terrain::Impl> build(const Mesh& mesh, const std::string& source) {
   if (mesh.indices.empty()) throw Error("terrain: " + source + " has no triangles");
   auto impl = std::make_unique<Terrain::Impl>();
-  impl->device = rtcNewDevice("threads=1");  // the library's own threads call into it; no Embree pool
+  // Default configuration: a thread count here would make Embree cap TBB for the whole process.
+  impl->device = rtcNewDevice(nullptr);
   if (!impl->device) throw Error("terrain: cannot create an Embree device (error " + std::to_string(rtcGetDeviceError(nullptr)) + ")");
   rtcSetDeviceErrorFunction(impl->device, on_embree_error, &impl->errors);
   impl->scene = rtcNewScene(impl->device);

@@ -1,0 +1,148 @@
+// Correlation search for a frame's features, per backend and SIMD target, against the best
+// cv::matchTemplate way in the same binary; feature selection on a 640x480 response.
+#include <cstring>
+#include <string>
+#include <vector>
+
+#include <benchmark/benchmark.h>
+#include <opencv2/core/ocl.hpp>
+#include <opencv2/imgproc.hpp>
+
+#include "bench_common.hpp"
+#include "sightline/backend.hpp"
+#include "sightline/features.hpp"
+#include "sightline/harris.hpp"
+#include "sightline/tracking.hpp"
+
+namespace {
+
+using namespace sightline;
+
+struct Frames {
+  cv::Mat prev, curr;
+  std::vector<cv::Point> templates, searches;
+};
+
+// Two 640x480 frames 2.4 px apart and the 200 strongest features that fit radius s.
+const Frames& frames(int s) {
+  static std::map<int, Frames> cache;
+  auto it = cache.find(s);
+  if (it != cache.end()) return it->second;
+  Frames f;
+  f.prev = bench::make_test_image(640, 480);
+  const cv::Mat shift = (cv::Mat_<double>(2, 3) << 1, 0, 2.4, 0, 1, -1.3);
+  cv::warpAffine(f.prev, f.curr, shift, f.prev.size(), cv::INTER_LINEAR, cv::BORDER_REFLECT);
+  FeatureOptions o;
+  o.margin = 5 + s;
+  o.max_features = 200;
+  o.min_relative_strength = 0.0;
+  for (const Feature& p : select_features(harris(f.prev), o)) {
+    f.templates.emplace_back(p.x, p.y);
+    f.searches.emplace_back(p.x, p.y);
+  }
+  return cache.emplace(s, std::move(f)).first->second;
+}
+
+cv::Mat surfaces(const Frames& f, int s, Backend b) {
+  CorrelationOptions o;
+  o.search_radius = s;
+  o.backend = b;
+  cv::Mat out;
+  correlation_surfaces(f.prev, f.curr, f.templates, f.searches, out, o);
+  return out;
+}
+
+bool same_bits(const cv::Mat& a, const cv::Mat& b) {
+  return a.size() == b.size() && a.type() == b.type() && std::memcmp(a.data, b.data, a.total() * a.elemSize()) == 0;
+}
+
+void BM_correlation(benchmark::State& state, Backend backend, std::string target, int s, int threads) {
+  if (backend == Backend::Simd) set_simd_target(target);
+  set_num_threads(threads);
+  const Frames& f = frames(s);
+  if (!same_bits(surfaces(f, s, Backend::Scalar), surfaces(f, s, backend))) state.SkipWithError("differs from the reference");
+  for (auto _ : state) benchmark::DoNotOptimize(surfaces(f, s, backend));
+  state.SetItemsProcessed(state.iterations() * static_cast<long>(f.templates.size()));
+  set_simd_target("auto");
+  set_num_threads(0);
+}
+
+// The OpenCV way: per feature, matchTemplate(TM_CCORR) gives sum(T W) over the search area; sum(W^2)
+// comes from one squared integral image of the frame; sum(T^2) from the template.
+cv::Mat opencv_surfaces(const Frames& f, int s) {
+  const int w = 11, h = w / 2, side = 2 * s + 1;
+  cv::Mat sum, sqsum;
+  cv::integral(f.curr, sum, sqsum, CV_32S, CV_64F);
+  cv::Mat out(static_cast<int>(f.templates.size()), side * side, CV_32FC1);
+  cv::Mat tf, af, ccorr;
+  for (std::size_t i = 0; i < f.templates.size(); ++i) {
+    const cv::Point t = f.templates[i], c = f.searches[i];
+    f.prev(cv::Rect(t.x - h, t.y - h, w, w)).convertTo(tf, CV_32F);
+    f.curr(cv::Rect(c.x - s - h, c.y - s - h, side + w - 1, side + w - 1)).convertTo(af, CV_32F);
+    cv::matchTemplate(af, tf, ccorr, cv::TM_CCORR);
+    const double tt = tf.dot(tf);
+    float* row = out.ptr<float>(static_cast<int>(i));
+    for (int dy = 0; dy < side; ++dy)
+      for (int dx = 0; dx < side; ++dx) {
+        const int x0 = c.x - s - h + dx, y0 = c.y - s - h + dy;
+        const double ww = sqsum.at<double>(y0 + w, x0 + w) - sqsum.at<double>(y0, x0 + w) - sqsum.at<double>(y0 + w, x0) +
+                          sqsum.at<double>(y0, x0);
+        const double den = tt + ww;
+        row[dy * side + dx] = den > 0 ? static_cast<float>(2.0 * ccorr.at<float>(dy, dx) / den) : 0.0f;
+      }
+  }
+  return out;
+}
+
+void BM_opencv_matchtemplate(benchmark::State& state, int s, int threads) {
+  cv::setNumThreads(threads);
+  const Frames& f = frames(s);
+  const cv::Mat ours = surfaces(f, s, Backend::Scalar), theirs = opencv_surfaces(f, s);
+  if (cv::norm(ours, theirs, cv::NORM_INF) > 1e-5) state.SkipWithError("OpenCV's surfaces differ from the reference");
+  for (auto _ : state) benchmark::DoNotOptimize(opencv_surfaces(f, s));
+  state.SetItemsProcessed(state.iterations() * static_cast<long>(f.templates.size()));
+  cv::setNumThreads(-1);
+}
+
+void BM_select_features(benchmark::State& state) {
+  const cv::Mat response = harris(bench::make_test_image(640, 480));
+  if (select_features(response).size() != 200) state.SkipWithError("fewer than 200 features");
+  for (auto _ : state) benchmark::DoNotOptimize(select_features(response));
+}
+
+void BM_track(benchmark::State& state, SubpixelMethod method) {
+  const Frames& f = frames(8);
+  std::vector<cv::Point2d> points(f.templates.begin(), f.templates.end());
+  TrackOptions o;
+  o.subpixel = method;
+  o.backend = Backend::Simd;
+  for (auto _ : state) benchmark::DoNotOptimize(track(f.prev, f.curr, points, {}, o));
+  state.SetItemsProcessed(state.iterations() * static_cast<long>(points.size()));
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  benchmark::Initialize(&argc, argv);
+  for (int s : {8, 16}) {
+    for (int threads : {1, 2}) {
+      const std::string tail = "/200x11/s:" + std::to_string(s) + "/threads:" + std::to_string(threads);
+      benchmark::RegisterBenchmark(("correlation/scalar" + tail).c_str(), BM_correlation, Backend::Scalar, "", s, threads)
+          ->Unit(benchmark::kMillisecond)->UseRealTime();
+      for (const std::string& t : simd_targets())
+        benchmark::RegisterBenchmark(("correlation/simd:" + t + tail).c_str(), BM_correlation, Backend::Simd, t, s, threads)
+            ->Unit(benchmark::kMillisecond)->UseRealTime();
+      if (backend_available(Backend::OpenCL) && threads == 1)
+        benchmark::RegisterBenchmark(("correlation/opencl" + tail).c_str(), BM_correlation, Backend::OpenCL, "", s, threads)
+            ->Unit(benchmark::kMillisecond)->UseRealTime();
+      benchmark::RegisterBenchmark(("opencv/matchTemplate" + tail).c_str(), BM_opencv_matchtemplate, s, threads)
+          ->Unit(benchmark::kMillisecond)->UseRealTime();
+    }
+  }
+  benchmark::RegisterBenchmark("select_features/640x480", BM_select_features)->Unit(benchmark::kMillisecond);
+  benchmark::RegisterBenchmark("track/200/biquadratic", BM_track, SubpixelMethod::Biquadratic)->Unit(benchmark::kMillisecond);
+  benchmark::RegisterBenchmark("track/200/refined", BM_track, SubpixelMethod::Refined)->Unit(benchmark::kMillisecond);
+  benchmark::RunSpecifiedBenchmarks();
+  benchmark::Shutdown();
+  return 0;
+}
