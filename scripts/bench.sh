@@ -1,6 +1,8 @@
 #!/usr/bin/env bash
-# Builds sightline_bench (if needed), runs it, keeps the JSON in bench/results/latest.json and prints
-# a markdown table (bench/table.py) with the targets of bench/README.md checked.
+# Builds the benchmarks (if needed) and runs them: sightline_bench (Harris) keeps its JSON in
+# bench/results/latest.json and prints a markdown table (bench/table.py) with the targets of
+# bench/README.md checked; sightline_bench_tracking and sightline_bench_mapping write
+# bench/results/tracking.json and mapping.json (set HARRIS_ONLY=1 to skip them).
 #
 # Usage: scripts/bench.sh [extra sightline_bench arguments, e.g. --benchmark_filter=simd]
 # Environment:
@@ -21,7 +23,8 @@ if [[ ! -f $build_dir/CMakeCache.txt ]] || grep -q '^SIGHTLINE_BENCH:BOOL=OFF' "
   cmake -S . -B "$build_dir" -DCMAKE_BUILD_TYPE=Release -DPython3_EXECUTABLE=/usr/bin/python3 \
     -DSIGHTLINE_BENCH=ON
 fi
-cmake --build "$build_dir" --target sightline_bench -j "${JOBS:-$(nproc)}"
+cmake --build "$build_dir" --target sightline_bench sightline_bench_tracking sightline_bench_mapping \
+  -j "${JOBS:-$(nproc)}"
 
 build_abs=$(cd "$build_dir" && pwd)
 export OPENCV_OPENCL_DEVICE=${OPENCV_OPENCL_DEVICE-:CPU:}
@@ -43,3 +46,16 @@ trap - EXIT
 
 echo
 /usr/bin/python3 "$root/bench/table.py" "$root/bench/results/latest.json"
+
+if [[ -z ${HARRIS_ONLY:-} ]]; then
+  for part in tracking mapping; do
+    out=$(mktemp "$root/bench/results/.$part.XXXXXX.json")
+    trap 'rm -f "$out"' EXIT
+    echo
+    "$build_dir/bench/sightline_bench_$part" --benchmark_repetitions="$repetitions" \
+      --benchmark_report_aggregates_only=true --benchmark_out="$out" --benchmark_out_format=json
+    chmod 644 "$out"
+    mv "$out" "$root/bench/results/$part.json"
+    trap - EXIT
+  done
+fi
