@@ -43,15 +43,8 @@ void random_features(std::mt19937& rng, cv::Size size, int w, int s, int count, 
   }
 }
 
-class CorrelationBackend : public ::testing::TestWithParam<Config> {
+class CorrelationBackend : public test::BackendTest {
  protected:
-  void SetUp() override {
-    if (GetParam().backend == Backend::Simd) set_simd_target(GetParam().target);
-  }
-  void TearDown() override {
-    set_simd_target("auto");
-    set_num_threads(0);
-  }
   cv::Mat run(const cv::Mat& a, const cv::Mat& b, const std::vector<cv::Point>& t, const std::vector<cv::Point>& p,
               CorrelationOptions o) const {
     o.backend = GetParam().backend;

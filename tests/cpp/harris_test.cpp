@@ -29,15 +29,8 @@ cv::Mat reference(const cv::Mat& img, HarrisOptions o) {
   return harris(img, o);
 }
 
-class HarrisBackend : public ::testing::TestWithParam<Config> {
+class HarrisBackend : public test::BackendTest {
  protected:
-  void SetUp() override {
-    if (GetParam().backend == Backend::Simd) set_simd_target(GetParam().target);
-  }
-  void TearDown() override {
-    set_simd_target("auto");
-    set_num_threads(0);
-  }
   // Runs the backend under test; OpenCL goes UMat in, UMat out.
   cv::Mat run(const cv::Mat& img, HarrisOptions o) const {
     o.backend = GetParam().backend;

@@ -5,6 +5,8 @@
 #include <string>
 #include <vector>
 
+#include <gtest/gtest.h>
+
 #include "sightline/backend.hpp"
 
 namespace sightline::test {
@@ -22,5 +24,18 @@ inline std::vector<Config> accelerated_configs() {
   if (backend_available(Backend::OpenCL)) configs.push_back({"opencl", Backend::OpenCL, ""});
   return configs;
 }
+
+// The fixture of every backend test template: forces the SIMD target under test, and restores the
+// best target and the default thread count afterwards.
+class BackendTest : public ::testing::TestWithParam<Config> {
+ protected:
+  void SetUp() override {
+    if (GetParam().backend == Backend::Simd) set_simd_target(GetParam().target);
+  }
+  void TearDown() override {
+    set_simd_target("auto");
+    set_num_threads(0);
+  }
+};
 
 }  // namespace sightline::test

@@ -162,13 +162,7 @@ TEST(FindPeak, EveryStatusForItsReason) {
   EXPECT_EQ(detail::find_peak(flat.data(), s, o).peak, cv::Point(-s, -s));
 }
 
-class TrackBackend : public ::testing::TestWithParam<test::Config> {
- protected:
-  void SetUp() override {
-    if (GetParam().backend == Backend::Simd) set_simd_target(GetParam().target);
-  }
-  void TearDown() override { set_simd_target("auto"); }
-};
+class TrackBackend : public test::BackendTest {};
 
 TEST_P(TrackBackend, TracksEqualTheScalarBackendsExactly) {
   const std::uint32_t seed = test::test_seed();

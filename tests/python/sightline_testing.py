@@ -63,3 +63,17 @@ def assert_close_to_opencv(actual, expected, what, relative=1e-5):
 
 def opencl_available():
     return "opencl" in sightline.backends()
+
+
+def assert_documented(classes, functions):
+    """Every class, its public members (and __init__/__repr__/__len__) and every function has a docstring."""
+    for cls in classes:
+        assert (cls.__doc__ or "").strip(), cls.__name__
+        for name, member in vars(cls).items():
+            if name.startswith("_") and name not in ("__init__", "__repr__", "__len__"):
+                continue
+            if isinstance(member, cls) or name == "value":  # enum members; pybind11's own .value
+                continue
+            assert (getattr(member, "__doc__", None) or "").strip(), f"{cls.__name__}.{name} has no docstring"
+    for function in functions:
+        assert (function.__doc__ or "").strip(), function.__name__

@@ -8,6 +8,7 @@ import numpy as np
 import pytest
 
 import sightline
+import sightline_testing
 
 DT = 0.1
 
@@ -303,13 +304,4 @@ FUNCTIONS = [sightline.wrap_angle, sightline.min_turn_radius]
 
 
 def test_every_member_is_documented():
-    for cls in CLASSES:
-        assert (cls.__doc__ or "").strip(), cls.__name__
-        for name, member in vars(cls).items():
-            if name.startswith("_") and name not in ("__init__", "__repr__", "__len__"):
-                continue
-            if isinstance(member, cls) or name == "value":  # enum members; pybind11's own .value
-                continue
-            assert (getattr(member, "__doc__", None) or "").strip(), f"{cls.__name__}.{name} has no docstring"
-    for function in FUNCTIONS:
-        assert function.__doc__.strip(), function.__name__
+    sightline_testing.assert_documented(CLASSES, FUNCTIONS)
