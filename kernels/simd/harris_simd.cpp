@@ -1,7 +1,8 @@
 // SIMD Harris response: one Highway body compiled for every target (foreach_target.h).
 //
 // Fused row pipeline, no full-image intermediates. For each border-extended row j of the strip:
-//   1. vertical Sobel pass over the three source rows: vs = a + 2b + c, vd = c - a  (int32)
+//   1. vertical Sobel pass over the three source rows: vs = a + 2b + c, vd = c - a  (int16: at most
+//      1020 in magnitude, so the next pass reads half the bytes)
 //   2. horizontal pass: Ix = vs[x+1] - vs[x-1], Iy = vd[x-1] + 2 vd[x] + vd[x+1]; the products
 //      Ixx, Ixy, Iyy go into a ring of block_size rows, and the column sums V are updated by
 //      V += new - old (exact integers, so the running sum never drifts);
@@ -115,9 +116,10 @@ HWY_INLINE void ResponseRowsFor(const Job& job, int row_begin, int row_end, void
 
   std::int32_t* base = static_cast<std::int32_t*>(workspace);
   std::memset(base, 0, L.total_elements() * sizeof(std::int32_t));
-  std::int32_t* vs = base;                  // vs[k] is column col_begin - 1 + k
-  std::int32_t* vd = vs + L.grad_len;
-  std::int32_t* ring = vd + L.grad_len;     // ring[(slot * 3 + plane) * ring_len + (col - col_begin)]
+  // vs[k] and vd[k] are column col_begin - 1 + k; each takes grad_len int32 slots of the workspace.
+  std::int16_t* vs = reinterpret_cast<std::int16_t*>(base);
+  std::int16_t* vd = reinterpret_cast<std::int16_t*>(base + L.grad_len);
+  std::int32_t* ring = base + 2 * L.grad_len;  // ring[(slot * 3 + plane) * ring_len + (col - col_begin)]
   std::int32_t* sums = ring + 3 * static_cast<std::size_t>(L.block) * L.ring_len;  // sums[plane * sum_len + (ext - ext_begin)]
   std::int32_t* sum_xx = sums;
   std::int32_t* sum_xy = sums + L.sum_len;
@@ -141,7 +143,7 @@ HWY_INLINE void ResponseRowsFor(const Job& job, int row_begin, int row_end, void
     const std::uint8_t* below = src.row(border_index(y + 1, src.height, border));
 
     // 1. Vertical Sobel pass.
-    for_each_lane_block<std::int32_t>(
+    for_each_lane_block<std::int16_t>(
         static_cast<std::size_t>(vert_end - vert_begin), [&](auto d, std::size_t i) {
           const hn::Rebind<std::uint8_t, decltype(d)> d8;
           const std::size_t x = vert_begin + i;
@@ -169,9 +171,10 @@ HWY_INLINE void ResponseRowsFor(const Job& job, int row_begin, int row_end, void
     std::int32_t* ring_xy = ring_xx + L.ring_len;
     std::int32_t* ring_yy = ring_xy + L.ring_len;
     for_each_lane_block<std::int32_t>(static_cast<std::size_t>(cols), [&](auto d, std::size_t i) {
-      const auto gx = hn::Sub(hn::LoadU(d, vs + i + 2), hn::LoadU(d, vs + i));
-      const auto gy = hn::Add(hn::Add(hn::LoadU(d, vd + i), hn::LoadU(d, vd + i + 2)),
-                              hn::ShiftLeft<1>(hn::LoadU(d, vd + i + 1)));
+      const hn::Rebind<std::int16_t, decltype(d)> d16;
+      const auto load = [&](const std::int16_t* p) { return hn::PromoteTo(d, hn::LoadU(d16, p)); };
+      const auto gx = hn::Sub(load(vs + i + 2), load(vs + i));
+      const auto gy = hn::Add(hn::Add(load(vd + i), load(vd + i + 2)), hn::ShiftLeft<1>(load(vd + i + 1)));
       const auto update = [&](auto product, std::int32_t* ring_row, std::int32_t* sum_row) {
         const auto old = hn::LoadU(d, ring_row + i);
         hn::StoreU(product, d, ring_row + i);
