@@ -170,11 +170,8 @@ HWY_INLINE void ResponseRowsFor(const Job& job, int row_begin, int row_end, void
     std::int32_t* ring_xx = ring + (static_cast<std::size_t>(slot) * 3 + 0) * L.ring_len;
     std::int32_t* ring_xy = ring_xx + L.ring_len;
     std::int32_t* ring_yy = ring_xy + L.ring_len;
-    for_each_lane_block<std::int32_t>(static_cast<std::size_t>(cols), [&](auto d, std::size_t i) {
-      const hn::Rebind<std::int16_t, decltype(d)> d16;
-      const auto load = [&](const std::int16_t* p) { return hn::PromoteTo(d, hn::LoadU(d16, p)); };
-      const auto gx = hn::Sub(load(vs + i + 2), load(vs + i));
-      const auto gy = hn::Add(hn::Add(load(vd + i), load(vd + i + 2)), hn::ShiftLeft<1>(load(vd + i + 1)));
+    // The products and running sums of int32 lanes [i, i + lanes(d)) from their gradients.
+    const auto accumulate = [&](auto d, std::size_t i, auto gx, auto gy) {
       const auto update = [&](auto product, std::int32_t* ring_row, std::int32_t* sum_row) {
         const auto old = hn::LoadU(d, ring_row + i);
         hn::StoreU(product, d, ring_row + i);
@@ -184,7 +181,32 @@ HWY_INLINE void ResponseRowsFor(const Job& job, int row_begin, int row_end, void
       update(hn::Mul(gx, gx), ring_xx, sum_xx);
       update(hn::Mul(gx, gy), ring_xy, sum_xy);
       update(hn::Mul(gy, gy), ring_yy, sum_yy);
-    });
+    };
+    std::size_t i = 0;
+#if HWY_TARGET != HWY_SCALAR
+    {
+      // Gradients in int16 (|I| <= 1020) on whole vectors, widened half by half for the products.
+      const hn::ScalableTag<std::int16_t> d16;
+      const hn::Half<decltype(d16)> d16h;
+      const hn::Rebind<std::int32_t, decltype(d16h)> d32;
+      const std::size_t lanes = hn::Lanes(d16), half = lanes / 2;
+      for (; i + lanes <= static_cast<std::size_t>(cols); i += lanes) {
+        const auto gx = hn::Sub(hn::LoadU(d16, vs + i + 2), hn::LoadU(d16, vs + i));
+        const auto gy = hn::Add(hn::Add(hn::LoadU(d16, vd + i), hn::LoadU(d16, vd + i + 2)),
+                                hn::ShiftLeft<1>(hn::LoadU(d16, vd + i + 1)));
+        accumulate(d32, i, hn::PromoteTo(d32, hn::LowerHalf(d16h, gx)), hn::PromoteTo(d32, hn::LowerHalf(d16h, gy)));
+        accumulate(d32, i + half, hn::PromoteTo(d32, hn::UpperHalf(d16h, gx)),
+                   hn::PromoteTo(d32, hn::UpperHalf(d16h, gy)));
+      }
+    }
+#endif
+    const hn::CappedTag<std::int32_t, 1> d1;
+    const hn::Rebind<std::int16_t, decltype(d1)> d1_16;
+    for (; i < static_cast<std::size_t>(cols); ++i) {
+      const auto load = [&](const std::int16_t* p) { return hn::PromoteTo(d1, hn::LoadU(d1_16, p)); };
+      accumulate(d1, i, hn::Sub(load(vs + i + 2), load(vs + i)),
+                 hn::Add(hn::Add(load(vd + i), load(vd + i + 2)), hn::ShiftLeft<1>(load(vd + i + 1))));
+    }
 
     if (step < L.block - 1) continue;  // the window of the first output row is not full yet
 
