@@ -42,17 +42,21 @@ bool same_bits(const cv::Mat& a, const cv::Mat& b) {
   return true;
 }
 
-// A heat map of the corner strength: the positive response, cube-root compressed so weak corners
-// still show, through the inferno colour map; edges and flat areas (R <= 0) are black.
-cv::Mat heat_map(const cv::Mat& response) {
+// A heat map of the corner strength: the positive response on a log scale spanning four decades
+// below the strongest corner (so weak corners still show), through the inferno colour map; edges and
+// flat areas (R <= 0) show the image, dimmed, underneath.
+cv::Mat heat_map(const cv::Mat& response, const cv::Mat& image) {
   double peak = 0;
   cv::minMaxLoc(response, nullptr, &peak);
   cv::Mat strength = cv::max(response, 0.0f);
-  if (peak > 0) strength /= peak;
-  cv::pow(strength, 1.0 / 3.0, strength);
+  if (peak > 0) strength *= 1e4 / peak;
+  cv::log(strength + 1.0f, strength);
   cv::Mat gray, colour;
-  strength.convertTo(gray, CV_8U, 255.0);
+  strength.convertTo(gray, CV_8U, 255.0 / std::log(1e4 + 1.0));
   cv::applyColorMap(gray, colour, cv::COLORMAP_INFERNO);
+  cv::Mat backdrop;
+  cv::cvtColor(image, backdrop, cv::COLOR_GRAY2BGR);
+  cv::addWeighted(colour, 1.0, backdrop, 0.35, 0.0, colour);
   return colour;
 }
 
@@ -213,7 +217,10 @@ int run_harris_command(const HarrisCommand& o) {
               o.repeat);
 
   if (!o.output.empty()) {
-    write_image_atomically(o.output, heat_map(reference));
+    const cv::Mat shown = options.roi ? img(cv::Rect(options.roi->x, options.roi->y, options.roi->width,
+                                                      options.roi->height))
+                                      : img;
+    write_image_atomically(o.output, heat_map(reference, shown));
     std::printf("\nheat map written to %s\n", o.output.c_str());
   }
   if (!all_agree) {
