@@ -53,3 +53,7 @@ add_test(NAME install
   COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/install/check.sh ${CMAKE_BINARY_DIR} ${CMAKE_BINARY_DIR}/install-check
           "${SIGHTLINE_INSTALL_CHECK_PYTHON}")
 set_tests_properties(install PROPERTIES ENVIRONMENT "${SIGHTLINE_TEST_ENV}" RUN_SERIAL TRUE)
+
+# The main job end to end, and its error handling.
+add_test(NAME cli COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/cli/check.sh $<TARGET_FILE:sightline_cli> ${CMAKE_BINARY_DIR}/cli-check)
+set_tests_properties(cli PROPERTIES ENVIRONMENT "${SIGHTLINE_TEST_ENV}")
