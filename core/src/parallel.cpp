@@ -50,8 +50,6 @@ int num_threads() {
   return n > 0 ? n : hardware_threads();
 }
 
-namespace detail {
-
 void parallel_strips(int rows, int min_rows, const std::function<void(int, int)>& body) {
   if (rows <= 0) return;
   const int threads = num_threads();
@@ -75,6 +73,8 @@ void parallel_strips(int rows, int min_rows, const std::function<void(int, int)>
   // arena never asks TBB for more workers than the machine has.
   shared_arena().get(std::min(threads, hardware_threads())).execute(run);
 }
+
+namespace detail {
 
 void* thread_scratch(std::size_t bytes) {
   struct Deleter {

@@ -2,13 +2,12 @@
 #pragma once
 
 #include <cstddef>
-#include <functional>
+
+#include "sightline/parallel.hpp"
 
 namespace sightline::detail {
 
-// Calls body(begin, end) over a partition of [0, rows) into strips of at least min_rows rows, on up to
-// num_threads() threads. Returns when every strip is done; the first exception thrown is rethrown.
-void parallel_strips(int rows, int min_rows, const std::function<void(int, int)>& body);
+using sightline::parallel_strips;
 
 // Scratch memory owned by the calling thread, 64-byte aligned, reused across calls (grow only).
 void* thread_scratch(std::size_t bytes);

@@ -46,6 +46,8 @@ enum class TrackStatus : std::uint8_t {
   SubpixelJump,  // the sub-pixel peak lies more than a pixel from the integer peak
   BadFit,        // residual variance of the fit over max_residual
   InvalidInput,  // non-finite position or prediction
+  Ambiguous,     // a second peak of the surface scores nearly as well as the best (repetitive texture)
+  Inconsistent,  // tracked back from curr to prev, the match does not return to where it started
 };
 std::string_view status_name(TrackStatus status) noexcept;
 
@@ -60,6 +62,13 @@ struct TrackOptions {
   double min_score = 0.8;      // on the pseudo-normalised correlation, in [0, 1]
   double max_residual = 1e-3;  // residual variance of the 3x3 quadric fit (score units squared)
   SubpixelMethod subpixel = SubpixelMethod::Refined;
+  // Rejection of wrong correlations (beyond the paper, on by default; 0 turns a check off):
+  // the second-best peak (the best score outside the 5 x 5 neighbourhood of the best) against the
+  // best: Ambiguous when (1 - best) / (1 - second) exceeds max_ambiguity.
+  double max_ambiguity = 0.5;
+  // Forward-backward consistency: the match searched for again from curr in prev must land within
+  // this many pixels of where the feature started, else Inconsistent.
+  double max_forward_backward = 1.0;
   Backend backend = Backend::Auto;
 };
 
@@ -81,10 +90,13 @@ std::vector<TrackResult> track(const cv::Mat& prev, const cv::Mat& curr, std::sp
 struct Track {
   int id = 0;                         // unique within a Tracker, increasing
   std::vector<cv::Point2d> history;   // positions, oldest first (at most max_history of them)
+  int first_frame = 0;                // the Tracker's index of the frame history.front() was seen in
   cv::Mat window;                     // the w x w window (CV_8UC1) searched for in the next frame
   int age = 0;                        // frames it has been tracked through (0 when just found)
   float score = 0;                    // correlation score of the last match (0 when just found)
   cv::Point2d position() const { return history.back(); }
+  // history[i] was seen in frame first_frame + i (the history has no gaps); the last one in:
+  int last_frame() const { return first_frame + static_cast<int>(history.size()) - 1; }
 };
 
 // A track that ended in the last update, and why.
@@ -103,6 +115,11 @@ struct TrackerOptions {
 
 // Follows features frame to frame: tracks the live set, drops lost ones with their status, and tops
 // the set up with new features away from existing tracks when it falls under the target count.
+// Wall-clock milliseconds the last update spent in each stage (for reports; results never depend on it).
+struct TrackerTimings {
+  double harris_ms = 0, select_ms = 0, track_ms = 0;
+};
+
 class Tracker {
  public:
   explicit Tracker(TrackerOptions options = {});
@@ -114,9 +131,15 @@ class Tracker {
   // The same with an explicit prediction per live track, in the order of tracks().
   const std::vector<Track>& update(const cv::Mat& frame, std::span<const cv::Point2d> predicted);
 
+  // Ends the tracks with these ids (e.g. ones a later stage found inconsistent); unknown ids are ignored.
+  void drop(std::span<const int> ids);
+
   const std::vector<Track>& tracks() const noexcept { return tracks_; }
   const std::vector<LostTrack>& lost() const noexcept { return lost_; }  // in the last update
   const TrackerOptions& options() const noexcept { return options_; }
+  // The index of the last frame given to update(), counted from 0 (-1 before the first).
+  int frame_index() const noexcept { return frame_index_; }
+  const TrackerTimings& timings() const noexcept { return timings_; }
   void reset();
 
  private:
@@ -129,6 +152,8 @@ class Tracker {
   std::vector<Track> tracks_;
   std::vector<LostTrack> lost_;
   int next_id_ = 0;
+  int frame_index_ = -1;
+  TrackerTimings timings_;
 };
 
 }  // namespace sightline

@@ -184,6 +184,8 @@ struct Terrain::Impl {
   RTCDevice device = nullptr;
   RTCScene scene = nullptr;
   std::size_t triangles = 0;
+  std::vector<float> vertices;    // kept for mesh_vertices()
+  std::vector<unsigned> indices;
   float top_down = 0;  // NED down of the scene's highest point (its bounds' lower z)
 
   void check(const char* what) {
@@ -230,6 +232,8 @@ std::unique_ptr<Terrain::Impl> build(const Mesh& mesh, const std::string& source
   rtcCommitScene(impl->scene);
   impl->check(("building the scene of " + source).c_str());
   impl->triangles = nt;
+  impl->vertices = mesh.vertices;
+  impl->indices = mesh.indices;
   RTCBounds bounds;
   rtcGetSceneBounds(impl->scene, &bounds);
   impl->top_down = bounds.lower_z;
@@ -375,5 +379,7 @@ std::optional<double> Terrain::lowest_ground(const Eigen::Vector2d& centre, doub
 }
 
 std::size_t Terrain::triangle_count() const noexcept { return impl_->triangles; }
+std::span<const float> Terrain::mesh_vertices() const noexcept { return impl_->vertices; }
+std::span<const unsigned> Terrain::mesh_indices() const noexcept { return impl_->indices; }
 
 }  // namespace sightline

@@ -13,9 +13,9 @@
 namespace sightline {
 namespace {
 
-constexpr std::array<std::string_view, 8> kStatusNames = {
+constexpr std::array<std::string_view, 10> kStatusNames = {
     "tracked", "out_of_image", "peak_on_border", "low_score", "not_a_maximum", "subpixel_jump", "bad_fit",
-    "invalid_input"};
+    "invalid_input", "ambiguous", "inconsistent"};
 
 double bilinear(const cv::Mat& img, double x, double y) {
   const int x0 = static_cast<int>(std::floor(x)), y0 = static_cast<int>(std::floor(y));

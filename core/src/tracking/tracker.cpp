@@ -1,4 +1,5 @@
 #include <algorithm>
+#include <chrono>
 #include <cmath>
 #include <string>
 
@@ -6,6 +7,14 @@
 #include "sightline/types.hpp"
 
 namespace sightline {
+namespace {
+
+using Clock = std::chrono::steady_clock;
+double ms_since(Clock::time_point start) {
+  return std::chrono::duration<double, std::milli>(Clock::now() - start).count();
+}
+
+}  // namespace
 
 Tracker::Tracker(TrackerOptions options) : options_(std::move(options)) {
   if (options_.target_count < 0)
@@ -18,6 +27,7 @@ void Tracker::reset() {
   previous_.release();
   tracks_.clear();
   lost_.clear();
+  frame_index_ = -1;
 }
 
 const std::vector<Track>& Tracker::update(const cv::Mat& frame, const std::optional<cv::Matx33d>& homography) {
@@ -54,6 +64,9 @@ const std::vector<Track>& Tracker::advance(const cv::Mat& frame, std::span<const
                 ", the earlier frames " + std::to_string(previous_.cols) + "x" + std::to_string(previous_.rows));
   }
   lost_.clear();
+  ++frame_index_;
+  timings_ = {};
+  const Clock::time_point start = Clock::now();
   if (!previous_.empty() && !tracks_.empty()) {
     std::vector<cv::Point2d> points;
     points.reserve(tracks_.size());
@@ -68,17 +81,26 @@ const std::vector<Track>& Tracker::advance(const cv::Mat& frame, std::span<const
         continue;
       }
       t.history.push_back(results[i].point);
-      if (static_cast<int>(t.history.size()) > options_.max_history) t.history.erase(t.history.begin());
+      if (static_cast<int>(t.history.size()) > options_.max_history) {
+        t.history.erase(t.history.begin());
+        ++t.first_frame;
+      }
       ++t.age;
       t.score = results[i].score;
       alive.push_back(std::move(t));
     }
     tracks_ = std::move(alive);
   }
+  timings_.track_ms = ms_since(start);
   if (static_cast<int>(tracks_.size()) < options_.target_count) top_up(frame);
   previous_ = frame.clone();
   refresh_windows(previous_);
   return tracks_;
+}
+
+void Tracker::drop(std::span<const int> ids) {
+  if (ids.empty()) return;
+  std::erase_if(tracks_, [&](const Track& t) { return std::find(ids.begin(), ids.end(), t.id) != ids.end(); });
 }
 
 void Tracker::top_up(const cv::Mat& frame) {
@@ -88,7 +110,11 @@ void Tracker::top_up(const cv::Mat& frame) {
   const int wanted = options_.target_count - static_cast<int>(tracks_.size());
   // Ask for more than needed: some candidates fall beside existing tracks and are skipped.
   f.max_features = wanted + static_cast<int>(tracks_.size());
-  const std::vector<Feature> candidates = select_features(harris(frame, h), f);
+  Clock::time_point start = Clock::now();
+  const cv::Mat response = harris(frame, h);
+  timings_.harris_ms = ms_since(start);
+  start = Clock::now();
+  const std::vector<Feature> candidates = select_features(response, f);
   int added = 0;
   for (const Feature& c : candidates) {
     if (added == wanted) break;
@@ -98,10 +124,12 @@ void Tracker::top_up(const cv::Mat& frame) {
     if (beside) continue;
     Track t;
     t.id = next_id_++;
+    t.first_frame = frame_index_;
     t.history.emplace_back(c.x, c.y);
     tracks_.push_back(std::move(t));
     ++added;
   }
+  timings_.select_ms = ms_since(start);
 }
 
 void Tracker::refresh_windows(const cv::Mat& frame) {
