@@ -1,0 +1,95 @@
+#include "sightline/guidance.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <optional>
+#include <sstream>
+#include <utility>
+#include <vector>
+
+#include "guidance/guidance_common.hpp"
+
+namespace sightline {
+
+using guidance_detail::finite_state;
+using guidance_detail::kPi;
+using guidance_detail::require;
+
+AvoidanceManager::AvoidanceManager(std::vector<Waypoint> waypoints, VehicleModel model, AvoidanceParams params)
+    : model_(std::move(model)), params_(params), follower_(std::move(waypoints), params.path), orbit_([&] {
+        OrbitParams o = params.orbit;
+        o.alpha = model_.params().alpha_course;  // the law inverts the vehicle's own course model
+        return o;
+      }()) {
+  require(params.safety_margin >= 0 && std::isfinite(params.safety_margin), "AvoidanceManager: safety_margin must be >= 0");
+  require(params.association_distance > 0, "AvoidanceManager: association_distance must be positive");
+}
+
+VehicleCommand AvoidanceManager::update(const VehicleState& s, std::span<const Cylinder> cylinders, double airspeed) {
+  require(finite_state(s), "AvoidanceManager.update: the state has a NaN or infinite value");
+  require(airspeed > 0 && std::isfinite(airspeed), "AvoidanceManager.update: airspeed must be positive");
+  const Eigen::Vector3d here = s.position();
+  const Waypoint& target = follower_.target();
+  const Eigen::Vector3d goal(target.north, target.east, -s.altitude);  // the path at the vehicle's altitude
+  const double margin = params_.safety_margin;
+
+  if (status_.avoiding) {
+    // Follow the avoided obstacle's updated cylinder: the nearest one within the association distance.
+    std::optional<std::size_t> same;
+    double best = params_.association_distance;
+    for (std::size_t i = 0; i < cylinders.size(); ++i) {
+      const double d = (cylinders[i].centre - status_.obstacle->centre).norm();
+      if (d <= best) best = d, same = i;
+    }
+    if (same) status_.obstacle = cylinders[*same];
+    if (!path_crossing(*status_.obstacle, here, goal, margin)) {
+      status_ = AvoidanceStatus{};
+      status_.message = "path to waypoint clear: resuming waypoint following";
+      follower_.restart_from({s.north, s.east});
+    }
+  }
+  if (!status_.avoiding) {
+    const auto nearest = nearest_crossing(cylinders, here, goal, margin);
+    if (nearest) {
+      const Cylinder& c = cylinders[*nearest];
+      status_ = AvoidanceStatus{};
+      status_.avoiding = true;
+      status_.obstacle = c;
+      // Clockwise when the obstacle lies on the right of the path (or on it).
+      const Eigen::Vector2d path = Eigen::Vector2d(goal.x() - here.x(), goal.y() - here.y());
+      const Eigen::Vector2d to_obstacle = c.centre - Eigen::Vector2d(here.x(), here.y());
+      status_.direction = path.x() * to_obstacle.y() - path.y() * to_obstacle.x() >= 0 ? 1 : -1;
+      // Can it still turn away? At full bank the vehicle turns about a centre one minimum turn radius
+      // to the side it turns to (left for a clockwise orbit); that circle must pass the cylinder.
+      const double rho = model_.min_turn_radius(s.airspeed + model_.params().wind.norm());
+      const double forward = to_obstacle.x() * std::cos(s.course) + to_obstacle.y() * std::sin(s.course);
+      const double right = -to_obstacle.x() * std::sin(s.course) + to_obstacle.y() * std::cos(s.course);
+      const double side = status_.direction > 0 ? right + rho : right - rho;
+      status_.cannot_avoid = std::hypot(forward, side) < rho + c.radius;
+    }
+  }
+  if (!status_.avoiding) {
+    VehicleCommand cmd = follower_.command(s, airspeed);
+    return cmd;
+  }
+  const Cylinder& c = *status_.obstacle;
+  const double wanted = c.radius + margin;
+  const double min_radius = model_.min_turn_radius(s.airspeed + model_.params().wind.norm());
+  status_.radius_raised = wanted < min_radius;
+  status_.orbit_radius = std::max(wanted, min_radius);
+  const double distance = (Eigen::Vector2d(s.north, s.east) - c.centre).norm();
+  if (distance < c.radius) status_.cannot_avoid = true;  // inside the obstacle
+  std::ostringstream m;
+  m << "avoiding the cylinder at (" << c.centre.x() << ", " << c.centre.y() << "), radius " << c.radius << " m, "
+    << (status_.direction > 0 ? "clockwise" : "counter-clockwise") << " at " << status_.orbit_radius << " m";
+  if (status_.radius_raised) m << " (raised from " << wanted << " m to the minimum turn radius)";
+  if (status_.cannot_avoid) m << "; too close to turn away in time: the vehicle may hit it";
+  status_.message = m.str();
+  VehicleCommand cmd;
+  cmd.course = orbit_.command(s, c.centre, status_.orbit_radius, status_.direction);
+  cmd.altitude = target.altitude;
+  cmd.airspeed = airspeed;
+  return cmd;
+}
+
+}  // namespace sightline

@@ -1,0 +1,68 @@
+#include "sightline/guidance.hpp"
+
+#include <cmath>
+#include <string>
+#include <utility>
+#include <vector>
+
+#include "guidance/guidance_common.hpp"
+
+namespace sightline {
+
+using guidance_detail::finite_state;
+using guidance_detail::kPi;
+using guidance_detail::require;
+
+WaypointFollower::WaypointFollower(std::vector<Waypoint> waypoints, PathParams params)
+    : waypoints_(std::move(waypoints)), params_(params) {
+  require(waypoints_.size() >= 2, "WaypointFollower: needs at least two waypoints, got " + std::to_string(waypoints_.size()));
+  for (std::size_t i = 0; i < waypoints_.size(); ++i) {
+    const Waypoint& w = waypoints_[i];
+    require(std::isfinite(w.north) && std::isfinite(w.east) && std::isfinite(w.altitude),
+            "WaypointFollower: waypoint " + std::to_string(i) + " is not finite");
+    if (i > 0) {
+      const Waypoint& v = waypoints_[i - 1];
+      require(std::hypot(w.north - v.north, w.east - v.east) > 0,
+              "WaypointFollower: waypoints " + std::to_string(i - 1) + " and " + std::to_string(i) + " coincide");
+    }
+  }
+  require(params.chi_inf > 0 && params.chi_inf <= kPi / 2, "WaypointFollower: chi_inf must be in (0, pi/2]");
+  require(params.k_path > 0 && std::isfinite(params.k_path), "WaypointFollower: k_path must be positive");
+  start_ = {waypoints_[0].north, waypoints_[0].east};
+}
+
+void WaypointFollower::restart_from(const Eigen::Vector2d& ne) {
+  require(ne.allFinite(), "WaypointFollower.restart_from: position is not finite");
+  start_ = ne;
+}
+
+VehicleCommand WaypointFollower::command(const VehicleState& s, double airspeed) {
+  require(finite_state(s), "WaypointFollower.command: the state has a NaN or infinite value");
+  const Eigen::Vector2d p(s.north, s.east);
+  while (!finished_) {
+    const Eigen::Vector2d w(target().north, target().east);
+    const Eigen::Vector2d q = (w - start_).normalized();
+    if ((p - w).dot(q) < 0) break;  // not yet across the half plane through the target
+    if (target_ + 1 >= waypoints_.size()) {
+      finished_ = true;
+      break;
+    }
+    start_ = w;
+    ++target_;
+  }
+  const Eigen::Vector2d w(target().north, target().east);
+  Eigen::Vector2d q = w - start_;
+  if (q.norm() < 1e-9) q = w - p;  // restarted on top of the waypoint: head for it
+  q.normalize();
+  // The path's course, unwrapped to within pi of the vehicle's so that the command turns the short way.
+  double chi_q = std::atan2(q.y(), q.x());
+  chi_q = s.course + wrap_angle(chi_q - s.course);
+  const double e_py = -std::sin(chi_q) * (p.x() - start_.x()) + std::cos(chi_q) * (p.y() - start_.y());
+  VehicleCommand c;
+  c.course = wrap_angle(chi_q - params_.chi_inf * (2 / kPi) * std::atan(params_.k_path * e_py));
+  c.altitude = target().altitude;
+  c.airspeed = airspeed;
+  return c;
+}
+
+}  // namespace sightline
