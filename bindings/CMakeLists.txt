@@ -1,4 +1,4 @@
-add_subdirectory(cli)
 if(SIGHTLINE_PYTHON)
   add_subdirectory(python)
 endif()
+add_subdirectory(cli)

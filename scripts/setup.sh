@@ -7,7 +7,7 @@ cd "$(dirname "$0")/.."
 packages=(
   build-essential cmake pkg-config
   libopencv-dev libeigen3-dev libembree-dev libtbb-dev libhwy-dev
-  pybind11-dev python3-dev python3-numpy python3-opencv python3-pytest python3-scipy
+  pybind11-dev python3-dev python3-numpy python3-opencv python3-pytest python3-scipy python3-matplotlib python3-yaml
   pocl-opencl-icd ocl-icd-opencl-dev clinfo
   libgtest-dev libgmock-dev libbenchmark-dev libcli11-dev
   libtinyobjloader-dev libyaml-cpp-dev

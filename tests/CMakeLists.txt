@@ -22,7 +22,8 @@ add_executable(sightline_tests
   cpp/tracking_test.cpp
   cpp/geometry_test.cpp
   cpp/mapping_test.cpp
-  cpp/guidance_test.cpp)
+  cpp/guidance_test.cpp
+  cpp/localization_test.cpp)
 target_include_directories(sightline_tests PRIVATE ${PROJECT_SOURCE_DIR} ${PROJECT_SOURCE_DIR}/core/src ${CMAKE_CURRENT_SOURCE_DIR}/cpp)
 target_link_libraries(sightline_tests PRIVATE sightline GTest::gtest GTest::gtest_main)
 # The test computes float64 oracles; keep its arithmetic literal too.
@@ -57,3 +58,9 @@ set_tests_properties(install PROPERTIES ENVIRONMENT "${SIGHTLINE_TEST_ENV}" RUN_
 # The main job end to end, and its error handling.
 add_test(NAME cli COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/cli/check.sh $<TARGET_FILE:sightline_cli> ${CMAKE_BINARY_DIR}/cli-check)
 set_tests_properties(cli PROPERTIES ENVIRONMENT "${SIGHTLINE_TEST_ENV}")
+
+# The simulator's synthetic camera (Embree): geometry against the camera model, texture, determinism.
+add_executable(sightline_sim_renderer_tests cpp/sim/renderer_test.cpp)
+target_link_libraries(sightline_sim_renderer_tests PRIVATE sightline_sim_world sightline_sim_renderer embree TBB::tbb
+  GTest::gtest GTest::gtest_main)
+gtest_discover_tests(sightline_sim_renderer_tests PROPERTIES ENVIRONMENT "${SIGHTLINE_TEST_ENV}" DISCOVERY_TIMEOUT 60)

@@ -1,7 +1,12 @@
 # The `sightline` command-line program.
 find_package(CLI11 CONFIG REQUIRED)
-add_executable(sightline_cli main.cpp harris_command.cpp demo_image.cpp)
+add_executable(sightline_cli main.cpp command.cpp common.cpp fly_command.cpp harris_command.cpp demo_image.cpp)
 set_target_properties(sightline_cli PROPERTIES OUTPUT_NAME sightline)
-target_link_libraries(sightline_cli PRIVATE sightline CLI11::CLI11)
-target_compile_definitions(sightline_cli PRIVATE SIGHTLINE_VERSION="${PROJECT_VERSION}")
+target_link_libraries(sightline_cli PRIVATE sightline sightline_sim CLI11::CLI11)
+target_compile_definitions(sightline_cli PRIVATE SIGHTLINE_VERSION="${PROJECT_VERSION}"
+  # Where `fly` looks for the Python package that draws the figures: the build tree, then the
+  # installed package relative to the installed program.
+  SIGHTLINE_BUILD_PYTHON_DIR="${CMAKE_BINARY_DIR}/python"
+  SIGHTLINE_INSTALLED_PYTHON_DIR="../${SIGHTLINE_PYTHON_INSTALL_DIR}"
+  SIGHTLINE_PYTHON_EXECUTABLE="${Python3_EXECUTABLE}")
 install(TARGETS sightline_cli RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})

@@ -13,27 +13,15 @@
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 
+#include "common.hpp"
 #include "demo_image.hpp"
 #include "sightline/backend.hpp"
+#include "sightline/harris.hpp"
+#include "sightline/types.hpp"
 #include "sightline/io.hpp"
 
 namespace sightline::cli {
 namespace {
-
-using Clock = std::chrono::steady_clock;
-
-// Median wall time of fn in milliseconds, after one untimed warm-up call (kernel builds, caches).
-double median_ms(int repeat, const std::function<void()>& fn) {
-  fn();
-  std::vector<double> times;
-  for (int i = 0; i < repeat; ++i) {
-    const auto start = Clock::now();
-    fn();
-    times.push_back(std::chrono::duration<double, std::milli>(Clock::now() - start).count());
-  }
-  std::nth_element(times.begin(), times.begin() + times.size() / 2, times.end());
-  return times[times.size() / 2];
-}
 
 bool same_bits(const cv::Mat& a, const cv::Mat& b) {
   if (a.size() != b.size() || a.type() != b.type()) return false;
@@ -60,106 +48,72 @@ cv::Mat heat_map(const cv::Mat& response, const cv::Mat& image) {
   return colour;
 }
 
-cv::Mat load_image(const std::string& path) {
-  if (!std::filesystem::exists(path)) throw Error("image " + path + " does not exist");
-  cv::Mat img = cv::imread(path, cv::IMREAD_GRAYSCALE);
-  if (img.empty()) throw Error("image " + path + " cannot be read (not an image OpenCV can decode)");
-  return img;
-}
-
-std::vector<Backend> chosen_backends(const std::string& list) {
-  if (list == "all") return available_backends();
-  std::vector<Backend> out;
-  std::stringstream ss(list);
-  for (std::string name; std::getline(ss, name, ',');) {
-    const Backend b = resolve_backend(parse_backend(name));  // unavailable: an Error naming why
-    if (std::find(out.begin(), out.end(), b) == out.end()) out.push_back(b);
-  }
-  return out;
-}
-
 struct Row {
   std::string name;
   double ms;
   std::string check;
 };
 
-std::string join(const std::vector<std::string>& items) {
-  std::string s;
-  for (const auto& item : items) s += (s.empty() ? "" : " ") + item;
-  return s;
-}
-
 }  // namespace
 
-CLI::App* add_harris_command(CLI::App& app, HarrisCommand& o) {
-  CLI::App* cmd = app.add_subcommand(
-      "harris", "Harris corner response on every backend: bit-agreement check, timings beside "
-                "cv::cornerHarris, and a PNG heat map");
-  cmd->add_option("image", o.image, "8-bit image to process (any format OpenCV reads; colour is "
+void HarrisCommand::add_options(CLI::App& app) {
+  CLI::App* cmd = &app;
+  cmd->add_option("image", image_, "8-bit image to process (any format OpenCV reads; colour is "
                                     "converted to gray). Default: a built-in 640x480 test scene");
-  cmd->add_option("--block-size", o.block_size, "window size of the structure tensor (odd, 3..15)")
+  cmd->add_option("--block-size", block_size_, "window size of the structure tensor (odd, 3..15)")
       ->capture_default_str();
-  cmd->add_option("-k", o.k, "Harris free parameter k (eq. 2)")->capture_default_str();
-  cmd->add_option("--border", o.border, "border extension: reflect101, replicate or reflect")
+  cmd->add_option("-k", k_, "Harris free parameter k (eq. 2)")->capture_default_str();
+  cmd->add_option("--border", border_, "border extension: reflect101, replicate or reflect")
       ->capture_default_str();
-  cmd->add_option("--roi", o.roi, "region of interest: x y width height")->expected(4);
-  cmd->add_option("--repeat", o.repeat, "timed runs per backend (the median is shown)")
+  cmd->add_option("--roi", roi_, "region of interest: x y width height")->expected(4);
+  cmd->add_option("--repeat", repeat_, "timed runs per backend (the median is shown)")
       ->check(CLI::Range(1, 100000))
       ->capture_default_str();
-  cmd->add_option("--threads", o.threads, "threads for the CPU backends (0: all cores)")
+  cmd->add_option("--threads", threads_, "threads for the CPU backends (0: all cores)")
       ->check(CLI::Range(0, 1024))
       ->capture_default_str();
-  cmd->add_option("-o,--output", o.output, "heat map to write (PNG); empty string: none")
+  cmd->add_option("-o,--output", output_, "heat map to write (PNG); empty string: none")
       ->capture_default_str();
-  cmd->add_option("--backends", o.backends, "comma-separated backends to run (scalar, simd, opencl, "
+  cmd->add_option("--backends", backends_, "comma-separated backends to run (scalar, simd, opencl, "
                                             "auto) or all")
       ->capture_default_str();
-  return cmd;
 }
 
-int run_harris_command(const HarrisCommand& o) {
-  if (!o.output.empty() && !cv::haveImageWriter(o.output)) {
-    throw Error("--output " + o.output + ": OpenCV has no image writer for this extension (use .png)");
+int HarrisCommand::run() {
+  if (!output_.empty() && !cv::haveImageWriter(output_)) {
+    throw Error("--output " + output_ + ": OpenCV has no image writer for this extension (use .png)");
   }
-  const cv::Mat img = o.image.empty() ? demo_image() : load_image(o.image);
+  const cv::Mat img = image_.empty() ? demo_image() : load_image(image_);
   HarrisOptions options;
-  options.block_size = o.block_size;
-  options.k = o.k;
-  options.border = parse_border(o.border);
-  if (!o.roi.empty()) options.roi = Rect{o.roi[0], o.roi[1], o.roi[2], o.roi[3]};
-  set_num_threads(o.threads);
+  options.block_size = block_size_;
+  options.k = k_;
+  options.border = parse_border(border_);
+  if (!roi_.empty()) options.roi = Rect{roi_[0], roi_[1], roi_[2], roi_[3]};
+  set_num_threads(threads_);
 
   // The reference first: it also validates every argument before anything is timed.
   HarrisOptions scalar = options;
   scalar.backend = Backend::Scalar;
   const cv::Mat reference = harris(img, scalar);
 
-  const std::vector<Backend> backends = chosen_backends(o.backends);
+  const std::vector<Backend> backends = chosen_backends(backends_);
   const std::vector<std::string> targets = simd_targets();
   std::printf("Sightline Harris response (reference paper, eqs. 1-2)\n");
-  std::printf("  image       %s, %dx%d\n", o.image.empty() ? "built-in test scene" : o.image.c_str(),
+  std::printf("  image       %s, %dx%d\n", image_.empty() ? "built-in test scene" : image_.c_str(),
               img.cols, img.rows);
   std::printf("  parameters  block_size %d, k %g, border %s", options.block_size, options.k,
               std::string(border_name(options.border)).c_str());
   if (options.roi)
     std::printf(", roi %d %d %d %d", options.roi->x, options.roi->y, options.roi->width,
                 options.roi->height);
-  std::printf("\n  threads     %d\n", num_threads());
-  std::vector<std::string> names;
-  for (Backend b : available_backends()) names.emplace_back(backend_name(b));
-  std::printf("  backends    %s (auto -> %s)\n", join(names).c_str(),
-              std::string(backend_name(resolve_backend(Backend::Auto))).c_str());
-  std::printf("  SIMD        %s (running %s)\n", join(targets).c_str(), simd_target().c_str());
-  std::printf("  OpenCL      %s\n\n",
-              backend_available(Backend::OpenCL) ? opencl_device().c_str()
-                                                 : opencl_unavailable_reason().c_str());
+  std::printf("\n");
+  std::printf("%s\n", environment_report().c_str());
 
   std::vector<Row> rows;
   bool all_agree = true;
   auto timed = [&](const std::string& name, HarrisOptions opts) {
     cv::Mat out;
-    const double ms = median_ms(o.repeat, [&] { harris(img, out, opts); });
+    const double ms = median_ms(repeat_, [&] { harris(img, out, opts); });
     const bool agree = same_bits(reference, out);
     all_agree = all_agree && agree;
     rows.push_back({name, ms, opts.backend == Backend::Scalar ? "reference" : agree ? "identical bits" : "DIFFERENT BITS"});
@@ -178,7 +132,7 @@ int run_harris_command(const HarrisCommand& o) {
       timed("opencl (Mat)", opts);
       const cv::UMat src = img.getUMat(cv::ACCESS_READ);
       cv::UMat dst;
-      const double ms = median_ms(o.repeat, [&] {
+      const double ms = median_ms(repeat_, [&] {
         harris(src, dst, opts);
         cv::ocl::finish();
       });
@@ -197,7 +151,7 @@ int run_harris_command(const HarrisCommand& o) {
   cv::Mat opencv;
   const bool use_ocl = cv::ocl::useOpenCL();
   cv::ocl::setUseOpenCL(false);
-  const double cv_ms = median_ms(o.repeat, [&] { cv::cornerHarris(img, opencv, options.block_size, 3, options.k, cv_border); });
+  const double cv_ms = median_ms(repeat_, [&] { cv::cornerHarris(img, opencv, options.block_size, 3, options.k, cv_border); });
   cv::ocl::setUseOpenCL(use_ocl);
   if (options.roi) opencv = opencv(cv::Rect(options.roi->x, options.roi->y, options.roi->width, options.roi->height));
   double peak = 0;
@@ -214,14 +168,14 @@ int run_harris_command(const HarrisCommand& o) {
     std::printf("  %-18s %10.3f %14s   %s\n", r.name.c_str(), r.ms, ratio, r.check.c_str());
   }
   std::printf("  (median of %d runs; \"vs OpenCV\" > 1 is faster than cv::cornerHarris on a Mat)\n",
-              o.repeat);
+              repeat_);
 
-  if (!o.output.empty()) {
+  if (!output_.empty()) {
     const cv::Mat shown = options.roi ? img(cv::Rect(options.roi->x, options.roi->y, options.roi->width,
                                                       options.roi->height))
                                       : img;
-    write_image_atomically(o.output, heat_map(reference, shown));
-    std::printf("\nheat map written to %s\n", o.output.c_str());
+    write_image_atomically(output_, heat_map(reference, shown));
+    std::printf("\nheat map written to %s\n", output_.c_str());
   }
   if (!all_agree) {
     std::fprintf(stderr, "error: a backend's response differs from the reference\n");

@@ -12,9 +12,9 @@ function(sightline_sim_part name)
 endfunction()
 
 sightline_sim_part(sightline_sim_world src/world.cpp)
-sightline_sim_part(sightline_sim_scenario src/scenario.cpp)
-sightline_sim_part(sightline_sim_renderer src/renderer.cpp src/texture.cpp)
-sightline_sim_part(sightline_sim_flight src/flight.cpp src/outputs.cpp)
+sightline_sim_part(sightline_sim_scenario src/scenario.cpp src/scenario_json.cpp src/yaml_fields.cpp)
+sightline_sim_part(sightline_sim_renderer src/renderer.cpp src/scene.cpp src/texture.cpp)
+sightline_sim_part(sightline_sim_flight src/flight.cpp src/outputs.cpp src/scoring.cpp)
 # The texture is evaluated 16 lanes at a time; GCC vectorises that loop only without trapping math.
 # The renderer is not a kernel held to the reference, so this does not touch bit-exactness; its
 # output still depends on nothing but the scenario (no threads, no clock).

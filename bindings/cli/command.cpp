@@ -1,0 +1,15 @@
+#include "command.hpp"
+
+#include "fly_command.hpp"
+#include "harris_command.hpp"
+
+namespace sightline::cli {
+
+std::vector<std::unique_ptr<Command>> all_commands() {
+  std::vector<std::unique_ptr<Command>> commands;
+  commands.push_back(std::make_unique<FlyCommand>());
+  commands.push_back(std::make_unique<HarrisCommand>());
+  return commands;
+}
+
+}  // namespace sightline::cli

@@ -1,0 +1,187 @@
+#include "fly_command.hpp"
+
+#include <unistd.h>
+
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <cstdlib>
+#include <ctime>
+#include <filesystem>
+
+#include "common.hpp"
+#include "sightline/sim/flight.hpp"
+#include "sightline/sim/scenario.hpp"
+
+namespace sightline::cli {
+namespace {
+
+namespace fs = std::filesystem;
+
+std::string shell_quoted(const std::string& s) {
+  std::string out = "'";
+  for (char c : s) out += c == '\'' ? std::string("'\\''") : std::string(1, c);
+  return out + "'";
+}
+
+// runs/<scenario>-<local time>/, with a counter when two runs start in the same second.
+fs::path default_run_folder(const std::string& scenario_name) {
+  const std::time_t now = std::time(nullptr);
+  char stamp[32];
+  std::strftime(stamp, sizeof stamp, "%Y%m%d-%H%M%S", std::localtime(&now));
+  fs::path dir = fs::path("runs") / (scenario_name + "-" + stamp);
+  for (int i = 2; fs::exists(dir); ++i) dir = fs::path("runs") / (scenario_name + "-" + stamp + "-" + std::to_string(i));
+  return dir;
+}
+
+// The folder holding the `sightline` Python package, or empty when there is none.
+fs::path python_package_folder() {
+  const fs::path build_tree = SIGHTLINE_BUILD_PYTHON_DIR;
+  if (fs::exists(build_tree / "sightline" / "figures.py")) return build_tree;
+  std::error_code error;
+  const fs::path exe = fs::read_symlink("/proc/self/exe", error);
+  if (!error) {
+    const fs::path installed = (exe.parent_path() / SIGHTLINE_INSTALLED_PYTHON_DIR).lexically_normal();
+    if (fs::exists(installed / "sightline" / "figures.py")) return installed;
+  }
+  return {};
+}
+
+// Draws the figures with the Python package (matplotlib); says how to do it later when it cannot.
+void draw_figures(const fs::path& out, bool quiet) {
+  const fs::path package = python_package_folder();
+  const std::string later = "draw them later with: python3 -m sightline.figures " + out.string();
+  if (package.empty()) {
+    std::printf("figures: the sightline Python package was not found; %s\n", later.c_str());
+    return;
+  }
+  const std::string command = "PYTHONPATH=" + shell_quoted(package.string()) + " " +
+                              shell_quoted(SIGHTLINE_PYTHON_EXECUTABLE) + " -m sightline.figures " +
+                              shell_quoted(out.string()) + (quiet ? " > /dev/null" : "");
+  const int status = std::system(command.c_str());
+  if (status != 0) std::printf("figures: not drawn (is python3-matplotlib installed?); %s\n", later.c_str());
+}
+
+// A progress line: rewritten in place on a terminal, plain lines (at events and every 5 simulated
+// seconds) otherwise.
+class Progress {
+ public:
+  explicit Progress(bool quiet) : quiet_(quiet), terminal_(isatty(fileno(stderr)) != 0) {}
+  void operator()(const sim::FlightProgress& p) {
+    if (quiet_) return;
+    const double now = seconds();
+    const double fps = p.frame > 0 && now > 0 ? p.frame / now : 0;
+    char line[512];
+    std::snprintf(line, sizeof line, "frame %5d  t %6.2f s  %5.1f fps  %s", p.frame, p.time, fps, p.message.c_str());
+    if (terminal_) {
+      if (p.event || now - last_ > 0.1) {
+        std::fprintf(stderr, "\r\033[K%s", line);
+        if (p.event) std::fprintf(stderr, "\n");
+        last_ = now;
+      }
+    } else if (p.event || p.frame == 0 || p.time >= next_time_) {
+      std::fprintf(stderr, "%s\n", line);
+      if (p.time >= next_time_) next_time_ = std::floor(p.time / 5 + 1) * 5;
+    }
+  }
+  void finish() const {
+    if (!quiet_ && terminal_) std::fprintf(stderr, "\n");
+  }
+
+ private:
+  double seconds() const { return std::chrono::duration<double>(Clock::now() - start_).count(); }
+  bool quiet_, terminal_;
+  Clock::time_point start_ = Clock::now();
+  double last_ = -1, next_time_ = 0;
+};
+
+std::string paragraph(const sim::FlightSummary& s, const std::string& backend) {
+  char buffer[1024];
+  std::string text;
+  std::snprintf(buffer, sizeof buffer, "Flew %d frames (%.1f s simulated) at %.1f frames/s on %s: %s, %s; "
+                "closest approach to an obstacle %.1f m. ", s.frames, s.duration, s.fps, backend.c_str(),
+                s.collided ? "COLLIDED with an obstacle" : "no collision",
+                s.reached_final_waypoint ? "reached the final waypoint" : "did NOT reach the final waypoint",
+                s.min_clearance);
+  text += buffer;
+  std::snprintf(buffer, sizeof buffer, "Localised %d features: %.1f%% outliers, median error %.2f m. ", s.localized,
+                100 * s.outlier_fraction, s.median_error);
+  text += buffer;
+  for (const auto& a : s.avoidances) {
+    std::snprintf(buffer, sizeof buffer, "Avoided an obstacle %s at %.1f m from t = %.1f s", a.direction > 0 ? "clockwise" : "counter-clockwise",
+                  a.orbit_radius, a.began);
+    text += buffer;
+    if (a.resumed >= 0) {
+      std::snprintf(buffer, sizeof buffer, ", resumed the path at t = %.1f s", a.resumed);
+      text += buffer;
+    }
+    text += ". ";
+  }
+  if (s.cylinder) {
+    std::snprintf(buffer, sizeof buffer, "Its cylinder: centre (%.1f, %.1f) radius %.1f m (truth of the same features: ",
+                  s.cylinder->center_n, s.cylinder->center_e, s.cylinder->radius);
+    text += buffer;
+    if (s.cylinder_truth) {
+      std::snprintf(buffer, sizeof buffer, "(%.1f, %.1f) radius %.1f m).", s.cylinder_truth->center_n,
+                    s.cylinder_truth->center_e, s.cylinder_truth->radius);
+      text += buffer;
+    } else {
+      text += "none).";
+    }
+  }
+  return text;
+}
+
+}  // namespace
+
+void FlyCommand::add_options(CLI::App& app) {
+  app.add_option("scenario", scenario_, "scenario file (YAML, see scenarios/README.md). Default: the built-in "
+                                        "reproduction of the reference paper's experiment");
+  app.add_option("--out", out_, "output folder (default: runs/<scenario>-<time>/)");
+  app.add_option("--set", set_, "override a scenario field: key.path=value (repeatable), e.g. camera.width=320");
+  app.add_option("--backend", backend_, "kernel backend: auto, scalar, simd or opencl")->capture_default_str();
+  app.add_option("--threads", threads_, "threads for the CPU backends and the renderer (0: all cores)")
+      ->check(CLI::Range(0, 1024))
+      ->capture_default_str();
+  app.add_flag("--no-video", no_video_, "do not write the overlay video");
+  app.add_flag("--no-figures", no_figures_, "do not draw the figures");
+  app.add_flag("--quiet", quiet_, "no progress lines");
+}
+
+int FlyCommand::run() {
+  sim::Scenario scenario;
+  if (scenario_.empty()) {
+    scenario = sim::parse_scenario("{}", "<built-in>", set_);
+  } else {
+    if (!fs::exists(scenario_)) throw Error("scenario " + scenario_ + " does not exist");
+    scenario = sim::load_scenario(scenario_, set_);
+  }
+  const Backend backend = resolve_backend(parse_backend(backend_));
+  const fs::path out = out_.empty() ? default_run_folder(scenario.name) : fs::path(out_);
+  if (!quiet_) {
+    std::printf("Sightline fly: scenario %s (%s), seed %llu\n", scenario.name.c_str(), scenario.source.c_str(),
+                static_cast<unsigned long long>(scenario.seed));
+    std::printf("  camera      %dx%d at %g frames/s\n", scenario.camera.camera.width, scenario.camera.camera.height,
+                scenario.camera.frame_rate);
+    set_num_threads(threads_);
+    std::printf("%s", environment_report().c_str());
+    std::printf("  running     %s\n\n", std::string(backend_name(backend)).c_str());
+    std::fflush(stdout);
+  }
+  Progress progress(quiet_);
+  sim::FlightOptions options;
+  options.backend = backend;
+  options.threads = threads_;
+  options.out_dir = out;
+  options.video = !no_video_;
+  options.progress = [&](const sim::FlightProgress& p) { progress(p); };
+  const sim::FlightSummary summary = sim::fly(scenario, options);
+  progress.finish();
+  if (!no_figures_) draw_figures(out, quiet_);
+  std::printf("\n%s\n\nResults in %s/ (summary.json, trajectory.csv, features.csv, cylinders.csv%s%s)\n",
+              paragraph(summary, std::string(backend_name(backend))).c_str(), out.string().c_str(),
+              no_video_ ? "" : ", overlay.mp4", no_figures_ ? "" : ", figures/*.png");
+  return 0;
+}
+
+}  // namespace sightline::cli

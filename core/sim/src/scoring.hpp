@@ -1,0 +1,69 @@
+// Scoring a flight against the truth the renderer knows: clearance and collision, the error of every
+// localised feature, the avoided cylinder against the one its features' true points give, and the
+// counts of each rejection check. The pipeline never sees any of this.
+#pragma once
+
+#include <map>
+#include <optional>
+#include <span>
+#include <string>
+#include <vector>
+
+#include "sightline/localization.hpp"
+#include "sightline/sim/flight.hpp"
+#include "sightline/sim/renderer.hpp"
+
+namespace sightline::sim::detail {
+
+class JsonObject;
+
+class Scorer {
+ public:
+  Scorer(const Scenario& scenario, const Terrain& terrain);
+
+  void add_truth(int track_id, const Hit& hit);  // the true surface point behind a new track
+  void count_lost(std::span<const LostTrack> lost);
+  void count_epipolar(int rejected) { rejections_.epipolar += rejected; }
+  void located(const LocatedFeature& feature, int frame, const Eigen::Vector3d& camera_position);
+  void avoidance_began(double time, const AvoidanceStatus& status);
+  void avoidance_ended(double time);
+  // Accumulates the avoided cylinder of this frame and the enclosing circle of its features' truth.
+  void avoided_cylinder(const Cylinder& cylinder, std::span<const MapPoint> points, std::span<const int> labels,
+                        double orbit_radius);
+  // Horizontal clearance to the nearest obstacle the vehicle is below the top of (+inf when none);
+  // records the minimum and any collision (inside a footprint below its top, or under the ground).
+  double clearance(const VehicleState& truth);
+  bool collided() const noexcept { return collided_; }
+
+  FlightSummary summary(int frames, double duration, bool reached_final_waypoint) const;
+  std::string features_csv() const;
+  std::string obstacles_csv() const;
+
+ private:
+  struct Located {
+    LocatedFeature feature;
+    int frame = 0;
+    double true_range = 0;
+  };
+  struct CylinderSums {
+    double n = 0, e = 0, radius = 0, top = 0, bottom = 0;
+    int frames = 0;
+  };
+  const Scenario& scenario_;
+  const Terrain& terrain_;
+  std::vector<double> bases_, tops_;  // altitudes of each obstacle
+  std::map<int, Hit> truth_;
+  std::map<int, Located> latest_;
+  FlightSummary::Rejections rejections_;
+  std::vector<FlightSummary::Avoidance> avoidances_;
+  CylinderSums estimate_, truth_circle_;
+  double min_clearance_ = std::numeric_limits<double>::infinity();
+  bool collided_ = false;
+};
+
+// summary.json's text: the summary's fields, `run` (backend, threads, video), the scenario as run,
+// the seed and the version.
+std::string summary_json(const FlightSummary& summary, const Scenario& scenario, const JsonObject& run,
+                         const std::string& version);
+
+}  // namespace sightline::sim::detail
