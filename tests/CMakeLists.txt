@@ -64,3 +64,9 @@ add_executable(sightline_sim_renderer_tests cpp/sim/renderer_test.cpp)
 target_link_libraries(sightline_sim_renderer_tests PRIVATE sightline_sim_world sightline_sim_renderer embree TBB::tbb
   GTest::gtest GTest::gtest_main)
 gtest_discover_tests(sightline_sim_renderer_tests PROPERTIES ENVIRONMENT "${SIGHTLINE_TEST_ENV}" DISCOVERY_TIMEOUT 60)
+
+# The simulator's synthetic camera (Embree): geometry against the camera model, texture, determinism.
+add_executable(sightline_sim_renderer_tests cpp/sim/renderer_test.cpp)
+target_link_libraries(sightline_sim_renderer_tests PRIVATE sightline_sim_world sightline_sim_renderer embree TBB::tbb
+  GTest::gtest GTest::gtest_main)
+gtest_discover_tests(sightline_sim_renderer_tests PROPERTIES ENVIRONMENT "${SIGHTLINE_TEST_ENV}" DISCOVERY_TIMEOUT 60)
