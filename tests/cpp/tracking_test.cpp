@@ -157,12 +157,109 @@ TEST(FindPeak, EveryStatusForItsReason) {
     return bowl(0, 0, 0.95)(x, y) + 0.025 * (((x + y) % 2 == 0) ? 1 : -1);
   });
   EXPECT_EQ(detail::find_peak(rippled.data(), s, o).status, TrackStatus::BadFit);
+  // A rival peak outside the 5 x 5 main lobe: Ambiguous when (1 - best) / (1 - second) > max_ambiguity.
+  const auto two_peaks = [&](double second_top) {
+    return surface_of(s, [=](int x, int y) {
+      return std::max(bowl(-1, 0, 0.95)(x, y), bowl(2, 0, second_top)(x, y));  // 3 apart: outside 5 x 5
+    });
+  };
+  TrackOptions a = o;
+  a.max_ambiguity = 0.4;
+  EXPECT_EQ(detail::find_peak(two_peaks(0.94).data(), s, a).status, TrackStatus::Ambiguous);  // 0.05 / 0.06
+  EXPECT_EQ(detail::find_peak(two_peaks(0.80).data(), s, a).status, TrackStatus::Tracked);    // 0.05 / 0.2
+  a.max_ambiguity = 0;
+  EXPECT_EQ(detail::find_peak(two_peaks(0.94).data(), s, a).status, TrackStatus::Tracked);  // check off
+  EXPECT_FALSE(detail::ambiguous(1.0f, 0.5f, 0.4));
+  EXPECT_TRUE(detail::ambiguous(1.0f, 1.0f, 0.4));  // equal scores: a ratio of 1
+  // Inside the 5 x 5 main lobe nothing counts as a rival.
+  auto lobe = surface_of(s, bowl(0, 0, 0.95));
+  EXPECT_FLOAT_EQ(detail::second_peak_score(lobe.data(), s, s, s), static_cast<float>(bowl(0, 0, 0.95)(3, 0)));
   // Ties: the first in row-major order wins.
   auto flat = surface_of(s, [](int, int) { return 0.9; });
   EXPECT_EQ(detail::find_peak(flat.data(), s, o).peak, cv::Point(-s, -s));
 }
 
+// A camera that yaws by yaw_deg between frames (60 deg horizontal fov): curr is prev warped by the
+// rotation homography K R K^-1; truth holds each point's true position in curr.
+struct YawPair {
+  cv::Mat prev, curr;
+  std::vector<cv::Point2d> points, truth;
+  cv::Matx33d homography;
+};
+
+YawPair yaw_pair(std::uint32_t seed, double yaw_deg, int width = 640, int height = 480) {
+  YawPair y;
+  const cv::Mat base = test::photo_like(width, height, seed);
+  base.convertTo(y.prev, CV_8UC1);
+  const double f = (width / 2.0) / std::tan(30 * CV_PI / 180);
+  const cv::Matx33d k(f, 0, (width - 1) / 2.0, 0, f, (height - 1) / 2.0, 0, 0, 1);
+  const double a = yaw_deg * CV_PI / 180;
+  const cv::Matx33d r(std::cos(a), 0, std::sin(a), 0, 1, 0, -std::sin(a), 0, std::cos(a));
+  y.homography = k * r * k.inv();
+  cv::Mat warped;
+  cv::warpPerspective(base, warped, cv::Mat(y.homography), base.size(), cv::INTER_CUBIC, cv::BORDER_REFLECT_101);
+  warped.convertTo(y.curr, CV_8UC1);
+  for (const Feature& p : select_features(harris(y.prev))) {
+    y.points.emplace_back(p.x, p.y);
+    const cv::Vec3d v = y.homography * cv::Vec3d(p.x, p.y, 1);
+    y.truth.emplace_back(v[0] / v[2], v[1] / v[2]);
+  }
+  return y;
+}
+
+// A sin x sin y pattern of period 8 (it also repeats under a (4, 4) shift), shifted by (1.3, -0.6).
+struct PeriodicPair {
+  cv::Mat prev, curr;
+  std::vector<cv::Point2d> points;
+};
+
+PeriodicPair periodic_pair() {
+  PeriodicPair p;
+  cv::Mat pattern(240, 320, CV_32FC1);
+  for (int y = 0; y < pattern.rows; ++y)
+    for (int x = 0; x < pattern.cols; ++x)
+      pattern.at<float>(y, x) = static_cast<float>(128 + 50 * std::sin(2 * CV_PI * x / 8) * std::sin(2 * CV_PI * y / 8));
+  pattern.convertTo(p.prev, CV_8UC1);
+  p.curr = test::shifted_8bit(pattern, 1.3, -0.6);
+  for (int y = 40; y < 200; y += 13)
+    for (int x = 40; x < 280; x += 17) p.points.emplace_back(x, y);
+  return p;
+}
+
 class TrackBackend : public test::BackendTest {};
+
+TEST_P(TrackBackend, WrongCorrelationChecksEqualTheScalarBackendsExactly) {
+  const YawPair y = yaw_pair(1, 1.0);  // wrong correlations under a yaw, half of them predicted right
+  std::vector<cv::Point2d> predicted = y.points;
+  for (std::size_t i = 0; i < y.points.size(); i += 2) predicted[i] = y.truth[i];
+  const PeriodicPair p = periodic_pair();  // ambiguous everywhere
+  struct Pair {
+    const cv::Mat &prev, &curr;
+    const std::vector<cv::Point2d>&points, &predicted;
+  };
+  for (const auto& [ambiguity, forward_backward] : {std::pair{0.4, 1.0}, {0.0, 1.0}, {0.4, 0.0}}) {
+    int rejected = 0;
+    for (const Pair& frames : {Pair{y.prev, y.curr, y.points, predicted}, Pair{p.prev, p.curr, p.points, p.points}}) {
+      TrackOptions o;
+      o.max_ambiguity = ambiguity;
+      o.max_forward_backward = forward_backward;
+      o.backend = Backend::Scalar;
+      const auto expected = track(frames.prev, frames.curr, frames.points, frames.predicted, o);
+      o.backend = GetParam().backend;
+      const auto actual = track(frames.prev, frames.curr, frames.points, frames.predicted, o);
+      ASSERT_EQ(actual.size(), expected.size());
+      for (std::size_t i = 0; i < actual.size(); ++i) {
+        SCOPED_TRACE(::testing::Message() << "feature " << i << " ambiguity " << ambiguity << " fb " << forward_backward);
+        rejected += expected[i].status == TrackStatus::Ambiguous || expected[i].status == TrackStatus::Inconsistent;
+        EXPECT_EQ(actual[i].status, expected[i].status);
+        EXPECT_EQ(actual[i].score, expected[i].score);
+        EXPECT_EQ(std::memcmp(&actual[i].point, &expected[i].point, sizeof(cv::Point2d)), 0);
+        EXPECT_EQ(actual[i].residual, expected[i].residual);
+      }
+    }
+    EXPECT_GT(rejected, 0) << "the checks were exercised";
+  }
+}
 
 TEST_P(TrackBackend, TracksEqualTheScalarBackendsExactly) {
   const std::uint32_t seed = test::test_seed();
@@ -241,6 +338,114 @@ TEST(Track, BadInputIsAClearError) {
   nan_score.min_score = NAN;
   EXPECT_THROW(track(a, a, pts, {}, nan_score), Error);
   EXPECT_TRUE(track(a, a, {}).empty());
+  TrackOptions bad_ambiguity;
+  bad_ambiguity.max_ambiguity = -0.1;
+  EXPECT_THROW(track(a, a, pts, {}, bad_ambiguity), Error);
+  TrackOptions bad_fb;
+  bad_fb.max_forward_backward = NAN;
+  EXPECT_THROW(track(a, a, pts, {}, bad_fb), Error);
+}
+
+// The reference paper's main error: a camera yawing 1 deg moves every feature ~10 px, beyond the
+// search radius of 8, so every match the identity prediction finds is wrong.
+TEST(Track, RejectsTheWrongCorrelationsOfAYawBeyondTheSearchArea) {
+  const YawPair y = yaw_pair(1, 1.0);
+  ASSERT_GE(y.points.size(), 40u);
+  const auto worst_error = [&](const std::vector<TrackResult>& results, int& tracked) {
+    double worst = 0;
+    tracked = 0;
+    for (std::size_t i = 0; i < results.size(); ++i) {
+      if (!results[i].ok()) continue;
+      ++tracked;
+      worst = std::max(worst, cv::norm(results[i].point - y.truth[i]));
+    }
+    return worst;
+  };
+  TrackOptions off;
+  off.max_ambiguity = 0;
+  off.max_forward_backward = 0;
+  int tracked_off = 0, tracked_on = 0;
+  EXPECT_GE(worst_error(track(y.prev, y.curr, y.points, {}, off), tracked_off), 5.0)
+      << "without the checks, wrong correlations come back tracked";
+  EXPECT_GT(tracked_off, 0);
+  EXPECT_LE(worst_error(track(y.prev, y.curr, y.points), tracked_on), 1.0) << tracked_on << " tracked";
+  // Each check alone catches some of them.
+  for (const auto& [ambiguity, forward_backward] : {std::pair{0.4, 0.0}, {0.0, 1.0}}) {
+    TrackOptions one = off;
+    one.max_ambiguity = ambiguity;
+    one.max_forward_backward = forward_backward;
+    int tracked = 0;
+    worst_error(track(y.prev, y.curr, y.points, {}, one), tracked);
+    EXPECT_LT(tracked, tracked_off) << "ambiguity " << ambiguity << " fb " << forward_backward;
+  }
+  // With the right prediction the same frames track, and the checks keep nearly all of it.
+  std::vector<cv::Point2d> predicted;
+  for (const cv::Point2d& t : y.truth) predicted.emplace_back(std::round(t.x) + 0.3, std::round(t.y) - 0.2);
+  int right_off = 0, right_on = 0;
+  worst_error(track(y.prev, y.curr, y.points, predicted, off), right_off);
+  EXPECT_LE(worst_error(track(y.prev, y.curr, y.points, predicted), right_on), 1.0);
+  EXPECT_GE(right_on, right_off - std::max(1, right_off / 50)) << right_on << " of " << right_off;
+}
+
+// A periodic texture: every match has a rival one period away.
+TEST(Track, ARepetitivePatternIsAmbiguous) {
+  const PeriodicPair pair = periodic_pair();
+  const cv::Mat &prev = pair.prev, &curr = pair.curr;
+  const std::vector<cv::Point2d>& points = pair.points;
+  // The pattern repeats under a shift of (4, 4) too, so with no checks the search picks a copy.
+  TrackOptions off;
+  off.max_ambiguity = 0;
+  off.max_forward_backward = 0;
+  const auto results_off = track(prev, curr, points, {}, off);
+  int tracked_off = 0, wrong_off = 0;
+  for (std::size_t i = 0; i < points.size(); ++i) {
+    tracked_off += results_off[i].ok();
+    wrong_off += results_off[i].ok() &&
+                 std::hypot(results_off[i].point.x - points[i].x - 1.3, results_off[i].point.y - points[i].y + 0.6) > 1;
+  }
+  EXPECT_GE(tracked_off, static_cast<int>(0.9 * points.size()));
+  EXPECT_GT(wrong_off, 0) << "the old failure";
+  TrackOptions ambiguity_only = off;
+  ambiguity_only.max_ambiguity = TrackOptions{}.max_ambiguity;
+  int ambiguous = 0;
+  for (const TrackResult& r : track(prev, curr, points, {}, ambiguity_only)) ambiguous += r.status == TrackStatus::Ambiguous;
+  EXPECT_GE(ambiguous, static_cast<int>(0.9 * points.size()));
+  int tracked = 0;
+  for (const TrackResult& r : track(prev, curr, points)) tracked += r.ok();
+  EXPECT_EQ(tracked, 0);
+}
+
+// Correct tracks under pure translation: the checks lose very few.
+TEST(Track, TheChecksKeepCorrectTracksOfATranslation) {
+  const std::uint32_t seed = test::test_seed();
+  std::mt19937 rng(seed);
+  std::uniform_real_distribution<double> shift(-3.5, 3.5);
+  int kept = 0, correct = 0;
+  TrackOptions off;
+  off.max_ambiguity = 0;
+  off.max_forward_backward = 0;
+  for (int f = 0; f < 8; ++f) {
+    const cv::Mat base = test::photo_like(320, 240, seed + 100 + f);
+    cv::Mat prev;
+    base.convertTo(prev, CV_8UC1);
+    const double dx = shift(rng), dy = shift(rng);
+    const cv::Mat curr = test::shifted_8bit(base, dx, dy);
+    std::vector<cv::Point2d> points;
+    for (const Feature& p : select_features(harris(prev))) points.emplace_back(p.x, p.y);
+    const auto without = track(prev, curr, points, {}, off), with = track(prev, curr, points);
+    for (std::size_t i = 0; i < points.size(); ++i) {
+      if (!without[i].ok() || std::hypot(without[i].point.x - points[i].x - dx, without[i].point.y - points[i].y - dy) > 1)
+        continue;
+      ++correct;
+      kept += with[i].ok();
+      if (with[i].ok()) {
+        EXPECT_EQ(with[i].point, without[i].point) << "the checks never move a track";
+      }
+    }
+  }
+  SCOPED_TRACE(::testing::Message() << "seed " << seed << ": kept " << kept << " of " << correct);
+  ASSERT_GT(correct, 300);
+  EXPECT_GE(kept, 0.98 * correct);
 }
 
 // The paper's selection, literally: repeatedly take the strongest remaining local maximum and zero its

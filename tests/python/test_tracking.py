@@ -23,6 +23,8 @@ STATUS_NAMES = [
     "subpixel_jump",
     "bad_fit",
     "invalid_input",
+    "ambiguous",
+    "inconsistent",
 ]
 
 
@@ -397,8 +399,9 @@ def test_track_results_arrays_and_statuses(rng):
 
 def test_track_status_enum():
     assert [s.name for s in sightline.TrackStatus] == STATUS_NAMES
-    assert [int(s) for s in sightline.TrackStatus] == list(range(8))
+    assert [int(s) for s in sightline.TrackStatus] == list(range(10))
     assert sightline.TrackStatus.out_of_image == 1 and sightline.TrackStatus["bad_fit"] == 6
+    assert sightline.TrackStatus.ambiguous == 8 and sightline.TrackStatus["inconsistent"] == 9
     assert (np.array([0, 3], np.uint8) == sightline.TrackStatus.low_score).tolist() == [False, True]
 
 
@@ -415,6 +418,79 @@ def test_track_reports_each_failure(rng):
     assert outside.status_names == ["out_of_image"] * 3
     nan_prediction = sightline.track(prev, prev, points[:1], predicted=[(np.nan, 3.0)])
     assert nan_prediction.status_names == ["invalid_input"]
+
+
+def periodic_pair(dx=1.3, dy=-0.6):
+    """A sin x sin y pattern of period 8 (it also repeats under a (4, 4) shift), shifted exactly."""
+    y, x = np.mgrid[0:120, 0:160].astype(float)
+    f = 128 + 50 * np.sin(2 * np.pi * x / 8) * np.sin(2 * np.pi * y / 8)
+    fy, fx = np.fft.fftfreq(f.shape[0])[:, None], np.fft.fftfreq(f.shape[1])[None, :]
+    moved = np.real(np.fft.ifft2(np.fft.fft2(f) * np.exp(-2j * np.pi * (fx * dx + fy * dy))))
+    as_uint8 = lambda a: np.ascontiguousarray(np.clip(np.rint(a), 0, 255).astype(np.uint8))
+    points = np.array([(x, y) for y in range(30, 90, 11) for x in range(30, 130, 13)], float)
+    return as_uint8(f), as_uint8(moved), points
+
+
+def test_track_rejects_a_repetitive_pattern_as_ambiguous():
+    prev, curr, points = periodic_pair()
+    unchecked = sightline.track(prev, curr, points, max_ambiguity=0, max_forward_backward=0)
+    assert unchecked.ok.all(), collections.Counter(unchecked.status_names)
+    error = np.hypot(*(unchecked.points - points - (1.3, -0.6)).T)
+    assert (error > 1).any(), "without the checks the search settles on a copy of the pattern"
+    ambiguous = sightline.track(prev, curr, points, max_forward_backward=0)
+    assert ambiguous.status_names == ["ambiguous"] * len(points)
+    np.testing.assert_array_equal(ambiguous.points, points)  # rejected points stay in place
+    backward = sightline.track(prev, curr, points, max_ambiguity=0)
+    assert set(backward.status_names) <= {"tracked", "inconsistent"}
+    assert "inconsistent" in backward.status_names
+    assert not sightline.track(prev, curr, points).ok.any()
+
+
+def test_track_wrong_correlation_checks_keep_correct_tracks(rng):
+    kept = correct = 0
+    for _ in range(4):
+        dx, dy = rng.uniform(-3.5, 3.5, 2)
+        prev, curr = smooth_pair(rng, 160, 200, dx, dy)
+        points = features_of(prev, max_features=80)[:, :2]
+        unchecked = sightline.track(prev, curr, points, max_ambiguity=0, max_forward_backward=0)
+        checked = sightline.track(prev, curr, points)
+        right = unchecked.ok & (np.hypot(*(unchecked.points - points - (dx, dy)).T) < 1)
+        correct += right.sum()
+        kept += (right & checked.ok).sum()
+        both = unchecked.ok & checked.ok
+        np.testing.assert_array_equal(checked.points[both], unchecked.points[both])
+    assert correct > 100 and kept >= 0.97 * correct, (kept, correct)
+
+
+def test_wrong_correlation_checks_give_the_same_bits_on_every_backend():
+    prev, curr, points = periodic_pair()
+    points = np.vstack([points, points + (0.4, -0.3)])
+    for options in [{}, {"max_ambiguity": 0}, {"max_forward_backward": 0}]:
+        expected = sightline.track(prev, curr, points, backend="scalar", **options)
+        for label, backend, target in other_runs():
+            force_target(target)
+            actual = sightline.track(prev, curr, points, backend=backend, **options)
+            what = f"{label} {options}"
+            assert actual.status_names == expected.status_names, what
+            assert np.array_equal(actual.points.view(np.uint64), expected.points.view(np.uint64)), what
+            assert np.array_equal(actual.score.view(np.uint32), expected.score.view(np.uint32)), what
+        sightline.set_simd_target("auto")
+
+
+def test_tracker_takes_the_wrong_correlation_options():
+    prev, curr, _ = periodic_pair()
+    checked, unchecked = sightline.Tracker(target_count=30), sightline.Tracker(
+        target_count=30, max_ambiguity=0, max_forward_backward=0
+    )
+    for tracker in (checked, unchecked):
+        tracker.update(prev)
+        tracker.update(curr)
+    assert any(t.age == 1 for t in unchecked.tracks)
+    assert not any(t.age == 1 for t in checked.tracks)
+    assert {lost.status.name for lost in checked.lost} <= {"ambiguous", "inconsistent", "peak_on_border", "out_of_image"}, [
+        lost.status.name for lost in checked.lost
+    ]
+    assert any(lost.status.name == "ambiguous" for lost in checked.lost)
 
 
 def test_track_follows_the_prediction_beyond_the_search_radius(rng):
@@ -773,6 +849,16 @@ ERRORS = {
     ),
     "track backend": (lambda: sightline.track(A, B, PTS, backend="gpu"), ValueError, ["backend", "gpu"]),
     "track min_score": (lambda: sightline.track(A, B, PTS, min_score=math.nan), ValueError, ["min_score"]),
+    "track max_ambiguity": (
+        lambda: sightline.track(A, B, PTS, max_ambiguity=-0.5),
+        ValueError,
+        ["max_ambiguity", "-0.5"],
+    ),
+    "track max_forward_backward": (
+        lambda: sightline.track(A, B, PTS, max_forward_backward=math.nan),
+        ValueError,
+        ["max_forward_backward"],
+    ),
     "track max_residual": (
         lambda: sightline.track(A, B, PTS, max_residual=-1.0),
         ValueError,
@@ -934,6 +1020,16 @@ ERRORS = {
     "tracker max_history": (lambda: sightline.Tracker(max_history=0), ValueError, ["max_history", "0"]),
     "tracker target_count": (lambda: sightline.Tracker(target_count=-1), ValueError, ["target_count", "-1"]),
     "tracker min_score": (lambda: sightline.Tracker(min_score=math.inf), ValueError, ["min_score"]),
+    "tracker max_ambiguity": (
+        lambda: sightline.Tracker(max_ambiguity=-1.0),
+        ValueError,
+        ["Tracker", "max_ambiguity"],
+    ),
+    "tracker max_forward_backward": (
+        lambda: sightline.Tracker(max_forward_backward=math.inf),
+        ValueError,
+        ["Tracker", "max_forward_backward"],
+    ),
     "tracker min_distance": (lambda: sightline.Tracker(min_distance=0), ValueError, ["min_distance", "0"]),
     "tracker margin": (lambda: sightline.Tracker(margin=-2), ValueError, ["margin", "-2"]),
     "tracker block_size": (lambda: sightline.Tracker(block_size=4), ValueError, ["block_size", "4"]),

@@ -103,6 +103,8 @@ class TrackStatus(enum.IntEnum):
     subpixel_jump = 5
     bad_fit = 6
     invalid_input = 7
+    ambiguous = 8
+    inconsistent = 9
 
 class TrackResults:
     """The results of track(), one entry per point."""
@@ -138,8 +140,11 @@ def track(
     max_residual: float = 1e-3,
     subpixel: SubpixelName | str = "refined",
     backend: BackendName | str = "auto",
+    max_ambiguity: float = 0.4,
+    max_forward_backward: float = 1.0,
 ) -> TrackResults:
-    """Tracks (N, 2) points of prev into curr by correlation, with sub-pixel peaks and the paper's checks."""
+    """Tracks (N, 2) points of prev into curr by correlation, with sub-pixel peaks, the paper's checks
+    and the rejection of wrong correlations (ambiguous second peaks, forward-backward mismatch; 0 turns each off)."""
 
 class Track:
     """One feature followed across frames by a Tracker (a snapshot)."""
@@ -188,6 +193,8 @@ class Tracker:
         max_history: int = 64,
         min_score: float = 0.8,
         max_residual: float = 1e-3,
+        max_ambiguity: float = 0.4,
+        max_forward_backward: float = 1.0,
         subpixel: SubpixelName | str = "refined",
         backend: BackendName | str = "auto",
         min_distance: int = 8,

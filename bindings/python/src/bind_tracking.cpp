@@ -464,12 +464,15 @@ py::array correlation_surface_py(const py::object& prev, const py::object& curr,
 
 TrackOptions track_options(int template_size, int search_radius, double min_score,
                            double max_residual, const std::string& subpixel,
-                           const std::string& backend, const std::string& who) {
+                           const std::string& backend, double max_ambiguity,
+                           double max_forward_backward, const std::string& who) {
   TrackOptions o;
   o.template_size = template_size;
   o.search_radius = search_radius;
   o.min_score = min_score;
   o.max_residual = max_residual;
+  o.max_ambiguity = max_ambiguity;
+  o.max_forward_backward = max_forward_backward;
   o.subpixel = parse_subpixel(subpixel, who);
   o.backend = resolved_backend(backend, who);
   return o;
@@ -478,7 +481,7 @@ TrackOptions track_options(int template_size, int search_radius, double min_scor
 TrackResults track_py(const py::object& prev, const py::object& curr, const py::object& points,
                       int template_size, int search_radius, const py::object& predicted,
                       double min_score, double max_residual, const std::string& subpixel,
-                      const std::string& backend) {
+                      const std::string& backend, double max_ambiguity, double max_forward_backward) {
   const std::string who = "track";
   const Frame f1 = frame_of(prev, who, "prev"), f2 = frame_of(curr, who, "curr");
   const std::vector<cv::Point2d> p = points_of(points, who, "points");
@@ -489,7 +492,8 @@ TrackResults track_py(const py::object& prev, const py::object& curr, const py::
                 " and " + std::to_string(p.size()) + ")");
   }
   const TrackOptions o =
-      track_options(template_size, search_radius, min_score, max_residual, subpixel, backend, who);
+      track_options(template_size, search_radius, min_score, max_residual, subpixel, backend,
+                    max_ambiguity, max_forward_backward, who);
   std::vector<TrackResult> results;
   {
     py::gil_scoped_release release;
@@ -521,6 +525,7 @@ class PyTracker {
 
 std::unique_ptr<PyTracker> make_tracker(int template_size, int search_radius, int target_count,
                                         int max_history, double min_score, double max_residual,
+                                        double max_ambiguity, double max_forward_backward,
                                         const std::string& subpixel, const std::string& backend,
                                         int min_distance, double min_strength,
                                         double min_relative_strength, std::optional<int> margin,
@@ -530,7 +535,8 @@ std::unique_ptr<PyTracker> make_tracker(int template_size, int search_radius, in
   const std::string who = "Tracker";
   TrackerOptions o;
   o.tracking =
-      track_options(template_size, search_radius, min_score, max_residual, subpixel, backend, who);
+      track_options(template_size, search_radius, min_score, max_residual, subpixel, backend,
+                    max_ambiguity, max_forward_backward, who);
   o.target_count = target_count;
   o.max_history = max_history;
   o.features.min_distance = min_distance;
@@ -590,7 +596,7 @@ void bind_tracking(py::module_& m) {
   // An enum.IntEnum rather than a pybind11 enum: its members are ints, so that they compare equal
   // to the uint8 codes of TrackResults.status (numpy arrays included). Names from status_name().
   py::list members;
-  for (int code = 0; code <= static_cast<int>(TrackStatus::InvalidInput); ++code) {
+  for (int code = 0; code <= static_cast<int>(TrackStatus::Inconsistent); ++code) {
     members.append(py::make_tuple(std::string(status_name(static_cast<TrackStatus>(code))), code));
   }
   py::object status_enum = py::module_::import("enum").attr("IntEnum")(
@@ -606,6 +612,10 @@ not_a_maximum   the fitted quadric is not negative definite (a saddle or a ridge
 subpixel_jump   the sub-pixel peak lies more than a pixel from the integer peak
 bad_fit         the residual variance of the fit exceeds max_residual
 invalid_input   a non-finite position or prediction
+ambiguous       a second peak (outside the best's 5x5 neighbourhood) scores nearly as well:
+                (1 - best) / (1 - second) > max_ambiguity (a repetitive texture)
+inconsistent    tracked back from curr into prev, the match does not return within
+                max_forward_backward pixels of where it started
 
 Members are ints (TrackStatus.tracked == 0); .name is the library's stable name.)doc";
   m.attr("TrackStatus") = status_enum;
@@ -693,15 +703,15 @@ status_name  its name ("out_of_image", "low_score", ...))doc")
 
   py::class_<PyTracker>(
       m, "Tracker",
-      R"doc(Tracker(*, template_size=11, search_radius=8, target_count=150, max_history=64, min_score=0.8, max_residual=1e-3, subpixel="refined", backend="auto", min_distance=8, min_strength=0.0, min_relative_strength=0.01, margin=None, roi=None, epipole=None, epipole_weight=0.0, block_size=3, k=0.04, border="reflect101")
+      R"doc(Tracker(*, template_size=11, search_radius=8, target_count=150, max_history=64, min_score=0.8, max_residual=1e-3, max_ambiguity=0.4, max_forward_backward=1.0, subpixel="refined", backend="auto", min_distance=8, min_strength=0.0, min_relative_strength=0.01, margin=None, roi=None, epipole=None, epipole_weight=0.0, block_size=3, k=0.04, border="reflect101")
 
 Follows features frame to frame: each update() tracks the live set into the new frame (as
 sightline.track()), drops the lost ones with their status, and tops the set up with new Harris
 features (as sightline.select_features() on sightline.harris()) away from existing tracks when
 fewer than target_count remain.
 
-Tracking: template_size, search_radius, min_score, max_residual, subpixel and backend as in
-track(). New features: min_distance, min_strength, min_relative_strength, roi, epipole and
+Tracking: template_size, search_radius, min_score, max_residual, max_ambiguity,
+max_forward_backward, subpixel and backend as in track(). New features: min_distance, min_strength, min_relative_strength, roi, epipole and
 epipole_weight as in select_features(); margin None: template_size // 2 + search_radius, so that
 new features can be searched for at the next frame; block_size, k and border as in harris().
 target_count (>= 0) live tracks are aimed for; max_history (>= 1) positions are kept per track.
@@ -712,6 +722,7 @@ by Python threads (calls are serialised); the GIL is released while it computes.
       .def(py::init(&make_tracker), py::kw_only(), py::arg("template_size") = 11,
            py::arg("search_radius") = 8, py::arg("target_count") = 150, py::arg("max_history") = 64,
            py::arg("min_score") = 0.8, py::arg("max_residual") = 1e-3,
+           py::arg("max_ambiguity") = 0.4, py::arg("max_forward_backward") = 1.0,
            py::arg("subpixel") = "refined", py::arg("backend") = "auto",
            py::arg("min_distance") = 8, py::arg("min_strength") = 0.0,
            py::arg("min_relative_strength") = 0.01, py::arg("margin") = py::none(),
@@ -848,12 +859,14 @@ templates or searches that are not integer arrays.)doc");
       "track", &track_py, py::arg("prev"), py::arg("curr"), py::arg("points"),
       py::arg("template_size") = 11, py::arg("search_radius") = 8,
       py::arg("predicted") = py::none(), py::arg("min_score") = 0.8, py::arg("max_residual") = 1e-3,
-      py::arg("subpixel") = "refined", py::arg("backend") = "auto",
-      R"doc(track(prev, curr, points, template_size=11, search_radius=8, predicted=None, min_score=0.8, max_residual=1e-3, subpixel="refined", backend="auto") -> sightline.TrackResults
+      py::arg("subpixel") = "refined", py::arg("backend") = "auto", py::arg("max_ambiguity") = 0.4,
+      py::arg("max_forward_backward") = 1.0,
+      R"doc(track(prev, curr, points, template_size=11, search_radius=8, predicted=None, min_score=0.8, max_residual=1e-3, subpixel="refined", backend="auto", max_ambiguity=0.4, max_forward_backward=1.0) -> sightline.TrackResults
 
 Tracks points of prev into curr by correlation (reference paper, II.D): the w x w template at each
 point's nearest pixel is searched for within search_radius of its prediction, the best score's 3x3
-neighbourhood fitted by a quadric for the sub-pixel peak (eqs. 4-6), with the paper's checks.
+neighbourhood fitted by a quadric for the sub-pixel peak (eqs. 4-6), with the paper's checks,
+then two checks against wrong correlations (beyond the paper; 0 turns one off).
 
 prev, curr     2-D uint8 arrays of the same shape, viewed in place (unit column stride).
 points         (N, 2) array-like of (x, y) positions in prev (sub-pixel positions carry over).
@@ -866,6 +879,12 @@ subpixel       "refined" (the quadric's peak refined by Lucas-Kanade on the temp
                accurate) or "biquadratic" (the paper's quadric alone).
 backend        "auto", "scalar", "simd" or "opencl" for the surfaces; results are the same bits
                on every one.
+max_ambiguity  "ambiguous" when the best score outside the peak's 5x5 neighbourhood ("second")
+               gives (1 - best) / (1 - second) above this (>= 0; 0: off).
+max_forward_backward
+               "inconsistent" when the match, searched for again from curr back into prev, does
+               not return within this many pixels of the point (>= 0; 0: off). It about doubles
+               the cost.
 
 Returns a sightline.TrackResults of N entries: points (N, 2) float64 (the new positions; the old
 ones where not tracked), ok (N,) bool, status (N,) uint8 (sightline.TrackStatus codes), score (N,)

@@ -46,7 +46,7 @@ enum class TrackStatus : std::uint8_t {
   SubpixelJump,  // the sub-pixel peak lies more than a pixel from the integer peak
   BadFit,        // residual variance of the fit over max_residual
   InvalidInput,  // non-finite position or prediction
-  Ambiguous,     // a second peak of the surface scores nearly as well as the best (repetitive texture)
+  Ambiguous,     // a second peak of the surface scores nearly as well as the best (max_ambiguity)
   Inconsistent,  // tracked back from curr to prev, the match does not return to where it started
 };
 std::string_view status_name(TrackStatus status) noexcept;
@@ -62,12 +62,25 @@ struct TrackOptions {
   double min_score = 0.8;      // on the pseudo-normalised correlation, in [0, 1]
   double max_residual = 1e-3;  // residual variance of the 3x3 quadric fit (score units squared)
   SubpixelMethod subpixel = SubpixelMethod::Refined;
-  // Rejection of wrong correlations (beyond the paper, on by default; 0 turns a check off):
-  // the second-best peak (the best score outside the 5 x 5 neighbourhood of the best) against the
-  // best: Ambiguous when (1 - best) / (1 - second) exceeds max_ambiguity.
-  double max_ambiguity = 0.5;
-  // Forward-backward consistency: the match searched for again from curr in prev must land within
-  // this many pixels of where the feature started, else Inconsistent.
+  // Rejection of wrong correlations (beyond the paper, on by default; 0 turns a check off). Both run
+  // after the paper's checks, in the shared code after the backend's surfaces (identical on every
+  // backend), and only on features that passed them.
+  // Ambiguity: "second" is the best score anywhere in the surface outside the 5 x 5 neighbourhood of
+  // the best (the main lobe); Ambiguous when (1 - best) / (1 - second) > max_ambiguity (1 - score is
+  // the windows' squared difference over their energy, so this is a ratio test on the SSDs).
+  double max_ambiguity = 0.4;
+  // Forward-backward consistency: the window at the new position (rounded) in curr is searched for in
+  // prev around the rounded start (moved inwards where that search would not fit), with the same
+  // peak search and sub-pixel method (a refinement that jumps keeps the quadric's peak); Inconsistent
+  // when the way back fails the paper's checks or lands more than max_forward_backward pixels from
+  // the start. One more batched surface call: it about doubles track()'s cost (0.41 -> 0.85 ms for
+  // 50 features of a 640 x 480 pair, SIMD, AMD EPYC).
+  // Measured (photo_like frames, 11 x 11, radius 8) with the defaults 0.4 / 1.0: of the wrong tracks
+  // the paper's checks let through, 23/23 are caught under a 1 deg yaw (60 deg fov, identity
+  // prediction), 67/71 under 1.5 deg, 38/40 under 9-14 px shifts without prediction (95.5% in all;
+  // the ambiguity test alone 95%, forward-backward alone 79%); of the correct tracks, 7/804 (0.9%) are
+  // lost under sub-pixel shifts of up to 3.5 px and 1/455 (0.2%) under a predicted 1 deg yaw. A
+  // looser max_ambiguity of 0.5 (alone) loses 0.25% of correct tracks but catches only 91%.
   double max_forward_backward = 1.0;
   Backend backend = Backend::Auto;
 };

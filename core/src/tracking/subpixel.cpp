@@ -1,6 +1,8 @@
 #include "tracking/subpixel.hpp"
 
+#include <algorithm>
 #include <cmath>
+#include <cstdlib>
 
 namespace sightline::detail {
 
@@ -39,6 +41,26 @@ QuadricFit fit_quadric(const float s[9]) {
   return q;
 }
 
+float second_peak_score(const float* surface, int s, int px, int py) {
+  const int side = 2 * s + 1;
+  float second = 0;  // scores are >= 0; a surface with nothing outside the exclusion has no rival
+  for (int y = 0; y < side; ++y) {
+    const bool near_row = std::abs(y - py) <= kAmbiguityExclusion;
+    for (int x = 0; x < side; ++x)
+      if (!(near_row && std::abs(x - px) <= kAmbiguityExclusion)) second = std::max(second, surface[y * side + x]);
+  }
+  return second;
+}
+
+bool ambiguous(float best, float second, double max_ambiguity) {
+  if (!(max_ambiguity > 0)) return false;
+  // (1 - best) / (1 - second) > max_ambiguity without the division: 1 - score is the windows' squared
+  // difference over their energy, so this is a ratio test on the two matches' SSDs (Lowe's, squared).
+  // Equal scores are a ratio of 1 (also when both are 1, where the quotient is 0 / 0).
+  const double miss_best = 1.0 - best, miss_second = 1.0 - second;
+  return miss_best > max_ambiguity * miss_second || (second >= best && max_ambiguity < 1);
+}
+
 PeakResult find_peak(const float* surface, int s, const TrackOptions& o) {
   const int side = 2 * s + 1;
   int best = 0;
@@ -71,7 +93,12 @@ PeakResult find_peak(const float* surface, int s, const TrackOptions& o) {
     return r;
   }
   r.offset = cv::Point2d(r.peak) + q.offset;
-  r.status = q.residual > o.max_residual ? TrackStatus::BadFit : TrackStatus::Tracked;
+  if (q.residual > o.max_residual) {
+    r.status = TrackStatus::BadFit;
+    return r;
+  }
+  r.second = second_peak_score(surface, s, px, py);
+  r.status = ambiguous(r.score, r.second, o.max_ambiguity) ? TrackStatus::Ambiguous : TrackStatus::Tracked;
   return r;
 }
 

@@ -20,15 +20,28 @@ struct QuadricFit {
 QuadricFit fit_quadric(const float neighbourhood[9]);
 
 struct PeakResult {
-  TrackStatus status;  // Tracked, PeakOnBorder, LowScore, NotAMaximum, SubpixelJump or BadFit
+  TrackStatus status;  // Tracked, PeakOnBorder, LowScore, NotAMaximum, SubpixelJump, BadFit or Ambiguous
   cv::Point peak;      // integer offset (dx, dy) of the best score
   cv::Point2d offset;  // sub-pixel offset of the peak (dx, dy)
   float score;
+  float second;        // the best score outside the exclusion around the peak (0 until it is needed)
   double residual;
 };
 
+// Half-width of the neighbourhood of the best score that the second-best search leaves out: the
+// main lobe of the correlation peak (5 x 5).
+inline constexpr int kAmbiguityExclusion = 2;
+
+// The highest score of the surface outside the (2 kAmbiguityExclusion + 1)^2 box centred on the
+// best score at column px, row py (0 when the box covers the whole surface).
+float second_peak_score(const float* surface, int search_radius, int px, int py);
+
+// The ambiguity test: (1 - best) / (1 - second) > max_ambiguity; never when max_ambiguity is 0.
+bool ambiguous(float best, float second, double max_ambiguity);
+
 // The highest score (ties: first in row-major order) of a (2s+1)^2 surface, then the checks in the
-// paper's order: interior to the search area, minimum score, quadric maximum, within one pixel, fit.
+// paper's order: interior to the search area, minimum score, quadric maximum, within one pixel, fit;
+// then (beyond the paper) the ambiguity test against the second-best peak.
 PeakResult find_peak(const float* surface, int search_radius, const TrackOptions& options);
 
 }  // namespace sightline::detail

@@ -1,4 +1,5 @@
 // track(): surfaces on the chosen backend, then one shared peak search, fit and refinement.
+#include <algorithm>
 #include <array>
 #include <cmath>
 #include <string>
@@ -88,6 +89,91 @@ bool refine_lucas_kanade(const cv::Mat& prev, const cv::Mat& curr, cv::Point cen
   return true;
 }
 
+// One feature's match from its surface: the shared peak search and fit, then the chosen sub-pixel
+// method. displacement is the template window's, from `from` (the template's frame) into `to`.
+struct Match {
+  detail::PeakResult peak;
+  TrackStatus status;
+  cv::Point2d displacement;
+};
+
+// keep_quadric: when the refinement runs more than a pixel from the quadric's peak, keep the
+// quadric's position instead of failing (the backward pass only asks where the match returns to).
+Match match_from_surface(const float* surface, const correlation_kernel::Query& q, const cv::Mat& from,
+                         const cv::Mat& to, int half, int search_radius, const TrackOptions& o,
+                         bool keep_quadric = false) {
+  Match m{detail::find_peak(surface, search_radius, o), TrackStatus::Tracked, {}};
+  m.status = m.peak.status;
+  if (m.status != TrackStatus::Tracked) return m;
+  m.displacement = {q.search_x - q.template_x + m.peak.offset.x, q.search_y - q.template_y + m.peak.offset.y};
+  if (o.subpixel == SubpixelMethod::Refined) {
+    const cv::Point2d quadric = m.displacement;
+    if (refine_lucas_kanade(from, to, {q.template_x, q.template_y}, half, m.displacement) &&
+        (std::abs(m.displacement.x - quadric.x) > 1 || std::abs(m.displacement.y - quadric.y) > 1)) {
+      if (keep_quadric)
+        m.displacement = quadric;
+      else
+        m.status = TrackStatus::SubpixelJump;
+    }
+  }
+  return m;
+}
+
+// The nearest centre to c whose search area fits in an image of this size (c itself when it fits);
+// false when no centre fits.
+bool fitting_search_centre(cv::Point& c, int half, int radius, cv::Size size) {
+  const int margin = half + radius;
+  if (2 * margin >= size.width || 2 * margin >= size.height) return false;
+  c.x = std::clamp(c.x, margin, size.width - 1 - margin);
+  c.y = std::clamp(c.y, margin, size.height - 1 - margin);
+  return true;
+}
+
+// Forward-backward check (beyond the paper): each tracked feature's window at its new position in
+// curr is searched for again in prev, around where the feature started, with the same peak search
+// and sub-pixel method; a match that does not come back within max_forward_backward pixels (or
+// fails the paper's checks on the way back) is Inconsistent. One batched run_surfaces call.
+void check_forward_backward(Backend backend, const cv::Mat& prev, const cv::Mat& curr,
+                            std::span<const cv::Point2d> points, const correlation_kernel::Params& params,
+                            const TrackOptions& o, std::vector<TrackResult>& results) {
+  const int half = params.template_size / 2;
+  std::vector<correlation_kernel::Query> queries;
+  std::vector<std::size_t> owner;
+  for (std::size_t i = 0; i < results.size(); ++i) {
+    TrackResult& r = results[i];
+    if (!r.ok()) continue;
+    const cv::Point t(cvRound(r.point.x), cvRound(r.point.y));
+    // Near the border the search is moved inwards: it still holds the start when the feature is at
+    // least one pixel plus the template's half inside the search's reach.
+    cv::Point c(cvRound(points[i].x), cvRound(points[i].y));
+    if (!detail::template_fits(t, half, curr.size()) ||
+        !fitting_search_centre(c, half, params.search_radius, prev.size())) {
+      r.status = TrackStatus::Inconsistent;
+      r.point = points[i];
+      continue;
+    }
+    queries.push_back({t.x, t.y, c.x, c.y});
+    owner.push_back(i);
+  }
+  if (queries.empty()) return;
+  cv::Mat surfaces;
+  detail::run_surfaces(backend, curr, prev, queries, params, surfaces);
+  TrackOptions back = o;
+  back.max_ambiguity = 0;  // the way back only has to return to the start; see tracking.hpp
+  for (std::size_t k = 0; k < queries.size(); ++k) {
+    TrackResult& r = results[owner[k]];
+    const cv::Point2d start = points[owner[k]];
+    const Match m = match_from_surface(surfaces.ptr<float>(static_cast<int>(k)), queries[k], curr, prev, half,
+                                       params.search_radius, back, /*keep_quadric=*/true);
+    const cv::Point2d returned = r.point + m.displacement;
+    if (m.status != TrackStatus::Tracked ||
+        std::hypot(returned.x - start.x, returned.y - start.y) > o.max_forward_backward) {
+      r.status = TrackStatus::Inconsistent;
+      r.point = start;
+    }
+  }
+}
+
 }  // namespace
 
 std::string_view status_name(TrackStatus status) noexcept {
@@ -106,6 +192,12 @@ std::vector<TrackResult> track(const cv::Mat& prev, const cv::Mat& curr, std::sp
   }
   if (!std::isfinite(o.min_score)) throw Error(std::string(who) + ": min_score must be finite");
   if (!(o.max_residual >= 0)) throw Error(std::string(who) + ": max_residual must be >= 0");
+  if (!(o.max_ambiguity >= 0) || !std::isfinite(o.max_ambiguity))
+    throw Error(std::string(who) + ": max_ambiguity must be finite and >= 0 (0 turns the check off), got " +
+                std::to_string(o.max_ambiguity));
+  if (!(o.max_forward_backward >= 0) || !std::isfinite(o.max_forward_backward))
+    throw Error(std::string(who) + ": max_forward_backward must be finite and >= 0 (0 turns the check off), got " +
+                std::to_string(o.max_forward_backward));
   const Backend backend = resolve_backend(o.backend);
 
   const int half = params.template_size / 2;
@@ -130,30 +222,21 @@ std::vector<TrackResult> track(const cv::Mat& prev, const cv::Mat& curr, std::sp
   }
   if (queries.empty()) return results;
 
-  cv::Mat surfaces;
   try {
+    cv::Mat surfaces;
     detail::run_surfaces(backend, prev, curr, queries, params, surfaces);
+    for (std::size_t k = 0; k < queries.size(); ++k) {
+      const Match m = match_from_surface(surfaces.ptr<float>(static_cast<int>(k)), queries[k], prev, curr, half,
+                                         params.search_radius, o);
+      TrackResult& r = results[owner[k]];
+      r.status = m.status;
+      r.score = m.peak.score;
+      r.residual = m.peak.residual;
+      if (m.status == TrackStatus::Tracked) r.point = points[owner[k]] + m.displacement;
+    }
+    if (o.max_forward_backward > 0) check_forward_backward(backend, prev, curr, points, params, o, results);
   } catch (const cv::Exception& e) {
     throw Error(std::string(who) + ": OpenCV error: " + e.what());
-  }
-  for (std::size_t k = 0; k < queries.size(); ++k) {
-    const detail::PeakResult peak = detail::find_peak(surfaces.ptr<float>(static_cast<int>(k)), params.search_radius, o);
-    TrackResult& r = results[owner[k]];
-    r.status = peak.status;
-    r.score = peak.score;
-    r.residual = peak.residual;
-    if (peak.status != TrackStatus::Tracked) continue;
-    const correlation_kernel::Query& q = queries[k];
-    cv::Point2d displacement(q.search_x - q.template_x + peak.offset.x, q.search_y - q.template_y + peak.offset.y);
-    if (o.subpixel == SubpixelMethod::Refined) {
-      const cv::Point2d quadric = displacement;
-      if (refine_lucas_kanade(prev, curr, {q.template_x, q.template_y}, half, displacement) &&
-          (std::abs(displacement.x - quadric.x) > 1 || std::abs(displacement.y - quadric.y) > 1)) {
-        r.status = TrackStatus::SubpixelJump;
-        continue;
-      }
-    }
-    r.point = points[owner[k]] + displacement;
   }
   return results;
 }
