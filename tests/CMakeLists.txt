@@ -65,8 +65,9 @@ target_link_libraries(sightline_sim_renderer_tests PRIVATE sightline_sim_world s
   GTest::gtest GTest::gtest_main)
 gtest_discover_tests(sightline_sim_renderer_tests PROPERTIES ENVIRONMENT "${SIGHTLINE_TEST_ENV}" DISCOVERY_TIMEOUT 60)
 
-# The simulator's synthetic camera (Embree): geometry against the camera model, texture, determinism.
-add_executable(sightline_sim_renderer_tests cpp/sim/renderer_test.cpp)
-target_link_libraries(sightline_sim_renderer_tests PRIVATE sightline_sim_world sightline_sim_renderer embree TBB::tbb
+# The simulator's scenario loader (YAML, errors, overrides, JSON round trip).
+add_executable(sightline_sim_scenario_tests cpp/sim/scenario_test.cpp)
+target_link_libraries(sightline_sim_scenario_tests PRIVATE sightline_sim_world sightline_sim_scenario yaml-cpp
   GTest::gtest GTest::gtest_main)
-gtest_discover_tests(sightline_sim_renderer_tests PROPERTIES ENVIRONMENT "${SIGHTLINE_TEST_ENV}" DISCOVERY_TIMEOUT 60)
+target_compile_definitions(sightline_sim_scenario_tests PRIVATE SIGHTLINE_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+gtest_discover_tests(sightline_sim_scenario_tests PROPERTIES ENVIRONMENT "${SIGHTLINE_TEST_ENV}")

@@ -50,6 +50,10 @@ double rad_to_deg(double radians) noexcept { return radians * 180.0 / kPi; }
 
 std::string format_number(double value) {
   char buffer[40];
+  if (value == std::trunc(value) && std::abs(value) < 1e15) {  // integers without an exponent
+    std::snprintf(buffer, sizeof buffer, "%.0f", value);
+    return buffer;
+  }
   for (int precision = 1; precision <= 17; ++precision) {
     std::snprintf(buffer, sizeof buffer, "%.*g", precision, value);
     if (std::strtod(buffer, nullptr) == value) break;
@@ -58,16 +62,21 @@ std::string format_number(double value) {
 }
 
 std::string format_degrees(double radians) {
+  // The conversion is monotonic; among the doubles a few ulps either side of the nearest degree
+  // value, take the shortest text that maps back exactly.
   const double nearest = rad_to_deg(radians);
-  // The conversion is monotonic; look a few ulps either side for a value that maps back exactly.
+  std::string best;
   double up = nearest, down = nearest;
   for (int step = 0; step < 8; ++step) {
-    if (deg_to_rad(up) == radians) return format_number(up);
-    if (deg_to_rad(down) == radians) return format_number(down);
+    for (double d : {up, down}) {
+      if (deg_to_rad(d) != radians) continue;
+      std::string text = format_number(d);
+      if (best.empty() || text.size() < best.size()) best = std::move(text);
+    }
     up = std::nextafter(up, HUGE_VAL);
     down = std::nextafter(down, -HUGE_VAL);
   }
-  return format_number(nearest);
+  return best.empty() ? format_number(nearest) : best;
 }
 
 void Origin::fail(const YAML::Node& at, const std::string& path, const std::string& what) const {
