@@ -15,3 +15,7 @@ target_link_libraries(sightline_bench_tracking PRIVATE sightline ${OpenCV_LIBS} 
 # Clustering, terrain ray casts, triangulation.
 add_executable(sightline_bench_mapping mapping_bench.cpp)
 target_link_libraries(sightline_bench_mapping PRIVATE sightline benchmark::benchmark)
+
+# The simulator's synthetic camera (Embree, procedural texture): ms per 640x480 frame.
+add_executable(sightline_render_bench render_bench.cpp)
+target_link_libraries(sightline_render_bench PRIVATE sightline_sim_world sightline_sim_renderer embree TBB::tbb benchmark::benchmark)

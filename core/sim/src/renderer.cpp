@@ -140,6 +140,7 @@ void Renderer::Impl::render_tile(const Frame& f, int x0, int y0, RenderedFrame& 
   }
   RTCIntersectContext context;
   rtcInitIntersectContext(&context);
+  context.flags = RTC_INTERSECT_CONTEXT_FLAG_COHERENT;  // primary rays of one 4x4 tile
   rtcIntersect16(tile.valid, scene.handle(), &context, &packet);
 
   TileShade shade;
@@ -206,7 +207,10 @@ void Renderer::Impl::write_tile(const Frame& f, const TileShade& shade, int x0, 
         const float t = shade.base[k] + shade.texture[k];
         float reflectance = std::max(2.0f * shade.albedo[k] * t, 0.0f);
         // A soft knee instead of a hard clip at 1: bright albedos keep their texture (no flat patches).
-        if (reflectance > kKnee) reflectance = kKnee + (1.0f - kKnee) * std::tanh((reflectance - kKnee) / (1.0f - kKnee));
+        if (reflectance > kKnee) {
+          const float over = (reflectance - kKnee) / (1.0f - kKnee);
+          reflectance = kKnee + (1.0f - kKnee) * over / (1.0f + over);
+        }
         grey = 255.0f * reflectance * shade.light[k];
         const Eigen::Vector3d& p = shade.point[k];
         points[c] = cv::Vec3f(static_cast<float>(p.x()), static_cast<float>(p.y()), static_cast<float>(p.z()));

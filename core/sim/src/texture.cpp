@@ -4,6 +4,7 @@
 #include "texture.hpp"
 
 #include <algorithm>
+#include <bit>
 #include <cmath>
 #include <limits>
 
@@ -106,7 +107,9 @@ int octaves_needed(float frequency, float footprint) noexcept {
   const float finest = std::max(2.0f * footprint, kFinestWavelength);
   const float ratio = 1.0f / (frequency * finest);  // coarsest wavelength over the finest allowed
   if (!(ratio >= 1.0f)) return 0;
-  return std::min(std::ilogb(ratio) + 1, kMaxOctaves);
+  if (!(ratio < 65536.0f)) return kMaxOctaves;
+  const int exponent = static_cast<int>(std::bit_cast<std::uint32_t>(ratio) >> 23) - 127;  // floor(log2(ratio))
+  return std::min(exponent + 1, kMaxOctaves);
 }
 
 float facade_coverage(float u, float v, float pitch, float footprint) noexcept {
@@ -131,14 +134,22 @@ std::uint32_t seed_of(std::uint64_t scenario_seed, std::uint64_t object, std::ui
 
 void gaussian_noise(std::uint64_t seed, std::uint64_t frame, std::uint64_t first, int count, float* out) noexcept {
   // splitmix64 counter mode: output i of the stream keyed by (seed, frame) is mix64(key + i * gamma).
+  // Pixels 2i and 2i + 1 share output i: Box-Muller gives two independent normals from it.
   constexpr std::uint64_t kGamma = 0x9e3779b97f4a7c15ull;
   const std::uint64_t key = mix64(mix64(seed ^ 0x5157a7e5eedull) ^ (frame * kGamma));
   constexpr float kTwoPi = 6.28318530717958647692f;
-  for (int i = 0; i < count; ++i) {
-    const std::uint64_t h = mix64(key + (first + static_cast<std::uint64_t>(i) + 1) * kGamma);
+  for (std::uint64_t pixel = first; pixel < first + static_cast<std::uint64_t>(count);) {
+    const std::uint64_t pair = pixel / 2;
+    const std::uint64_t h = mix64(key + (pair + 1) * kGamma);
     const float u1 = (static_cast<float>(h >> 40) + 0.5f) * (1.0f / 16777216.0f);  // (0, 1)
     const float u2 = static_cast<float>((h >> 16) & 0xffffffu) * (1.0f / 16777216.0f);
-    out[i] = std::sqrt(-2.0f * std::log(u1)) * std::cos(kTwoPi * u2);
+    const float radius = std::sqrt(-2.0f * std::log(u1)), angle = kTwoPi * u2;
+    if (pixel % 2 == 0) {
+      out[pixel - first] = radius * std::cos(angle);
+      ++pixel;
+    }
+    if (pixel < first + static_cast<std::uint64_t>(count)) out[pixel - first] = radius * std::sin(angle);
+    ++pixel;
   }
 }
 

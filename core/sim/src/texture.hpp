@@ -47,7 +47,8 @@ std::uint32_t seed_of(std::uint64_t scenario_seed, std::uint64_t object, std::ui
 
 // Gaussian image noise for `count` consecutive pixels starting at pixel index `first`, from a
 // counter-based generator: the value of a pixel depends only on (seed, frame, pixel index), never on
-// the order or the thread. Box-Muller on two 24-bit uniforms drawn from the pixel's own hash.
+// the order or the thread. Box-Muller on two 24-bit uniforms from the hash of the pixel pair
+// (index / 2): the even pixel takes the cosine, the odd one the sine.
 void gaussian_noise(std::uint64_t seed, std::uint64_t frame, std::uint64_t first, int count, float* out) noexcept;
 
 }  // namespace sightline::sim::detail
