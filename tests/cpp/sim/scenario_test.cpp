@@ -316,6 +316,8 @@ TEST(ScenarioOverrides, BadOverrides) {
   expect_override_error("camera[0]=5", "camera[0]", "camera is not a list");
   expect_override_error("waypoints=[[0,0,40]]", "waypoints", "at least 2");
   expect_override_error("tracking.min_score=[0.7", "tracking.min_score", "not valid YAML");
+  // The built-in list an index addressed came from --set too.
+  expect_override_error("obstacles[0].shape=cylinder", "obstacles[0].size_north", "is for a box");
   // Errors in the file stay the file's.
   expect_error("camera:\n  height: -1\n", "test.yaml", 2, "camera.height", "got -1", {"camera.width=320"});
 }
