@@ -10,6 +10,10 @@ response, ``correlation_surface(s)`` scores templates against a search area (eq.
 follows points into the next frame with sub-pixel peaks and the paper's checks (``TrackResults``,
 ``TrackStatus``), and ``Tracker`` keeps tracks (``Track``, ``LostTrack``) across frames.
 
+Simulation (sightline/sim): ``simulate`` flies a scenario in closed loop and returns its summary,
+``scenario`` shows a scenario as it would run, ``figures`` draws a run folder's figures (matplotlib).
+``python3 -m sightline fly`` is the ``sightline fly`` command.
+
 ``sightline.cv2compat`` holds drop-in replacements for OpenCV functions; it imports ``cv2`` and is
 loaded on first use (``import sightline.cv2compat`` or ``sightline.cv2compat``).
 
@@ -81,6 +85,9 @@ from ._sightline import (
     wrap_angle,
 )
 
+# The closed-loop simulator (sightline/sim); figures are loaded on first use (they need matplotlib).
+from .simulate import scenario, simulate
+
 __all__ = [
     "BackendUnavailableError",
     "Error",
@@ -140,18 +147,28 @@ __all__ = [
     "WaypointFollower",
     "min_turn_radius",
     "wrap_angle",
+    # Simulation.
+    "figures",
+    "scenario",
+    "simulate",
 ]
 
 
 def __getattr__(name):
-    """Loads ``sightline.cv2compat`` on first access, so that ``import sightline`` needs no cv2."""
+    """Loads ``sightline.cv2compat`` and ``figures`` on first access, so that ``import sightline``
+    needs neither cv2 nor matplotlib (and ``python3 -m sightline.figures`` finds it not yet loaded)."""
     if name == "cv2compat":
         import importlib
 
         return importlib.import_module(".cv2compat", __name__)
+    if name == "figures":
+        from .figures import figures
+
+        globals()["figures"] = figures  # the submodule's import bound the name to the module
+        return figures
     raise AttributeError(f"module {__name__!r} has no attribute {name!r}")
 
 
 def __dir__():
-    """The public names, ``cv2compat`` included."""
-    return sorted(set(globals()) | {"cv2compat"})
+    """The public names, ``cv2compat`` and ``figures`` included."""
+    return sorted(set(globals()) | {"cv2compat", "figures"})

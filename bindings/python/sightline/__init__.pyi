@@ -646,3 +646,38 @@ class AvoidanceManager:
     def target_index(self) -> int: ...
     @property
     def target(self) -> Waypoint: ...
+
+# Simulation (sightline/sim; sightline/simulate.py, sightline/figures.py).
+import os as _os
+import pathlib as _pathlib
+from typing import Any as _Any, Callable as _Callable, Mapping as _Mapping, Union as _Union
+
+ScenarioSource = _Union[None, str, _os.PathLike[str], _Mapping[str, _Any]]  # None: built-in; path; YAML text; dict
+
+def simulate(
+    scenario: ScenarioSource = None,
+    out_dir: Optional[_Union[str, _os.PathLike[str]]] = None,
+    *,
+    backend: BackendName = "auto",
+    threads: int = 0,
+    video: bool = False,
+    progress: Optional[_Callable[[dict[str, _Any]], None]] = None,
+    overrides: Optional[_Union[_Mapping[str, _Any], Sequence[str]]] = None,
+    **keyword_overrides: _Any,
+) -> dict[str, _Any]:
+    """Flies the scenario in closed loop and returns summary.json as a dict; writes the run's files
+    into out_dir when given. Overrides: ``camera__width=320`` or ``overrides={"camera.width": 320}``.
+    progress gets a dict (frame, time, fps, avoiding, message, event) about every 0.5 s and at mode
+    changes. A bad scenario or override raises ValueError naming the file, line and key."""
+
+def scenario(
+    scenario: ScenarioSource = None,
+    *,
+    overrides: Optional[_Union[_Mapping[str, _Any], Sequence[str]]] = None,
+    **keyword_overrides: _Any,
+) -> dict[str, _Any]:
+    """The scenario as simulate() would run it (file units), after the overrides."""
+
+def figures(run_dir: _Union[str, _os.PathLike[str]]) -> list[_pathlib.Path]:
+    """Draws overhead.png, features_face.png and error_range.png into <run_dir>/figures/ (matplotlib)
+    and returns their paths."""

@@ -21,5 +21,6 @@ void bind_tracking(pybind11::module_& m);
 void bind_geometry(pybind11::module_& m);
 void bind_mapping(pybind11::module_& m);
 void bind_guidance(pybind11::module_& m);
+void bind_sim(pybind11::module_& m);
 
 }  // namespace sightline::python

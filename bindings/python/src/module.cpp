@@ -40,4 +40,5 @@ PYBIND11_MODULE(_sightline, m) {
   sightline::python::bind_geometry(m);
   sightline::python::bind_mapping(m);
   sightline::python::bind_guidance(m);
+  sightline::python::bind_sim(m);
 }
