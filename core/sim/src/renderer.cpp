@@ -8,6 +8,7 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
+#include <vector>
 
 #include <opencv2/calib3d.hpp>
 
@@ -89,10 +90,11 @@ struct Renderer::Impl {
   double pixel_angle = 0;  // radians a pixel subtends on the axis
 
   explicit Impl(const Scenario& s);
-  void render_tile(const Frame& f, int x0, int y0, RenderedFrame& out) const;
+  void render_tile(const Frame& f, int x0, int y0, float* grey, RenderedFrame& out) const;
+  void render_tile_row(const Frame& f, int ty, std::vector<float>& grey, std::vector<float>& noise, RenderedFrame& out) const;
   void shade_lane(const Ray& ray, unsigned geom, unsigned prim, float t, int k, TileShade& shade,
                   detail::TextureLanes& lanes) const;
-  void write_tile(const Frame& f, const TileShade& shade, int x0, int y0, RenderedFrame& out) const;
+  void write_tile(const TileShade& shade, int x0, int y0, float* grey, RenderedFrame& out) const;
 };
 
 Renderer::Impl::Impl(const Scenario& s)
@@ -115,7 +117,8 @@ Renderer::Impl::Impl(const Scenario& s)
   for (const auto& n : normalised) directions.emplace_back(n.x, n.y);
 }
 
-void Renderer::Impl::render_tile(const Frame& f, int x0, int y0, RenderedFrame& out) const {
+// Traces and shades one 4x4 tile; grey levels (before noise) go to grey (4 rows of the image's width).
+void Renderer::Impl::render_tile(const Frame& f, int x0, int y0, float* grey, RenderedFrame& out) const {
   alignas(64) RTCRayHit16 packet;
   TileRays tile;
   for (int k = 0; k < detail::kLanes; ++k) {
@@ -156,7 +159,7 @@ void Renderer::Impl::render_tile(const Frame& f, int x0, int y0, RenderedFrame& 
       shade_lane(tile.rays[k], packet.hit.geomID[k], packet.hit.primID[k], packet.ray.tfar[k], k, shade, lanes);
   }
   detail::noise_lanes(lanes, shade.octaves, shade.texture);
-  write_tile(f, shade, x0, y0, out);
+  write_tile(shade, x0, y0, grey, out);
 }
 
 // The truth point of one hit, its light, and its texture lane.
@@ -189,37 +192,47 @@ void Renderer::Impl::shade_lane(const Ray& ray, unsigned geom, unsigned prim, fl
                       : 0.5f;
 }
 
-void Renderer::Impl::write_tile(const Frame& f, const TileShade& shade, int x0, int y0, RenderedFrame& out) const {
+void Renderer::Impl::write_tile(const TileShade& shade, int x0, int y0, float* grey, RenderedFrame& out) const {
   const float nan = std::numeric_limits<float>::quiet_NaN();
   const int columns = std::min(kTile, camera.width - x0);
-  alignas(64) float noise[kTile] = {};
   for (int row = 0; row < kTile && y0 + row < camera.height; ++row) {
     const int y = y0 + row;
-    if (noise_sigma > 0)
-      detail::gaussian_noise(seed, f.index, static_cast<std::uint64_t>(y) * camera.width + x0, columns, noise);
-    auto* image = out.image.ptr<std::uint8_t>(y) + x0;
     auto* points = out.points.ptr<cv::Vec3f>(y) + x0;
     auto* objects = out.object.ptr<std::int32_t>(y) + x0;
+    float* level = grey + static_cast<std::size_t>(row) * camera.width + x0;
     for (int c = 0; c < columns; ++c) {
       const int k = row * kTile + c;
-      float grey = static_cast<float>(lighting.sky);
-      if (shade.object[k] != kSky) {
-        const float t = shade.base[k] + shade.texture[k];
-        float reflectance = std::max(2.0f * shade.albedo[k] * t, 0.0f);
-        // A soft knee instead of a hard clip at 1: bright albedos keep their texture (no flat patches).
-        if (reflectance > kKnee) {
-          const float over = (reflectance - kKnee) / (1.0f - kKnee);
-          reflectance = kKnee + (1.0f - kKnee) * over / (1.0f + over);
-        }
-        grey = 255.0f * reflectance * shade.light[k];
-        const Eigen::Vector3d& p = shade.point[k];
-        points[c] = cv::Vec3f(static_cast<float>(p.x()), static_cast<float>(p.y()), static_cast<float>(p.z()));
-      } else {
-        points[c] = cv::Vec3f(nan, nan, nan);
-      }
       objects[c] = shade.object[k];
-      image[c] = cv::saturate_cast<std::uint8_t>(grey + static_cast<float>(noise_sigma) * noise[c]);
+      if (shade.object[k] == kSky) {
+        level[c] = static_cast<float>(lighting.sky);
+        points[c] = cv::Vec3f(nan, nan, nan);
+        continue;
+      }
+      float reflectance = std::max(2.0f * shade.albedo[k] * (shade.base[k] + shade.texture[k]), 0.0f);
+      // A soft knee instead of a hard clip at 1: bright albedos keep their texture (no flat patches).
+      if (reflectance > kKnee) {
+        const float over = (reflectance - kKnee) / (1.0f - kKnee);
+        reflectance = kKnee + (1.0f - kKnee) * over / (1.0f + over);
+      }
+      level[c] = 255.0f * reflectance * shade.light[k];
+      const Eigen::Vector3d& p = shade.point[k];
+      points[c] = cv::Vec3f(static_cast<float>(p.x()), static_cast<float>(p.y()), static_cast<float>(p.z()));
     }
+  }
+}
+
+// One row of tiles, then the image noise and the rounding of its (up to) four image rows.
+void Renderer::Impl::render_tile_row(const Frame& f, int ty, std::vector<float>& grey, std::vector<float>& noise,
+                                     RenderedFrame& out) const {
+  const int width = camera.width, y0 = ty * kTile;
+  for (int x0 = 0; x0 < width; x0 += kTile) render_tile(f, x0, y0, grey.data(), out);
+  for (int row = 0; row < kTile && y0 + row < camera.height; ++row) {
+    const int y = y0 + row;
+    const float* level = grey.data() + static_cast<std::size_t>(row) * width;
+    if (noise_sigma > 0) detail::gaussian_noise(seed, f.index, static_cast<std::uint64_t>(y) * width, width, noise.data());
+    const auto sigma = static_cast<float>(noise_sigma);
+    auto* image = out.image.ptr<std::uint8_t>(y);
+    for (int x = 0; x < width; ++x) image[x] = cv::saturate_cast<std::uint8_t>(level[x] + sigma * noise[x]);
   }
 }
 
@@ -239,11 +252,11 @@ void Renderer::render(const Pose& pose, std::uint64_t frame_index, RenderedFrame
   out.points.create(height, width, CV_32FC3);
   out.object.create(height, width, CV_32SC1);
   const Frame frame{camera_to_ned(pose, m.gimbal), camera_centre(pose, m.gimbal), frame_index};
-  const int tile_rows = (height + kTile - 1) / kTile, tile_columns = (width + kTile - 1) / kTile;
+  const int tile_rows = (height + kTile - 1) / kTile;
   parallel_strips(tile_rows, 2, [&](int begin, int end) {
     const FlushDenormals flush;
-    for (int ty = begin; ty < end; ++ty)
-      for (int tx = 0; tx < tile_columns; ++tx) m.render_tile(frame, tx * kTile, ty * kTile, out);
+    std::vector<float> grey(static_cast<std::size_t>(kTile) * width), noise(width, 0.0f);
+    for (int ty = begin; ty < end; ++ty) m.render_tile_row(frame, ty, grey, noise, out);
   });
   m.scene.check("rendering a frame");
 }

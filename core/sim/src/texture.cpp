@@ -132,24 +132,76 @@ std::uint32_t seed_of(std::uint64_t scenario_seed, std::uint64_t object, std::ui
   return static_cast<std::uint32_t>(mix64(mix64(scenario_seed + 0x9e3779b97f4a7c15ull) ^ (object * 64 + face)));
 }
 
-void gaussian_noise(std::uint64_t seed, std::uint64_t frame, std::uint64_t first, int count, float* out) noexcept {
-  // splitmix64 counter mode: output i of the stream keyed by (seed, frame) is mix64(key + i * gamma).
-  // Pixels 2i and 2i + 1 share output i: Box-Muller gives two independent normals from it.
+namespace {
+
+// log(x) for normal positive x: x = m 2^e with m in [sqrt(1/2), sqrt(2)), then the atanh series of
+// log(m) to s^9 (error below 1e-7). Plain arithmetic, so it vectorises and is the same on every target.
+inline float log_approx(float x) {
+  const std::uint32_t bits = std::bit_cast<std::uint32_t>(x);
+  auto e = static_cast<std::int32_t>(bits >> 23) - 127;
+  float m = std::bit_cast<float>((bits & 0x7fffffu) | 0x3f800000u);
+  e += m > 1.41421356f ? 1 : 0;
+  m = m > 1.41421356f ? 0.5f * m : m;
+  const float s = (m - 1.0f) / (m + 1.0f), z = s * s;
+  const float series = 1.0f + z * (1.0f / 3.0f + z * (1.0f / 5.0f + z * (1.0f / 7.0f + z * (1.0f / 9.0f))));
+  return 2.0f * s * series + static_cast<float>(e) * 0.693147180559945f;
+}
+
+// cos and sin of 2 pi q for q in [0, 1): the nearest quarter turn k, then Taylor polynomials on the
+// remaining [-pi/4, pi/4] (error below 1e-7), rotated by k quarter turns.
+inline void cos_sin_turns(float q, float& c, float& s) {
+  const float quarters = 4.0f * q;
+  const auto k = static_cast<std::int32_t>(quarters + 0.5f);  // 0..4
+  const float x = (quarters - static_cast<float>(k)) * 1.57079632679489662f, x2 = x * x;
+  const float cx = 1.0f - x2 * (0.5f - x2 * (1.0f / 24.0f - x2 * (1.0f / 720.0f - x2 * (1.0f / 40320.0f))));
+  const float sx = x * (1.0f - x2 * (1.0f / 6.0f - x2 * (1.0f / 120.0f - x2 * (1.0f / 5040.0f))));
+  const std::int32_t quadrant = k & 3;
+  c = quadrant == 0 ? cx : quadrant == 1 ? -sx : quadrant == 2 ? -cx : sx;
+  s = quadrant == 0 ? sx : quadrant == 1 ? cx : quadrant == 2 ? -sx : -cx;
+}
+
+// sqrt(x) for x in (0, 1e4]: the bit-trick reciprocal square root and three Newton steps (relative
+// error near float rounding). std::sqrt would keep the loop scalar (its errno path).
+inline float sqrt_approx(float x) {
+  float y = std::bit_cast<float>(0x5f3759dfu - (std::bit_cast<std::uint32_t>(x) >> 1));
+  for (int i = 0; i < 3; ++i) y = y * (1.5f - 0.5f * x * y * y);
+  return x * y;
+}
+
+constexpr int kPairChunk = 64;
+
+// Box-Muller for pairs [first_pair, first_pair + n), n <= kPairChunk: even pixel cos, odd pixel sin.
+[[gnu::target_clones("avx512f", "avx2", "default")]]
+void normal_pairs(std::uint64_t key, std::uint64_t first_pair, int n, float* even, float* odd) noexcept {
   constexpr std::uint64_t kGamma = 0x9e3779b97f4a7c15ull;
-  const std::uint64_t key = mix64(mix64(seed ^ 0x5157a7e5eedull) ^ (frame * kGamma));
-  constexpr float kTwoPi = 6.28318530717958647692f;
-  for (std::uint64_t pixel = first; pixel < first + static_cast<std::uint64_t>(count);) {
-    const std::uint64_t pair = pixel / 2;
-    const std::uint64_t h = mix64(key + (pair + 1) * kGamma);
-    const float u1 = (static_cast<float>(h >> 40) + 0.5f) * (1.0f / 16777216.0f);  // (0, 1)
-    const float u2 = static_cast<float>((h >> 16) & 0xffffffu) * (1.0f / 16777216.0f);
-    const float radius = std::sqrt(-2.0f * std::log(u1)), angle = kTwoPi * u2;
-    if (pixel % 2 == 0) {
-      out[pixel - first] = radius * std::cos(angle);
-      ++pixel;
+  for (int i = 0; i < n; ++i) {
+    const std::uint64_t h = mix64(key + (first_pair + static_cast<std::uint64_t>(i) + 1) * kGamma);
+    const float u1 = (static_cast<float>(static_cast<std::int32_t>(h >> 40)) + 0.5f) * (1.0f / 16777216.0f);  // (0, 1)
+    const float u2 = static_cast<float>(static_cast<std::int32_t>((h >> 16) & 0xffffffu)) * (1.0f / 16777216.0f);
+    const float radius = sqrt_approx(-2.0f * log_approx(u1));
+    float c, s;
+    cos_sin_turns(u2, c, s);
+    even[i] = radius * c;
+    odd[i] = radius * s;
+  }
+}
+
+}  // namespace
+
+void gaussian_noise(std::uint64_t seed, std::uint64_t frame, std::uint64_t first, int count, float* out) noexcept {
+  // splitmix64 counter mode: output i of the stream keyed by (seed, frame) is mix64(key + i * gamma);
+  // pixels 2i and 2i + 1 share output i.
+  const std::uint64_t key = mix64(mix64(seed ^ 0x5157a7e5eedull) ^ (frame * 0x9e3779b97f4a7c15ull));
+  const std::uint64_t end = first + static_cast<std::uint64_t>(count);
+  alignas(64) float even[kPairChunk], odd[kPairChunk];
+  for (std::uint64_t pair = first / 2; 2 * pair < end; pair += kPairChunk) {
+    const int n = static_cast<int>(std::min<std::uint64_t>(kPairChunk, (end + 1) / 2 - pair));
+    normal_pairs(key, pair, n, even, odd);
+    for (int i = 0; i < n; ++i) {
+      const std::uint64_t p = 2 * (pair + static_cast<std::uint64_t>(i));
+      if (p >= first) out[p - first] = even[i];
+      if (p + 1 >= first && p + 1 < end) out[p + 1 - first] = odd[i];
     }
-    if (pixel < first + static_cast<std::uint64_t>(count)) out[pixel - first] = radius * std::sin(angle);
-    ++pixel;
   }
 }
 

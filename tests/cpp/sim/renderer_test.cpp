@@ -194,6 +194,23 @@ TEST(Renderer, SameBitsAtEveryThreadCountAndOnRepeat) {
   EXPECT_LE(worst, 12);
 }
 
+TEST(Renderer, ImageNoiseIsGaussianWithTheScenarioSigma) {
+  Scenario s = test_scene(2.0);
+  s.obstacles.clear();
+  const Renderer renderer(s);
+  Pose up = approach(-400);
+  up.pitch = 1.2;  // looking up: all sky
+  const RenderedFrame f = renderer.render(up, 5);
+  ASSERT_EQ(cv::countNonZero(f.object == kSky), 640 * 480);
+  cv::Mat grey;
+  f.image.convertTo(grey, CV_64F, 1, -200);
+  cv::Scalar mean, sd;
+  cv::meanStdDev(grey, mean, sd);
+  EXPECT_NEAR(mean[0], 0, 0.02);
+  EXPECT_NEAR(sd[0], std::sqrt(4 + 1.0 / 12), 0.02);  // sigma 2 plus the rounding's 1/12
+  EXPECT_NEAR(cv::countNonZero(cv::abs(grey) > 4.5) / (640.0 * 480), 0.0244, 0.003);  // two-sided tail P(|z| > 2.25)
+}
+
 TEST(Renderer, CylinderRendersWhereItStands) {
   const Renderer renderer(cylinder_scene());
   const Pose pose = approach(-200);
