@@ -19,6 +19,17 @@ constexpr float kGain = 0.7f;  // amplitude ratio of successive octaves: fine de
 constexpr float kNormalisation = 1.0f / 0.246f;
 constexpr std::int32_t kNoWrap = 1 << 30;
 
+// splitmix64's finaliser; internal so that it inlines into the vector loops (mix64 may be interposed
+// in a shared library, and a call keeps a loop scalar).
+inline std::uint64_t splitmix_finalise(std::uint64_t x) {
+  x ^= x >> 30;
+  x *= 0xbf58476d1ce4e5b9ull;
+  x ^= x >> 27;
+  x *= 0x94d049bb133111ebull;
+  x ^= x >> 31;
+  return x;
+}
+
 inline std::uint32_t lattice_hash(std::uint32_t x, std::uint32_t y, std::uint32_t seed) {
   std::uint32_t h = seed ^ (x * 0x8da6b343u) ^ (y * 0xd8163841u);
   h ^= h >> 16;
@@ -119,14 +130,7 @@ float facade_coverage(float u, float v, float pitch, float footprint) noexcept {
   return 1.0f - across * up;
 }
 
-std::uint64_t mix64(std::uint64_t x) noexcept {
-  x ^= x >> 30;
-  x *= 0xbf58476d1ce4e5b9ull;
-  x ^= x >> 27;
-  x *= 0x94d049bb133111ebull;
-  x ^= x >> 31;
-  return x;
-}
+std::uint64_t mix64(std::uint64_t x) noexcept { return splitmix_finalise(x); }
 
 std::uint32_t seed_of(std::uint64_t scenario_seed, std::uint64_t object, std::uint64_t face) noexcept {
   return static_cast<std::uint32_t>(mix64(mix64(scenario_seed + 0x9e3779b97f4a7c15ull) ^ (object * 64 + face)));
@@ -175,7 +179,7 @@ constexpr int kPairChunk = 64;
 void normal_pairs(std::uint64_t key, std::uint64_t first_pair, int n, float* even, float* odd) noexcept {
   constexpr std::uint64_t kGamma = 0x9e3779b97f4a7c15ull;
   for (int i = 0; i < n; ++i) {
-    const std::uint64_t h = mix64(key + (first_pair + static_cast<std::uint64_t>(i) + 1) * kGamma);
+    const std::uint64_t h = splitmix_finalise(key + (first_pair + static_cast<std::uint64_t>(i) + 1) * kGamma);
     const float u1 = (static_cast<float>(static_cast<std::int32_t>(h >> 40)) + 0.5f) * (1.0f / 16777216.0f);  // (0, 1)
     const float u2 = static_cast<float>(static_cast<std::int32_t>((h >> 16) & 0xffffffu)) * (1.0f / 16777216.0f);
     const float radius = sqrt_approx(-2.0f * log_approx(u1));
