@@ -207,6 +207,30 @@ def test_bad_override_names_the_key():
         sightline.simulate(PAPER_SHORT, backend="warp", **SHORT)
 
 
+def test_progress_is_throttled_and_the_gil_released():
+    import threading
+    import time
+
+    calls, result = [], {}
+    flight = threading.Thread(target=lambda: result.update(sightline.simulate(
+        PAPER_SHORT, duration_s=8, camera__frame_rate=15, progress=calls.append)))
+    gaps, last = [], time.perf_counter()
+    start = last
+    flight.start()
+    while flight.is_alive():  # this thread keeps running Python while the other one flies
+        now = time.perf_counter()
+        gaps.append(now - last)
+        last = now
+        time.sleep(0.001)
+    flight.join()
+    wall_s = time.perf_counter() - start
+    assert result["frames"] == 120
+    assert max(gaps) < 0.25, f"the main thread waited {max(gaps):.2f} s: is the GIL held while flying?"
+    # Frame 0, the mode changes and one call per 0.5 s of wall time, not one per frame.
+    assert calls[0]["frame"] == 0
+    assert len(calls) <= 2 + sum(c["event"] for c in calls) + wall_s / 0.5, (len(calls), wall_s)
+
+
 def test_progress_exception_stops_the_flight(tmp_path):
     def fail(progress):
         raise RuntimeError("stop here")

@@ -100,6 +100,11 @@ def _fly(args):
         raise sightline.Error(f"scenario {scenario} does not exist")
     overrides = list(args.set)
     shown = sightline.scenario(scenario, overrides=overrides)  # bad input fails here, before any folder
+    if args.backend not in ("auto", "scalar", "simd", "opencl"):
+        raise sightline.Error(f"backend '{args.backend}' is not one of: auto, scalar, simd, opencl")
+    if args.backend != "auto" and args.backend not in sightline.backends():
+        raise sightline.BackendUnavailableError(f"backend '{args.backend}' is not available here: "
+                                                f"{sightline.opencl_unavailable_reason()}")
     out = pathlib.Path(args.out) if args.out else _default_run_folder(shown["name"])
     if not args.quiet:
         camera = shown.get("camera") or {}
@@ -128,6 +133,17 @@ def _fly(args):
     return 0
 
 
+def _thread_count(text):
+    """--threads: an integer in [0, 1024], as the CLI checks it."""
+    try:
+        value = int(text)
+    except ValueError:
+        value = -1
+    if not 0 <= value <= 1024:
+        raise argparse.ArgumentTypeError(f"must be an integer in [0, 1024], got {text!r}")
+    return value
+
+
 def _parser():
     parser = argparse.ArgumentParser(prog="python3 -m sightline",
                                      description="Sightline: vision-based obstacle avoidance for small UAVs")
@@ -139,7 +155,7 @@ def _parser():
     fly.add_argument("--set", action="append", default=[], metavar="KEY=VALUE",
                      help="override a scenario field: key.path=value (repeatable), e.g. camera.width=320")
     fly.add_argument("--backend", default="auto", help="kernel backend: auto, scalar, simd or opencl")
-    fly.add_argument("--threads", type=int, default=0, choices=range(0, 1025), metavar="N",
+    fly.add_argument("--threads", type=_thread_count, default=0, metavar="N",
                      help="threads for the CPU backends and the renderer (0: all cores)")
     fly.add_argument("--no-video", action="store_true", help="do not write the overlay video")
     fly.add_argument("--no-figures", action="store_true", help="do not draw the figures")
