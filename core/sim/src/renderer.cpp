@@ -83,7 +83,9 @@ struct Renderer::Impl {
   Camera camera;
   Gimbal gimbal;
   detail::Scene scene;
-  std::vector<Eigen::Vector2d> directions;  // undistorted normalised (x, y) of each pixel centre, row-major
+  // Unit camera-frame direction through each pixel centre (undistorted), row-major: rotated per frame
+  // it is pixel_to_ray's direction up to double rounding, with no square root per pixel and frame.
+  std::vector<Eigen::Vector3d> directions;
   Lighting lighting;
   double noise_sigma = 0;
   std::uint64_t seed = 0;
@@ -114,7 +116,7 @@ Renderer::Impl::Impl(const Scenario& s)
   cv::undistortPoints(pixels, normalised, camera.matrix(), distortion, cv::noArray(), cv::noArray(),
                       cv::TermCriteria(cv::TermCriteria::COUNT | cv::TermCriteria::EPS, 200, 1e-14));
   directions.reserve(normalised.size());
-  for (const auto& n : normalised) directions.emplace_back(n.x, n.y);
+  for (const auto& n : normalised) directions.push_back(Eigen::Vector3d(n.x, n.y, 1.0).normalized());
 }
 
 // Traces and shades one 4x4 tile; grey levels (before noise) go to grey (4 rows of the image's width).
@@ -124,8 +126,8 @@ void Renderer::Impl::render_tile(const Frame& f, int x0, int y0, float* grey, Re
   for (int k = 0; k < detail::kLanes; ++k) {
     const int x = x0 + k % kTile, y = y0 + k / kTile;
     tile.valid[k] = x < camera.width && y < camera.height ? -1 : 0;
-    const Eigen::Vector2d& n = directions[static_cast<std::size_t>(std::min(y, camera.height - 1)) * camera.width + std::min(x, camera.width - 1)];
-    tile.rays[k] = {f.origin, (f.rotation * Eigen::Vector3d(n.x(), n.y(), 1.0)).normalized()};
+    const Eigen::Vector3d& n = directions[static_cast<std::size_t>(std::min(y, camera.height - 1)) * camera.width + std::min(x, camera.width - 1)];
+    tile.rays[k] = {f.origin, f.rotation * n};
     packet.ray.org_x[k] = static_cast<float>(f.origin.x());
     packet.ray.org_y[k] = static_cast<float>(f.origin.y());
     packet.ray.org_z[k] = static_cast<float>(f.origin.z());

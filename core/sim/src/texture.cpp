@@ -88,11 +88,12 @@ inline float filtered_pulse(float x, float w, float a, float b) {
 
 [[gnu::target_clones("avx512f", "avx2", "default")]]
 void noise_lanes(const TextureLanes& in, int octaves, float* out) noexcept {
-  alignas(64) float sum[kLanes], frequency[kLanes];
+  alignas(64) float sum[kLanes], frequency[kLanes], ratio[kLanes];
   alignas(64) std::int32_t wrap[kLanes];
   for (int l = 0; l < kLanes; ++l) {
     sum[l] = 0.0f;
     frequency[l] = in.frequency[l];
+    ratio[l] = 1.0f / (2.0f * in.footprint[l] * in.frequency[l]);  // wavelength / (2 footprint), halved per octave
     wrap[l] = in.wrap[l] > 0 ? in.wrap[l] : kNoWrap;
   }
   float amplitude = 1.0f;
@@ -100,13 +101,14 @@ void noise_lanes(const TextureLanes& in, int octaves, float* out) noexcept {
     const std::uint32_t octave_seed = 0x9e3779b9u * static_cast<std::uint32_t>(o + 1);
     for (int l = 0; l < kLanes; ++l) {
       // Fade: 1 while the wavelength is at least 4 footprints, 0 at 2 footprints and below.
-      float r = 1.0f / (2.0f * in.footprint[l] * frequency[l]) - 1.0f;
+      float r = ratio[l] - 1.0f;
       r = std::min(std::max(r, 0.0f), 1.0f);
       float weight = r * r * (3.0f - 2.0f * r);
       weight = frequency[l] > 1.0f / kFinestWavelength ? 0.0f : weight;
       const float n = gradient_noise(in.u[l] * frequency[l], in.v[l] * frequency[l], wrap[l], in.seed[l] + octave_seed);
       sum[l] += (amplitude * weight) * n;
       frequency[l] *= 2.0f;
+      ratio[l] *= 0.5f;
       wrap[l] = wrap[l] < kNoWrap / 2 ? wrap[l] * 2 : wrap[l];
     }
     amplitude *= kGain;
@@ -115,12 +117,14 @@ void noise_lanes(const TextureLanes& in, int octaves, float* out) noexcept {
 }
 
 int octaves_needed(float frequency, float footprint) noexcept {
-  const float finest = std::max(2.0f * footprint, kFinestWavelength);
-  const float ratio = 1.0f / (frequency * finest);  // coarsest wavelength over the finest allowed
-  if (!(ratio >= 1.0f)) return 0;
-  if (!(ratio < 65536.0f)) return kMaxOctaves;
-  const int exponent = static_cast<int>(std::bit_cast<std::uint32_t>(ratio) >> 23) - 127;  // floor(log2(ratio))
-  return std::min(exponent + 1, kMaxOctaves);
+  // Octave o is needed while 2^o <= 1 / x, x = frequency * finest: o <= -log2(x), from x's exponent
+  // (no division): floor(-log2 x) = -e - 1 for x = m 2^e with m > 1, -e for m = 1.
+  const float x = frequency * std::max(2.0f * footprint, kFinestWavelength);
+  if (!(x <= 1.0f)) return 0;
+  const std::uint32_t bits = std::bit_cast<std::uint32_t>(x);
+  const int exponent = static_cast<int>(bits >> 23) - 127;
+  const int deepest = -exponent - ((bits & 0x7fffffu) != 0 ? 1 : 0);
+  return std::clamp(deepest + 1, 0, kMaxOctaves);
 }
 
 float facade_coverage(float u, float v, float pitch, float footprint) noexcept {
