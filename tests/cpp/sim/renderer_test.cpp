@@ -259,7 +259,8 @@ TEST(Renderer, YawedBoxAndDistortedCameraAgreeWithTheCameraModel) {
   EXPECT_LT((hit.point - corner).norm(), 1e-4);
 }
 
-// Not a check: SIGHTLINE_RENDER_PREVIEW=<folder> writes the default frames at 300 m and 60 m.
+// Not a check: SIGHTLINE_RENDER_PREVIEW=<folder> writes the default frames at 300 m and 60 m, and a
+// facade box beside a cylinder, for a look at the textures.
 TEST(Renderer, WritesPreviewImagesWhenAsked) {
   const char* folder = std::getenv("SIGHTLINE_RENDER_PREVIEW");
   if (!folder) GTEST_SKIP() << "set SIGHTLINE_RENDER_PREVIEW to a folder to write previews";
@@ -268,6 +269,17 @@ TEST(Renderer, WritesPreviewImagesWhenAsked) {
     const RenderedFrame f = renderer.render(approach(-40 - range), 0);
     cv::imwrite(std::string(folder) + "/render_" + std::to_string(static_cast<int>(range)) + "m.png", f.image);
   }
+  Scenario s = cylinder_scene();
+  s.obstacles[0].north = 45;
+  Obstacle facade;
+  facade.north = -40;
+  facade.size_north = facade.size_east = 40;
+  facade.height = 45;
+  facade.yaw = 0.3;
+  facade.texture = Texture::Facade;
+  s.obstacles.push_back(facade);
+  const RenderedFrame f = Renderer(s).render(approach(-160), 0);
+  cv::imwrite(std::string(folder) + "/render_facade_cylinder.png", f.image);
 }
 
 }  // namespace
