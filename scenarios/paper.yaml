@@ -55,7 +55,7 @@ vehicle:                     # a small fixed-wing UAV flying east at 40 m and 13
 
 waypoints:                   # [north, east, altitude]: straight through the building's west face
   - [0, -400, 40]
-  - [0, 300, 40]
+  - [0, 600, 40]               # far beyond it, so the resumed path clears the far corner
 
 telemetry_noise:             # none: the pipeline is told the true pose
   position_m: 0
@@ -95,26 +95,29 @@ features:
   epipole_weight: 0
 
 localization:
-  min_parallax_deg: 1.1459155902616465        # 0.02 rad, the library's default
+  min_parallax_deg: 3                         # the library default is 0.02 rad (1.15 deg)
   min_observations: 3
   max_rays: 16
   two_ray: false
   pixel_sigma: 0.5
   max_epipolar_error_deg: 0.2291831180523293  # 0.004 rad, the library's default
   min_baseline: 0.5
-  min_range: 1
-  max_range: 1000
+  max_reprojection_error: 1.5                 # pixels, RMS over a track's rays
+  max_relative_sigma: 0                       # worst-axis sigma / range before a point is mapped (0: off)
+  min_range: 5
+  max_range: 120                              # near obstacles only; far grazing ground gave the outliers
   map_max_age: 60
 
 mapping:
   cluster_threshold: 12
   linkage: single
-  min_cluster_size: 8
+  min_cluster_size: 40                        # the face, not its first corner, sets the turn
   terrain_floors: true
 
 avoidance:
-  safety_margin: 15
+  safety_margin: 25
   association_distance: 30
+  horizon: 0                                  # metres ahead a crossing must be to start avoiding (0: any)
   orbit:
     k: 0.05
     kappa: 0.6

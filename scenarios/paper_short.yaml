@@ -2,7 +2,7 @@
 # same building, 200 m of approach instead of 400, 60 s at most. Everything not given here is the
 # built-in default (scenarios/paper.yaml). The loop owner tunes it.
 name: paper_short
-duration_s: 60
+duration_s: 75
 
 camera:
   width: 320
@@ -19,4 +19,4 @@ vehicle:
 
 waypoints:
   - [0, -200, 40]
-  - [0, 250, 40]
+  - [0, 500, 40]

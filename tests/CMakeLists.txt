@@ -58,6 +58,11 @@ set_tests_properties(install PROPERTIES ENVIRONMENT "${SIGHTLINE_TEST_ENV}" RUN_
 # The main job end to end, and its error handling.
 add_test(NAME cli COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/cli/check.sh $<TARGET_FILE:sightline_cli> ${CMAKE_BINARY_DIR}/cli-check)
 set_tests_properties(cli PROPERTIES ENVIRONMENT "${SIGHTLINE_TEST_ENV}")
+# The closed loop end to end on the short scenario: accuracy targets, identical flights on every
+# backend and on a rerun, bad scenarios rejected with nothing written.
+add_test(NAME fly COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/cli/fly_check.sh $<TARGET_FILE:sightline_cli> ${PROJECT_SOURCE_DIR}
+         ${CMAKE_BINARY_DIR}/fly-check ${Python3_EXECUTABLE})
+set_tests_properties(fly PROPERTIES ENVIRONMENT "${SIGHTLINE_TEST_ENV}")
 
 # The simulator's synthetic camera (Embree): geometry against the camera model, texture, determinism.
 add_executable(sightline_sim_renderer_tests cpp/sim/renderer_test.cpp)

@@ -139,6 +139,10 @@ struct AvoidanceStatus {
 struct AvoidanceParams {
   double safety_margin = 15.0;  // metres added to the cylinder's radius, >= 0
   double association_distance = 30.0;  // an updated cylinder within this of the avoided one is it
+  // Only a crossing at most this far ahead along the path (metres) starts an avoidance; 0: any. An
+  // obstacle straight ahead lies at the epipole, where motion gives no parallax: its middle is
+  // localised last, and a horizon lets the map take the whole face before the turn is chosen.
+  double horizon = 0.0;
   OrbitParams orbit;
   PathParams path;
 };

@@ -32,8 +32,18 @@ struct LocalizationOptions {
   // surface point fails it. Checked only when the baseline exceeds min_baseline.
   double max_epipolar_error = 0.004;
   double min_baseline = 0.5;     // metres
+  // After triangulation every ray must pass within this many pixels (RMS over the rays, as angles
+  // times fx) of the point: a track that slid along an occluding edge (a T-junction of a near and
+  // a far surface) has no single point behind it. 0 turns the test off.
+  double max_reprojection_error = 1.5;
+  // A point is written to the map only once its standard deviation along its worst axis (from the
+  // triangulation's covariance) is at most this fraction of its range: parallax alone does not see
+  // that a ray set is ill-conditioned (few rays, a grazing ground point). 0 turns the test off.
+  double max_relative_sigma = 0.0;
   double min_range = 1.0, max_range = 1000.0;  // located points outside (metres from the camera) are dropped
-  double map_max_age = 10.0;     // seconds a map point survives without a new localisation
+  // Seconds a map point survives without a new localisation. Obstacles stand still, and while the
+  // vehicle orbits one it may look away from it for half a minute: keep them that long.
+  double map_max_age = 60.0;
 };
 
 // What happened to one track this frame.
@@ -41,6 +51,7 @@ enum class LocalizationStatus : std::uint8_t {
   Located,          // triangulated and written to the map
   Waiting,          // too few observations or too little parallax yet
   EpipolarReject,   // the newest observation is off the epipolar plane: a wrong correlation
+  ReprojectionReject,  // the rays do not meet in one point (a feature on an occluding edge)
   Failed,           // triangulation failed (parallel, behind the camera) or out of range
 };
 std::string_view localization_status_name(LocalizationStatus status) noexcept;
@@ -56,7 +67,7 @@ struct LocatedFeature {
 };
 
 struct LocalizationCounts {
-  int located = 0, waiting = 0, epipolar_rejected = 0, failed = 0;
+  int located = 0, waiting = 0, epipolar_rejected = 0, reprojection_rejected = 0, failed = 0;
 };
 
 class FeatureLocalizer {
@@ -66,7 +77,7 @@ class FeatureLocalizer {
   // One frame: `pose` is the telemetry pose the Tracker's frame `frame` was taken from (the tracker's
   // frame_index()), `time` its time in seconds, `tracks` the tracker's live tracks after that frame.
   // Poses must be given for consecutive frames (every frame the tracker saw). Tracks rejected by the
-  // epipolar check are listed in rejected() so the caller can drop them from the tracker.
+  // epipolar or reprojection test are listed in rejected() so the caller can drop them from the tracker.
   const std::vector<LocatedFeature>& update(int frame, double time, const Pose& pose, std::span<const Track> tracks);
 
   const std::vector<LocatedFeature>& located() const noexcept { return located_; }  // this frame

@@ -183,7 +183,7 @@ bool Flight::step(int frame) {
   localizer_.update(tracker_.frame_index(), time, reported_, tracker_.tracks());
   tracker_.drop(localizer_.rejected());
   stage_ms_[kLocate] += ms_since(start);
-  scorer_.count_epipolar(static_cast<int>(localizer_.rejected().size()));
+  scorer_.count_localizer(localizer_.counts());
   for (const LocatedFeature& f : localizer_.located()) scorer_.located(f, frame, truth.position);
 
   start = Clock::now();
@@ -282,10 +282,19 @@ void Flight::write_outputs(const FlightSummary& summary) const {
 }  // namespace
 
 FlightSummary fly(const Scenario& scenario, const FlightOptions& options) {
+  const bool existed = options.out_dir.empty() || std::filesystem::exists(options.out_dir);
   if (!options.out_dir.empty()) check_output_folder(options.out_dir);
-  const ThreadScope threads(options.threads);
-  Flight flight(scenario, options);
-  return flight.run();
+  try {
+    const ThreadScope threads(options.threads);
+    Flight flight(scenario, options);
+    return flight.run();
+  } catch (...) {
+    // A failed run leaves nothing: the files are written only at its end, the video's temporary
+    // file is removed by its owner, and a folder this run made goes too (if still empty).
+    std::error_code ignored;
+    if (!existed) std::filesystem::remove(options.out_dir, ignored);
+    throw;
+  }
 }
 
 }  // namespace sightline::sim

@@ -251,6 +251,8 @@ void read_localization(const Section& s, LocalizationOptions& o) {
   s.read("pixel_sigma", o.pixel_sigma, kPositive);
   s.read_degrees("max_epipolar_error_deg", o.max_epipolar_error, kNonNegative);
   s.read("min_baseline", o.min_baseline, kNonNegative);
+  s.read("max_reprojection_error", o.max_reprojection_error, kNonNegative);
+  s.read("max_relative_sigma", o.max_relative_sigma, kNonNegative);
   s.read("min_range", o.min_range, kNonNegative);
   s.read("max_range", o.max_range, kPositive);
   if (!(o.max_range > o.min_range))
@@ -269,6 +271,7 @@ void read_mapping(const Section& s, PipelineSpec& p) {
 void read_avoidance(const Section& s, AvoidanceParams& a) {
   s.read("safety_margin", a.safety_margin, kNonNegative);
   s.read("association_distance", a.association_distance, kPositive);
+  s.read("horizon", a.horizon, kNonNegative);
   const Section orbit(s.field("orbit"), {"k", "kappa", "epsilon"});
   orbit.read("k", a.orbit.k, kPositive);
   orbit.read("kappa", a.orbit.kappa, kPositive);
@@ -345,11 +348,11 @@ Scenario convert(const YAML::Node& root, const yaml::Origin& origin, const std::
                                                 "epipole_weight"}),
                 p.tracker.features, s.camera.camera);
   read_localization(Section(top.field("localization"), {"min_parallax_deg", "min_observations", "max_rays", "two_ray",
-                                                        "pixel_sigma", "max_epipolar_error_deg", "min_baseline",
+                                                        "pixel_sigma", "max_epipolar_error_deg", "min_baseline", "max_reprojection_error", "max_relative_sigma",
                                                         "min_range", "max_range", "map_max_age"}),
                     p.localization);
   read_mapping(Section(top.field("mapping"), {"cluster_threshold", "linkage", "min_cluster_size", "terrain_floors"}), p);
-  read_avoidance(Section(top.field("avoidance"), {"safety_margin", "association_distance", "orbit", "path"}), p.avoidance);
+  read_avoidance(Section(top.field("avoidance"), {"safety_margin", "association_distance", "horizon", "orbit", "path"}), p.avoidance);
   cross_check(top, s);
   return s;
 }
@@ -376,7 +379,19 @@ Scenario default_scenario() {
   s.vehicle.start.course = yaml::deg_to_rad(90);
   s.vehicle.start.airspeed = 13;
   s.vehicle.airspeed = 13;
-  s.waypoints = {{0, -400, 40}, {0, 300, 40}};
+  // The final waypoint lies far beyond the building, so that the path resumed from the orbit of the
+  // west face's cylinder passes the building's far corner with room to spare (the camera has seen
+  // only that face: the cylinder cannot know how deep the building is).
+  s.waypoints = {{0, -400, 40}, {0, 600, 40}};
+  // A 25 m margin (the orbit is the cylinder's radius plus it) and clusters of at least 40 points, so
+  // the first corner of the face to be localised does not set the turn before the face is mapped.
+  s.pipeline.avoidance.safety_margin = 25;
+  s.pipeline.min_cluster_size = 40;
+  // Localise with 3 degrees of parallax (about 3% range error at 640 px), within 5..120 m: the
+  // obstacles that matter are near, and far ground at grazing angles is where the outliers came from.
+  s.pipeline.localization.min_parallax = yaml::deg_to_rad(3);
+  s.pipeline.localization.min_range = 5;
+  s.pipeline.localization.max_range = 120;
   s.image_noise.sigma = 1.0;
   s.duration = 120;
   s.seed = 1;

@@ -211,6 +211,7 @@ void write_pipeline(JsonWriter& w, const PipelineSpec& p) {
   w.key("min_observations").integer(l.min_observations).key("max_rays").integer(l.max_rays);
   w.key("two_ray").boolean(l.two_ray).key("pixel_sigma").number(l.pixel_sigma);
   w.key("max_epipolar_error_deg").degrees(l.max_epipolar_error).key("min_baseline").number(l.min_baseline);
+  w.key("max_reprojection_error").number(l.max_reprojection_error).key("max_relative_sigma").number(l.max_relative_sigma);
   w.key("min_range").number(l.min_range).key("max_range").number(l.max_range);
   w.key("map_max_age").number(l.map_max_age).close();
   w.key("mapping").open('{').key("cluster_threshold").number(p.cluster_threshold);
@@ -218,7 +219,7 @@ void write_pipeline(JsonWriter& w, const PipelineSpec& p) {
   w.key("terrain_floors").boolean(p.terrain_floors).close();
   const AvoidanceParams& a = p.avoidance;
   w.key("avoidance").open('{').key("safety_margin").number(a.safety_margin);
-  w.key("association_distance").number(a.association_distance);
+  w.key("association_distance").number(a.association_distance).key("horizon").number(a.horizon);
   w.key("orbit").open('{').key("k").number(a.orbit.k).key("kappa").number(a.orbit.kappa);
   w.key("epsilon").number(a.orbit.epsilon).close();
   w.key("path").open('{').key("chi_inf_deg").degrees(a.path.chi_inf).key("k_path").number(a.path.k_path).close();

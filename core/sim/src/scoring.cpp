@@ -66,7 +66,9 @@ void Scorer::avoided_cylinder(const Cylinder& c, std::span<const MapPoint> point
   for (std::size_t i = 0; i < points.size(); ++i) {
     if (labels[i] != c.label) continue;
     const auto t = truth_.find(points[i].id);
-    if (t == truth_.end() || t->second.object == kSky) continue;
+    // Only the features whose truth is an obstacle's surface: one whose truth is the far ground (a
+    // wrong correlation) is what a perfect estimate would not have put in this cluster.
+    if (t == truth_.end() || t->second.object < 1) continue;
     truth_ne.emplace_back(t->second.point.x(), t->second.point.y());
     truth_top = std::max(truth_top, -t->second.point.z());
   }
@@ -212,7 +214,7 @@ std::string summary_json(const FlightSummary& s, const Scenario& scenario, const
   root.add("avoidance", array(avoidances, true, 2));
   JsonObject rejected;
   rejected.add("ambiguous", s.rejections.ambiguous).add("forward_backward", s.rejections.forward_backward);
-  rejected.add("epipolar", s.rejections.epipolar).add("low_score", s.rejections.low_score).add("other_lost", s.rejections.other);
+  rejected.add("epipolar", s.rejections.epipolar).add("reprojection", s.rejections.reprojection).add("low_score", s.rejections.low_score).add("other_lost", s.rejections.other);
   root.add("rejections", rejected.str(2));
   root.add("run", run.str(2));
   root.add("seed", static_cast<double>(scenario.seed));

@@ -23,7 +23,10 @@ class Scorer {
 
   void add_truth(int track_id, const Hit& hit);  // the true surface point behind a new track
   void count_lost(std::span<const LostTrack> lost);
-  void count_epipolar(int rejected) { rejections_.epipolar += rejected; }
+  void count_localizer(const LocalizationCounts& counts) {
+    rejections_.epipolar += counts.epipolar_rejected;
+    rejections_.reprojection += counts.reprojection_rejected;
+  }
   void located(const LocatedFeature& feature, int frame, const Eigen::Vector3d& camera_position);
   void avoidance_began(double time, const AvoidanceStatus& status);
   void avoidance_ended(double time);

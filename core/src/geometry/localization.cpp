@@ -6,12 +6,15 @@
 #include <cmath>
 #include <string>
 
+#include <Eigen/Eigenvalues>
+
 #include "sightline/types.hpp"
 
 namespace sightline {
 namespace {
 
-constexpr std::array<std::string_view, 4> kStatusNames = {"located", "waiting", "epipolar_reject", "failed"};
+constexpr std::array<std::string_view, 5> kStatusNames = {"located", "waiting", "epipolar_reject", "reprojection_reject",
+                                                          "failed"};
 
 bool finite_pose(const Pose& p) {
   return p.position.allFinite() && std::isfinite(p.yaw) && std::isfinite(p.pitch) && std::isfinite(p.roll);
@@ -40,6 +43,8 @@ FeatureLocalizer::FeatureLocalizer(Camera camera, Gimbal gimbal, LocalizationOpt
   require(o.pixel_sigma > 0 && std::isfinite(o.pixel_sigma), "pixel_sigma must be positive, got " + std::to_string(o.pixel_sigma));
   require(o.max_epipolar_error >= 0 && std::isfinite(o.max_epipolar_error), "max_epipolar_error must be >= 0");
   require(o.min_baseline >= 0 && std::isfinite(o.min_baseline), "min_baseline must be >= 0");
+  require(o.max_relative_sigma >= 0 && std::isfinite(o.max_relative_sigma), "max_relative_sigma must be >= 0");
+  require(o.max_reprojection_error >= 0 && std::isfinite(o.max_reprojection_error), "max_reprojection_error must be >= 0");
   require(o.min_range >= 0 && o.max_range > o.min_range, "the range limits must satisfy 0 <= min_range < max_range");
   require(o.map_max_age > 0, "map_max_age must be positive, got " + std::to_string(o.map_max_age));
 }
@@ -110,8 +115,22 @@ LocalizationStatus FeatureLocalizer::locate(const Track& track, const Pose& newe
     if (x.status != RayStatus::Ok) return LocalizationStatus::Failed;
     point = x.point;  // the paper's midpoint (eqs. 7-12); the covariance is the two rays' own
   }
+  if (o.max_reprojection_error > 0) {
+    double sum_sq = 0;
+    for (const Ray& r : rays) {
+      const Eigen::Vector3d to_point = point - r.origin;
+      const double angle = std::atan2(to_point.cross(r.direction).norm(), to_point.dot(r.direction));
+      sum_sq += angle * angle;
+    }
+    const double rms_pixels = std::sqrt(sum_sq / rays.size()) * camera_.fx;
+    if (rms_pixels > o.max_reprojection_error) return LocalizationStatus::ReprojectionReject;
+  }
   const double range = (point - rn.origin).norm();
   if (!(range >= o.min_range && range <= o.max_range)) return LocalizationStatus::Failed;
+  if (o.max_relative_sigma > 0) {
+    const double worst = Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d>(t.covariance, Eigen::EigenvaluesOnly).eigenvalues().maxCoeff();
+    if (!(std::sqrt(std::max(worst, 0.0)) <= o.max_relative_sigma * range)) return LocalizationStatus::Waiting;
+  }
   out.id = track.id;
   out.point = point;
   out.covariance = t.covariance;
@@ -154,6 +173,10 @@ const std::vector<LocatedFeature>& FeatureLocalizer::update(int frame, double ti
         rejected_.push_back(t.id);
         ++counts_.epipolar_rejected;
         break;
+      case LocalizationStatus::ReprojectionReject:
+        rejected_.push_back(t.id);
+        ++counts_.reprojection_rejected;
+        break;
       case LocalizationStatus::Failed: ++counts_.failed; break;
     }
   }
@@ -168,6 +191,7 @@ const std::vector<LocatedFeature>& FeatureLocalizer::update(int frame, double ti
   totals_.located += counts_.located;
   totals_.waiting += counts_.waiting;
   totals_.epipolar_rejected += counts_.epipolar_rejected;
+  totals_.reprojection_rejected += counts_.reprojection_rejected;
   totals_.failed += counts_.failed;
   return located_;
 }

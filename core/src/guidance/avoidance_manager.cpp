@@ -1,5 +1,7 @@
 #include "sightline/guidance.hpp"
 
+#include <limits>
+
 #include <algorithm>
 #include <cmath>
 #include <optional>
@@ -23,7 +25,24 @@ AvoidanceManager::AvoidanceManager(std::vector<Waypoint> waypoints, VehicleModel
       }()) {
   require(params.safety_margin >= 0 && std::isfinite(params.safety_margin), "AvoidanceManager: safety_margin must be >= 0");
   require(params.association_distance > 0, "AvoidanceManager: association_distance must be positive");
+  require(params.horizon >= 0 && std::isfinite(params.horizon), "AvoidanceManager: horizon must be >= 0 and finite");
 }
+
+namespace {
+
+// Whether a cylinder stands in the way from here to the goal: the path enters it (inflated by the
+// margin), and does not merely start inside the inflated circle and lead away from the centre. A
+// vehicle on its orbit flies the inflated circle itself, so its path to the waypoint always starts on
+// or just inside it: it is clear once the vehicle has come round to the tangent from the waypoint.
+bool blocks_path(const Cylinder& c, const Eigen::Vector3d& here, const Eigen::Vector3d& goal, double margin) {
+  if (!path_crossing(c, here, goal, margin)) return false;
+  const Eigen::Vector2d from_centre = Eigen::Vector2d(here.x(), here.y()) - c.centre;
+  const Eigen::Vector2d along(goal.x() - here.x(), goal.y() - here.y());
+  const bool leaving = from_centre.norm() > c.radius && along.dot(from_centre) >= 0;
+  return !(leaving && c.spans(here.z()));
+}
+
+}  // namespace
 
 VehicleCommand AvoidanceManager::update(const VehicleState& s, std::span<const Cylinder> cylinders, double airspeed) {
   require(finite_state(s), "AvoidanceManager.update: the state has a NaN or infinite value");
@@ -42,14 +61,22 @@ VehicleCommand AvoidanceManager::update(const VehicleState& s, std::span<const C
       if (d <= best) best = d, same = i;
     }
     if (same) status_.obstacle = cylinders[*same];
-    if (!path_crossing(*status_.obstacle, here, goal, margin)) {
+    if (!blocks_path(*status_.obstacle, here, goal, margin)) {
       status_ = AvoidanceStatus{};
       status_.message = "path to waypoint clear: resuming waypoint following";
       follower_.restart_from({s.north, s.east});
     }
   }
   if (!status_.avoiding) {
-    const auto nearest = nearest_crossing(cylinders, here, goal, margin);
+    std::optional<std::size_t> nearest;
+    double nearest_distance = std::numeric_limits<double>::infinity();
+    for (std::size_t i = 0; i < cylinders.size(); ++i) {
+      if (!blocks_path(cylinders[i], here, goal, margin)) continue;
+      const double d = path_crossing(cylinders[i], here, goal, margin)->distance;
+      if (d < nearest_distance) nearest_distance = d, nearest = i;
+    }
+    if (nearest && params_.horizon > 0 && path_crossing(cylinders[*nearest], here, goal, margin)->distance > params_.horizon)
+      nearest.reset();  // beyond the horizon: keep mapping
     if (nearest) {
       const Cylinder& c = cylinders[*nearest];
       status_ = AvoidanceStatus{};

@@ -80,7 +80,7 @@ TEST(Scenario, DefaultIsThePapersExperiment) {
   EXPECT_EQ(s.vehicle.airspeed, 13);
   ASSERT_EQ(s.waypoints.size(), 2u);
   EXPECT_EQ(s.waypoints[0].east, -400);
-  EXPECT_EQ(s.waypoints[1].east, 300);
+  EXPECT_EQ(s.waypoints[1].east, 600);
   EXPECT_EQ(s.waypoints[1].altitude, 40);
   EXPECT_EQ(s.telemetry.position_sigma, 0);
   EXPECT_EQ(s.telemetry.attitude_sigma, 0);
@@ -90,7 +90,12 @@ TEST(Scenario, DefaultIsThePapersExperiment) {
   // The pipeline: the library's defaults.
   EXPECT_EQ(s.pipeline.tracker.tracking.template_size, TrackOptions{}.template_size);
   EXPECT_EQ(s.pipeline.tracker.target_count, TrackerOptions{}.target_count);
-  EXPECT_EQ(s.pipeline.localization.min_parallax, LocalizationOptions{}.min_parallax);
+  EXPECT_EQ(s.pipeline.localization.pixel_sigma, LocalizationOptions{}.pixel_sigma);
+  // ... except where the flight was tuned (scenarios/README.md says why).
+  EXPECT_NEAR(s.pipeline.localization.min_parallax, 3 * kPi / 180, 1e-15);
+  EXPECT_EQ(s.pipeline.localization.max_range, 120);
+  EXPECT_EQ(s.pipeline.avoidance.safety_margin, 25);
+  EXPECT_EQ(s.pipeline.min_cluster_size, 40);
   EXPECT_EQ(s.pipeline.avoidance.path.chi_inf, PathParams{}.chi_inf);
   EXPECT_EQ(s.vehicle.model.limits.max_bank, VehicleLimits{}.max_bank);
 }
@@ -121,8 +126,8 @@ TEST(Scenario, PaperShortYaml) {
   EXPECT_EQ(s.vehicle.start.east, -200);
   ASSERT_EQ(s.waypoints.size(), 2u);
   EXPECT_EQ(s.waypoints[0].east, -200);
-  EXPECT_EQ(s.waypoints[1].east, 250);
-  EXPECT_EQ(s.duration, 60);
+  EXPECT_EQ(s.waypoints[1].east, 500);
+  EXPECT_EQ(s.duration, 75);
   ASSERT_EQ(s.obstacles.size(), 1u);
   EXPECT_EQ(s.obstacles[0].height, 60);
 }

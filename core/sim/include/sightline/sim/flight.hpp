@@ -75,7 +75,7 @@ struct FlightSummary {
   };
   std::vector<Avoidance> avoidances;
   struct Rejections {
-    int ambiguous = 0, forward_backward = 0, epipolar = 0, low_score = 0, other = 0;
+    int ambiguous = 0, forward_backward = 0, epipolar = 0, reprojection = 0, low_score = 0, other = 0;
   } rejections;
   std::string json;              // summary.json's text
 };
