@@ -33,8 +33,6 @@ import csv, json, math, sys
 run, rerun = sys.argv[1], sys.argv[2]
 s = json.load(open(f"{run}/summary.json"))
 r = json.load(open(f"{rerun}/summary.json"))
-for k in ("fps", "stages_ms"):
-    s2, r2 = dict(s), dict(r)
 timing = {"fps", "stages_ms"}
 assert {k: v for k, v in s.items() if k not in timing} == {k: v for k, v in r.items() if k not in timing}, "summary differs"
 assert not s["collided"], "collided"
