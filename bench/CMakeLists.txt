@@ -19,3 +19,8 @@ target_link_libraries(sightline_bench_mapping PRIVATE sightline benchmark::bench
 # The simulator's synthetic camera (Embree, procedural texture): ms per 640x480 frame.
 add_executable(sightline_render_bench render_bench.cpp)
 target_link_libraries(sightline_render_bench PRIVATE sightline_sim_world sightline_sim_renderer embree TBB::tbb benchmark::benchmark)
+
+# The closed loop's vision front end on rendered frames, beside one built from OpenCV calls.
+find_package(OpenCV 4.5 REQUIRED COMPONENTS video)
+add_executable(sightline_bench_loop loop_bench.cpp)
+target_link_libraries(sightline_bench_loop PRIVATE sightline_sim ${OpenCV_LIBS} opencv_video benchmark::benchmark)
