@@ -24,6 +24,11 @@ target_link_libraries(sightline_render_bench PRIVATE sightline_sim_world sightli
 find_package(OpenCV 4.5 REQUIRED COMPONENTS video)
 add_executable(sightline_bench_loop loop_bench.cpp)
 target_link_libraries(sightline_bench_loop PRIVATE sightline_sim ${OpenCV_LIBS} opencv_video benchmark::benchmark)
+# How cost grows with frame size (Harris, selection) and feature count (tracking), beside OpenCV.
+add_executable(sightline_bench_scaling scaling_bench.cpp)
+target_include_directories(sightline_bench_scaling PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
+target_link_libraries(sightline_bench_scaling PRIVATE sightline ${OpenCV_LIBS} opencv_video benchmark::benchmark)
+
 # CTest runs two of its rows briefly: each must map the building, and the two must do comparable work.
 if(SIGHTLINE_TESTS)
   add_test(NAME bench_loop COMMAND ${Python3_EXECUTABLE} ${PROJECT_SOURCE_DIR}/tests/bench/loop_check.py
