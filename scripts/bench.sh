@@ -1,8 +1,9 @@
 #!/usr/bin/env bash
 # Builds the benchmarks (if needed) and runs them: sightline_bench (Harris) keeps its JSON in
 # bench/results/latest.json and prints a markdown table (bench/table.py) with the targets of
-# bench/README.md checked; sightline_bench_tracking, sightline_bench_mapping and sightline_bench_loop
-# write bench/results/tracking.json, mapping.json and loop.json (set HARRIS_ONLY=1 to skip them).
+# bench/README.md checked; sightline_bench_{tracking,mapping,loop,scaling} write
+# bench/results/<part>.json (set HARRIS_ONLY=1 to skip them); bench/plot_scaling.py draws
+# docs/figures/scaling.png from scaling.json.
 #
 # Usage: scripts/bench.sh [extra sightline_bench arguments, e.g. --benchmark_filter=simd]
 # Environment:
@@ -23,7 +24,7 @@ if [[ ! -f $build_dir/CMakeCache.txt ]] || grep -q '^SIGHTLINE_BENCH:BOOL=OFF' "
   cmake -S . -B "$build_dir" -DCMAKE_BUILD_TYPE=Release -DPython3_EXECUTABLE=/usr/bin/python3 \
     -DSIGHTLINE_BENCH=ON
 fi
-cmake --build "$build_dir" --target sightline_bench sightline_bench_tracking sightline_bench_mapping sightline_bench_loop \
+cmake --build "$build_dir" --target sightline_bench sightline_bench_tracking sightline_bench_mapping sightline_bench_loop sightline_bench_scaling \
   -j "${JOBS:-$(nproc)}"
 
 build_abs=$(cd "$build_dir" && pwd)
@@ -48,7 +49,7 @@ echo
 /usr/bin/python3 "$root/bench/table.py" "$root/bench/results/latest.json"
 
 if [[ -z ${HARRIS_ONLY:-} ]]; then
-  for part in tracking mapping loop; do
+  for part in tracking mapping loop scaling; do
     out=$(mktemp "$root/bench/results/.$part.XXXXXX.json")
     trap 'rm -f "$out"' EXIT
     echo
