@@ -3,7 +3,7 @@ set(SIGHTLINE_CORE_SOURCES src/backend.cpp src/parallel.cpp src/harris.cpp src/i
     src/geometry/geometry.cpp src/geometry/localization.cpp src/guidance/vehicle_model.cpp src/guidance/waypoint_follower.cpp src/guidance/orbit_controller.cpp src/guidance/avoidance_manager.cpp src/mapping/clustering.cpp src/mapping/cylinders.cpp src/mapping/terrain.cpp
     src/tracking/correlation.cpp src/tracking/features.cpp src/tracking/subpixel.cpp src/tracking/track.cpp src/tracking/tracker.cpp)
 if(SIGHTLINE_OPENCL)
-  list(APPEND SIGHTLINE_CORE_SOURCES src/opencl/runtime.cpp src/opencl/harris_opencl.cpp src/opencl/correlation_opencl.cpp
+  list(APPEND SIGHTLINE_CORE_SOURCES src/opencl/runtime.cpp src/opencl/harris_opencl.cpp src/opencl/correlation_opencl.cpp src/opencl/selection_opencl.cpp
        $<TARGET_OBJECTS:sightline_opencl_sources>)
 endif()
 

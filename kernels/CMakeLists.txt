@@ -1,5 +1,5 @@
 # Accelerated kernels: SIMD (Highway, every target compiled, dispatched at run time) and OpenCL C.
-add_library(sightline_simd OBJECT simd/harris_simd.cpp simd/correlation_simd.cpp simd/targets.cpp)
+add_library(sightline_simd OBJECT simd/harris_simd.cpp simd/correlation_simd.cpp simd/selection_simd.cpp simd/targets.cpp)
 target_include_directories(sightline_simd PUBLIC
   $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}>
   $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}/core/include>)
@@ -10,7 +10,8 @@ target_link_libraries(sightline_simd PUBLIC hwy::hwy)
 
 # OpenCL C sources, embedded as strings into generated C++ (like OpenCV's cl2cpp).
 set(SIGHTLINE_CL_SOURCES ${CMAKE_CURRENT_SOURCE_DIR}/opencl/harris.cl
-                         ${CMAKE_CURRENT_SOURCE_DIR}/opencl/correlation.cl)
+                         ${CMAKE_CURRENT_SOURCE_DIR}/opencl/correlation.cl
+                         ${CMAKE_CURRENT_SOURCE_DIR}/opencl/selection.cl)
 # A list cannot pass through a command line intact: '|' separates the files for the script.
 string(REPLACE ";" "|" SIGHTLINE_CL_SOURCES_ARG "${SIGHTLINE_CL_SOURCES}")
 set(SIGHTLINE_CL_GENERATED ${CMAKE_CURRENT_BINARY_DIR}/opencl_sources.cpp)

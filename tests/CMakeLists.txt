@@ -19,6 +19,7 @@ add_executable(sightline_tests
   cpp/backend_test.cpp
   cpp/opencl_runtime_test.cpp
   cpp/correlation_test.cpp
+  cpp/selection_test.cpp
   cpp/tracking_test.cpp
   cpp/geometry_test.cpp
   cpp/mapping_test.cpp

@@ -4,4 +4,5 @@
 namespace sightline::opencl::sources {
 extern const char* const harris;
 extern const char* const correlation;
+extern const char* const selection;
 }  // namespace sightline::opencl::sources

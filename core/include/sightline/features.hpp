@@ -6,6 +6,7 @@
 
 #include <opencv2/core.hpp>
 
+#include "sightline/backend.hpp"
 #include "sightline/types.hpp"
 
 namespace sightline {
@@ -27,6 +28,8 @@ struct FeatureOptions {
   // d_max the largest such distance over the image's corners. epipole_weight in [0, 1].
   std::optional<cv::Point2d> epipole;
   double epipole_weight = 0.0;
+  // Where the candidate pass runs (sightline/backend.hpp); every backend gives the same features.
+  Backend backend = Backend::Auto;
 };
 
 struct Feature {
@@ -37,7 +40,15 @@ struct Feature {
 // The strongest local maxima (3 x 3) of response, strongest first, ties broken by position (row,
 // then column), each more than min_distance (Chebyshev) from every stronger pick. Only the candidates
 // are sorted, never the whole image; the result depends on nothing but the response and the options.
-// response: CV_32FC1, non-empty; non-finite values are an Error.
+// response: CV_32FC1, non-empty; a non-finite value anywhere in it is an Error.
+//
+// The work: one pass over the response (in row strips over the library's threads, on the chosen
+// backend; fallback/selection.hpp) checks every value, finds the area's peak and lists the 3 x 3
+// local maxima above min_strength; the relative threshold and the epipole weighting then filter that
+// list, and only as many of the strongest as the greedy picks need are sorted.
 std::vector<Feature> select_features(const cv::Mat& response, const FeatureOptions& options = {});
+// The same on a device response: with the OpenCL backend only the candidates leave the device; a CPU
+// backend maps the UMat to the host.
+std::vector<Feature> select_features(const cv::UMat& response, const FeatureOptions& options = {});
 
 }  // namespace sightline

@@ -1,111 +1,314 @@
+// Feature selection: argument checks, the candidate pass on the chosen backend (fallback/selection.hpp),
+// then the shared finish every backend goes through: thresholds, epipole weighting, partial sort,
+// greedy suppression.
 #include "sightline/features.hpp"
 
 #include <algorithm>
+#include <bit>
 #include <cmath>
+#include <cstdint>
+#include <limits>
+#include <mutex>
 #include <string>
+
+#include "fallback/selection.hpp"
+#include "kernels/simd/selection_simd.hpp"
+#include "parallel.hpp"
+#ifdef SIGHTLINE_HAVE_OPENCL
+#include "opencl/runtime.hpp"
+#include "opencl/selection_opencl.hpp"
+#endif
 
 namespace sightline {
 namespace {
 
-void check(const cv::Mat& r, const FeatureOptions& o) {
-  const std::string who = "select_features: ";
-  if (r.empty()) throw Error(who + "response is empty");
-  if (r.type() != CV_32FC1) throw Error(who + "response must be CV_32FC1, got " + cv::typeToString(r.type()));
+namespace kernel = selection_kernel;
+
+const std::string kWho = "select_features: ";
+
+void check_options(const FeatureOptions& o, int type, int cols, int rows) {
+  const std::string& who = kWho;
+  if (cols <= 0 || rows <= 0) throw Error(who + "response is empty");
+  if (type != CV_32FC1) throw Error(who + "response must be CV_32FC1, got " + cv::typeToString(type));
   if (o.max_features < 0) throw Error(who + "max_features must be >= 0, got " + std::to_string(o.max_features));
   if (o.min_distance < 1) throw Error(who + "min_distance must be >= 1, got " + std::to_string(o.min_distance));
   if (o.margin < 0) throw Error(who + "margin must be >= 0, got " + std::to_string(o.margin));
-  if (!std::isfinite(o.min_strength)) throw Error(who + "min_strength must be finite");
+  if (!std::isfinite(o.min_strength)) throw Error(who + "min_strength must be finite, got " + std::to_string(o.min_strength));
   if (!(o.min_relative_strength >= 0 && o.min_relative_strength <= 1))
     throw Error(who + "min_relative_strength must be in [0, 1], got " + std::to_string(o.min_relative_strength));
   if (!(o.epipole_weight >= 0 && o.epipole_weight <= 1))
     throw Error(who + "epipole_weight must be in [0, 1], got " + std::to_string(o.epipole_weight));
   if (o.epipole && !(std::isfinite(o.epipole->x) && std::isfinite(o.epipole->y)))
-    throw Error(who + "epipole must be finite");
-  if (o.roi && (o.roi->empty() || o.roi->x < 0 || o.roi->y < 0 || o.roi->x + o.roi->width > r.cols ||
-                o.roi->y + o.roi->height > r.rows)) {
-    throw Error(who + "roi is empty or not inside the " + std::to_string(r.cols) + "x" + std::to_string(r.rows) +
-                " response");
+    throw Error(who + "epipole must be finite, got (" + std::to_string(o.epipole->x) + ", " +
+                std::to_string(o.epipole->y) + ")");
+  if (o.roi && (o.roi->empty() || o.roi->x < 0 || o.roi->y < 0 || o.roi->x > cols - o.roi->width ||
+                o.roi->y > rows - o.roi->height)) {
+    throw Error(who + "roi (x=" + std::to_string(o.roi->x) + ", y=" + std::to_string(o.roi->y) +
+                ", width=" + std::to_string(o.roi->width) + ", height=" + std::to_string(o.roi->height) +
+                ") is empty or not inside the " + std::to_string(cols) + "x" + std::to_string(rows) + " response");
   }
-  if (!cv::checkRange(r)) throw Error(who + "response contains NaN or infinite values");
 }
 
-}  // namespace
-
-std::vector<Feature> select_features(const cv::Mat& response, const FeatureOptions& o) {
-  check(response, o);
-  if (o.max_features == 0) return {};
-  // The region where features may be chosen: the ROI (or the image) less the margin.
-  const Rect area = o.roi.value_or(Rect{0, 0, response.cols, response.rows});
+// The region where features may be chosen: the ROI (or the image) less the margin; empty when none.
+Rect selection_area(const FeatureOptions& o, int cols, int rows) {
+  const Rect area = o.roi.value_or(Rect{0, 0, cols, rows});
   const int x0 = std::max(area.x, o.margin), y0 = std::max(area.y, o.margin);
-  const int x1 = std::min(area.x + area.width, response.cols - o.margin);
-  const int y1 = std::min(area.y + area.height, response.rows - o.margin);
-  if (x0 >= x1 || y0 >= y1) return {};
+  const int x1 = std::min(area.x + area.width, cols - o.margin);
+  const int y1 = std::min(area.y + area.height, rows - o.margin);
+  if (o.max_features == 0 || x0 >= x1 || y0 >= y1) return {};
+  return {x0, y0, x1 - x0, y1 - y0};
+}
 
+// The first non-finite value in row-major order, for the error message.
+[[noreturn]] void throw_non_finite(const cv::Mat& response) {
+  for (int y = 0; y < response.rows; ++y) {
+    const float* row = response.ptr<float>(y);
+    for (int x = 0; x < response.cols; ++x) {
+      if (!std::isfinite(row[x])) {
+        throw Error(kWho + "response contains NaN or infinite values (" + std::to_string(row[x]) + " at x=" +
+                    std::to_string(x) + ", y=" + std::to_string(y) + ")");
+      }
+    }
+  }
+  throw Error(kWho + "response contains NaN or infinite values");
+}
+
+// The pass's outcome over the whole response: candidates (strength = the unweighted response) in
+// row-major order, as lists to be read one after the other.
+struct Pass {
+  std::vector<std::vector<Feature>> lists;
   double peak = 0;
-  cv::minMaxLoc(response(cv::Rect(x0, y0, x1 - x0, y1 - y0)), nullptr, &peak);
+  bool finite = true;
+};
+
+kernel::FloatView view_of(const cv::Mat& m) {
+  return {m.ptr<float>(), static_cast<std::ptrdiff_t>(m.step), m.cols, m.rows};
+}
+
+// A strip's candidate arrays in the calling thread's scratch (reused by its next strip, so the
+// candidates are copied out).
+struct StripBuffers {
+  kernel::CandidateBuffer buffer;
+  explicit StripBuffers(std::size_t capacity) {
+    const std::size_t stride = (capacity + 15) / 16 * 16;
+    char* base = static_cast<char*>(detail::thread_scratch(3 * stride * sizeof(std::int32_t)));
+    buffer.x = reinterpret_cast<std::int32_t*>(base);
+    buffer.y = buffer.x + stride;
+    buffer.value = reinterpret_cast<float*>(buffer.y + stride);
+  }
+};
+
+// Rows per strip at least: a strip's cost is a few microseconds per 32 rows of 640 pixels.
+constexpr int kMinStripRows = 32;
+
+Pass cpu_pass(Backend backend, const cv::Mat& response, Rect area, float floor) {
+  const kernel::FloatView view = view_of(response);
+  Pass pass;
+  std::mutex mutex;
+  std::vector<std::pair<int, kernel::StripResult>> results;
+  std::vector<std::pair<int, std::vector<Feature>>> lists;
+  const auto strip = [&](int begin, int end) {
+    const int area_rows = std::max(0, std::min(end, area.y + area.height) - std::max(begin, area.y));
+    StripBuffers b(kernel::max_candidates(area.width, area_rows) + kernel::kBufferSlack);
+    const kernel::StripResult r = backend == Backend::Scalar
+                                      ? kernel::candidates_reference(view, area, begin, end, floor, b.buffer)
+                                      : kernel::simd::candidates(view, area, begin, end, floor, b.buffer);
+    std::vector<Feature> list(r.count);
+    for (std::size_t i = 0; i < r.count; ++i) list[i] = {b.buffer.x[i], b.buffer.y[i], b.buffer.value[i]};
+    const std::lock_guard lock(mutex);
+    results.emplace_back(begin, r);
+    lists.emplace_back(begin, std::move(list));
+  };
+  // The scalar reference is the plain specification: one strip on the calling thread.
+  if (backend == Backend::Scalar) {
+    strip(0, response.rows);
+  } else {
+    detail::parallel_strips(response.rows, kMinStripRows, strip);
+  }
+  std::sort(lists.begin(), lists.end(), [](const auto& a, const auto& b) { return a.first < b.first; });
+  float peak = 0;
+  for (const auto& [begin, r] : results) {
+    pass.finite = pass.finite && r.finite;
+    peak = std::max(peak, r.peak);
+  }
+  pass.peak = peak;
+  for (auto& [begin, list] : lists) pass.lists.push_back(std::move(list));
+  return pass;
+}
+
+// Strongest first, then row-major: the key of a candidate with float strength s >= 0 at list index i
+// (row-major) is (~bits(s) << 32) | i, so that keys sort ascending in the order of the picks.
+std::uint64_t pick_key(float strength, std::size_t index) {
+  return (static_cast<std::uint64_t>(~std::bit_cast<std::uint32_t>(strength)) << 32) | index;
+}
+
+// Greedy picks with a grid of cells at least min_distance wide: a pick can only conflict with picks
+// in the 3 x 3 cells around it. Cells hold linked lists of picks (head per cell, next per pick).
+class Suppression {
+ public:
+  Suppression(int cols, int rows, int min_distance, int max_features) : distance_(min_distance) {
+    cell_ = min_distance;
+    // Cells need be no smaller than min_distance; bigger cells keep the grid small (min_distance 1).
+    const long long limit = std::max<long long>(16384, 16LL * max_features);
+    while (static_cast<long long>((cols + cell_ - 1) / cell_) * ((rows + cell_ - 1) / cell_) > limit) cell_ *= 2;
+    grid_w_ = (cols + cell_ - 1) / cell_;
+    grid_h_ = (rows + cell_ - 1) / cell_;
+    head_.assign(static_cast<std::size_t>(grid_w_) * grid_h_, -1);
+    picked_.reserve(static_cast<std::size_t>(max_features));
+    next_.reserve(static_cast<std::size_t>(max_features));
+  }
+
+  // Picks c unless it lies within min_distance of an earlier pick.
+  bool offer(const Feature& c) {
+    const int gx = c.x / cell_, gy = c.y / cell_;
+    for (int ny = std::max(0, gy - 1); ny <= std::min(grid_h_ - 1, gy + 1); ++ny)
+      for (int nx = std::max(0, gx - 1); nx <= std::min(grid_w_ - 1, gx + 1); ++nx)
+        for (int i = head_[static_cast<std::size_t>(ny) * grid_w_ + nx]; i >= 0; i = next_[static_cast<std::size_t>(i)]) {
+          const Feature& p = picked_[static_cast<std::size_t>(i)];
+          if (std::max(std::abs(p.x - c.x), std::abs(p.y - c.y)) <= distance_) return false;
+        }
+    int& head = head_[static_cast<std::size_t>(gy) * grid_w_ + gx];
+    next_.push_back(head);
+    head = static_cast<int>(picked_.size());
+    picked_.push_back(c);
+    return true;
+  }
+
+  std::size_t size() const { return picked_.size(); }
+  std::vector<Feature> take() { return std::move(picked_); }
+
+ private:
+  int distance_, cell_ = 1, grid_w_ = 0, grid_h_ = 0;
+  std::vector<int> head_, next_;
+  std::vector<Feature> picked_;
+};
+
+// The shared finish: relative threshold, epipole weighting, then the greedy picks in key order,
+// sorting only as far as the picks reach (partial selection of chunks that double in size).
+std::vector<Feature> finish(const Pass& pass, const FeatureOptions& o, int cols, int rows) {
   const double d_max = [&] {
     if (!o.epipole) return 1.0;
     double m = 0;
-    for (double cx : {0.0, response.cols - 1.0})
-      for (double cy : {0.0, response.rows - 1.0}) m = std::max(m, std::hypot(cx - o.epipole->x, cy - o.epipole->y));
+    for (double cx : {0.0, cols - 1.0})
+      for (double cy : {0.0, rows - 1.0}) m = std::max(m, std::hypot(cx - o.epipole->x, cy - o.epipole->y));
     return std::max(m, 1.0);
   }();
+  const bool weighted_by_epipole = o.epipole && o.epipole_weight != 0;
   const auto weight = [&](int x, int y) {
-    if (!o.epipole || o.epipole_weight == 0) return 1.0;
     const double d = std::hypot(x - o.epipole->x, y - o.epipole->y);
     return (1.0 - o.epipole_weight) + o.epipole_weight * d / d_max;
   };
   // The threshold applies to the weighted strength; the relative one to the frame's unweighted peak.
-  const double threshold = std::max({o.min_strength, o.min_relative_strength * peak, 0.0});
+  const double threshold = std::max({o.min_strength, o.min_relative_strength * pass.peak, 0.0});
 
-  // Candidates: 3 x 3 local maxima, a plateau resolved in favour of its first pixel in row-major order.
-  std::vector<Feature> candidates;
-  for (int y = y0; y < y1; ++y) {
-    const float* row = response.ptr<float>(y);
-    const float* above = y > 0 ? response.ptr<float>(y - 1) : nullptr;
-    const float* below = y + 1 < response.rows ? response.ptr<float>(y + 1) : nullptr;
-    for (int x = x0; x < x1; ++x) {
-      const float v = row[x];
-      if (!(v > 0) || v < threshold) continue;
-      const bool left = x > 0, right = x + 1 < response.cols;
-      // Earlier neighbours must be strictly weaker, later ones no stronger.
-      if (above && ((left && above[x - 1] >= v) || above[x] >= v || (right && above[x + 1] >= v))) continue;
-      if (left && row[x - 1] >= v) continue;
-      if (right && row[x + 1] > v) continue;
-      if (below && ((left && below[x - 1] > v) || below[x] > v || (right && below[x + 1] > v))) continue;
-      const double weighted = v * weight(x, y);
+  std::vector<Feature> kept;
+  std::size_t total = 0;
+  for (const std::vector<Feature>& list : pass.lists) total += list.size();
+  kept.reserve(total);
+  for (const std::vector<Feature>& list : pass.lists) {
+    for (const Feature& c : list) {
+      const float v = c.strength;
+      if (v < threshold) continue;
+      const double weighted = weighted_by_epipole ? v * weight(c.x, c.y) : v * 1.0;
       if (weighted < threshold || !(weighted > 0)) continue;
-      candidates.push_back({x, y, static_cast<float>(weighted)});
+      kept.push_back({c.x, c.y, static_cast<float>(weighted)});
     }
   }
-  std::sort(candidates.begin(), candidates.end(), [](const Feature& a, const Feature& b) {
-    if (a.strength != b.strength) return a.strength > b.strength;
-    return a.y != b.y ? a.y < b.y : a.x < b.x;
-  });
-
-  // Greedy picks with a grid of min_distance cells: a pick can only conflict with the 3 x 3 cells around.
-  const int cell = o.min_distance;
-  const int grid_w = (response.cols + cell - 1) / cell, grid_h = (response.rows + cell - 1) / cell;
-  std::vector<std::vector<int>> grid(static_cast<std::size_t>(grid_w) * grid_h);
-  std::vector<Feature> picked;
-  for (const Feature& c : candidates) {
-    const int gx = c.x / cell, gy = c.y / cell;
-    bool free = true;
-    for (int ny = std::max(0, gy - 1); free && ny <= std::min(grid_h - 1, gy + 1); ++ny)
-      for (int nx = std::max(0, gx - 1); free && nx <= std::min(grid_w - 1, gx + 1); ++nx)
-        for (int i : grid[static_cast<std::size_t>(ny) * grid_w + nx]) {
-          const Feature& p = picked[static_cast<std::size_t>(i)];
-          if (std::max(std::abs(p.x - c.x), std::abs(p.y - c.y)) <= o.min_distance) {
-            free = false;
-            break;
-          }
-        }
-    if (!free) continue;
-    grid[static_cast<std::size_t>(gy) * grid_w + gx].push_back(static_cast<int>(picked.size()));
-    picked.push_back(c);
-    if (static_cast<int>(picked.size()) == o.max_features) break;
+  if (kept.size() > std::numeric_limits<std::uint32_t>::max()) {
+    throw Error(kWho + "more than 2^32 candidates (" + std::to_string(kept.size()) + ")");
   }
-  return picked;
+  std::vector<std::uint64_t> keys(kept.size());
+  for (std::size_t i = 0; i < kept.size(); ++i) keys[i] = pick_key(kept[i].strength, i);
+
+  Suppression picks(cols, rows, o.min_distance, o.max_features);
+  const std::size_t wanted = static_cast<std::size_t>(o.max_features);
+  std::size_t chunk = 2 * wanted + 64;  // picks skip some candidates; more chunks follow if needed
+  std::size_t sorted = 0;
+  for (std::size_t i = 0; i < keys.size() && picks.size() < wanted; ++i) {
+    if (i == sorted) {
+      const auto first = keys.begin() + static_cast<std::ptrdiff_t>(sorted);
+      if (keys.size() - sorted <= 2 * chunk) {
+        std::sort(first, keys.end());
+        sorted = keys.size();
+      } else {
+        const auto last = first + static_cast<std::ptrdiff_t>(chunk);
+        std::nth_element(first, last, keys.end());
+        std::sort(first, last);
+        sorted += chunk;
+        chunk *= 2;
+      }
+    }
+    picks.offer(kept[static_cast<std::size_t>(keys[i] & 0xffffffffu)]);
+  }
+  return picks.take();
+}
+
+std::vector<Feature> select_cpu(Backend backend, const cv::Mat& response, const FeatureOptions& o) {
+  const Rect area = selection_area(o, response.cols, response.rows);
+  const Pass pass = cpu_pass(backend, response, area, kernel::candidate_floor(o.min_strength));
+  if (!pass.finite) throw_non_finite(response);
+  if (area.empty()) return {};
+  return finish(pass, o, response.cols, response.rows);
+}
+
+#ifdef SIGHTLINE_HAVE_OPENCL
+std::vector<Feature> select_opencl(const cv::UMat& response, const FeatureOptions& o) {
+  const Rect area = selection_area(o, response.cols, response.rows);
+  Pass pass;
+  pass.lists.emplace_back();
+  const kernel::StripResult r =
+      opencl::selection_candidates(response, area, kernel::candidate_floor(o.min_strength), pass.lists.back());
+  if (!r.finite) throw_non_finite(response.getMat(cv::ACCESS_READ));
+  if (area.empty()) return {};
+  pass.peak = r.peak;
+  return finish(pass, o, response.cols, response.rows);
+}
+
+// A UMat on our device (uploading a Mat, or a UMat made before our context existed).
+cv::UMat on_device(cv::InputArray response) {
+  cv::UMat u;
+  if (response.isUMat()) u = response.getUMat();
+  if (u.empty() || u.handle(cv::ACCESS_READ) == nullptr) {
+    u.release();
+    response.copyTo(u);
+  }
+  return u;
+}
+#endif
+
+}  // namespace
+
+std::vector<Feature> select_features(const cv::Mat& response, const FeatureOptions& o) {
+  check_options(o, response.type(), response.empty() ? 0 : response.cols, response.rows);
+  const Backend backend = resolve_backend(o.backend);
+  try {
+#ifdef SIGHTLINE_HAVE_OPENCL
+    if (backend == Backend::OpenCL) {
+      const opencl::Activation active;
+      return select_opencl(on_device(response), o);
+    }
+#endif
+    return select_cpu(backend, response, o);
+  } catch (const cv::Exception& e) {
+    throw Error(kWho + "OpenCV error: " + e.what());
+  }
+}
+
+std::vector<Feature> select_features(const cv::UMat& response, const FeatureOptions& o) {
+  check_options(o, response.type(), response.empty() ? 0 : response.cols, response.rows);
+  const Backend backend = resolve_backend(o.backend);
+  try {
+#ifdef SIGHTLINE_HAVE_OPENCL
+    if (backend == Backend::OpenCL) {
+      const opencl::Activation active;
+      return select_opencl(on_device(response), o);
+    }
+#endif
+    const cv::Mat host = response.getMat(cv::ACCESS_READ);
+    return select_cpu(backend, host, o);
+  } catch (const cv::Exception& e) {
+    throw Error(kWho + "OpenCV error: " + e.what());
+  }
 }
 
 }  // namespace sightline

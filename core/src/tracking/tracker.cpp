@@ -114,6 +114,7 @@ void Tracker::top_up(const cv::Mat& frame) {
   const cv::Mat response = harris(frame, h);
   timings_.harris_ms = ms_since(start);
   start = Clock::now();
+  f.backend = options_.tracking.backend;  // the candidate pass runs where tracking does, like harris
   const std::vector<Feature> candidates = select_features(response, f);
   int added = 0;
   for (const Feature& c : candidates) {

@@ -1,0 +1,521 @@
+// Feature selection on every backend, SIMD target and thread count equals the algorithm it replaced
+// (kept below as the oracle) feature for feature and bit for bit; the candidate pass of every SIMD
+// target equals fallback/selection's; bad input is a clear error.
+#include <algorithm>
+#include <bit>
+#include <cmath>
+#include <cstdint>
+#include <limits>
+#include <optional>
+#include <random>
+#include <sstream>
+#include <string>
+#include <vector>
+
+#include <gtest/gtest.h>
+#include <opencv2/core.hpp>
+
+#include "fallback/selection.hpp"
+#include "kernels/simd/selection_simd.hpp"
+#include "sightline/features.hpp"
+#include "sightline/harris.hpp"
+#include "test_backends.hpp"
+#include "test_images.hpp"
+
+namespace sightline {
+namespace {
+
+// ---- The oracle: select_features as it was before the candidate pass became a kernel. ----------
+
+void legacy_check(const cv::Mat& r, const FeatureOptions& o) {
+  const std::string who = "select_features: ";
+  if (r.empty()) throw Error(who + "response is empty");
+  if (r.type() != CV_32FC1) throw Error(who + "response must be CV_32FC1, got " + cv::typeToString(r.type()));
+  if (o.max_features < 0) throw Error(who + "max_features must be >= 0, got " + std::to_string(o.max_features));
+  if (o.min_distance < 1) throw Error(who + "min_distance must be >= 1, got " + std::to_string(o.min_distance));
+  if (o.margin < 0) throw Error(who + "margin must be >= 0, got " + std::to_string(o.margin));
+  if (!std::isfinite(o.min_strength)) throw Error(who + "min_strength must be finite");
+  if (!(o.min_relative_strength >= 0 && o.min_relative_strength <= 1))
+    throw Error(who + "min_relative_strength must be in [0, 1], got " + std::to_string(o.min_relative_strength));
+  if (!(o.epipole_weight >= 0 && o.epipole_weight <= 1))
+    throw Error(who + "epipole_weight must be in [0, 1], got " + std::to_string(o.epipole_weight));
+  if (o.epipole && !(std::isfinite(o.epipole->x) && std::isfinite(o.epipole->y)))
+    throw Error(who + "epipole must be finite");
+  if (o.roi && (o.roi->empty() || o.roi->x < 0 || o.roi->y < 0 || o.roi->x + o.roi->width > r.cols ||
+                o.roi->y + o.roi->height > r.rows)) {
+    throw Error(who + "roi is empty or not inside the " + std::to_string(r.cols) + "x" + std::to_string(r.rows) +
+                " response");
+  }
+  if (!cv::checkRange(r)) throw Error(who + "response contains NaN or infinite values");
+}
+
+std::vector<Feature> legacy_select_features(const cv::Mat& response, const FeatureOptions& o) {
+  legacy_check(response, o);
+  if (o.max_features == 0) return {};
+  const Rect area = o.roi.value_or(Rect{0, 0, response.cols, response.rows});
+  const int x0 = std::max(area.x, o.margin), y0 = std::max(area.y, o.margin);
+  const int x1 = std::min(area.x + area.width, response.cols - o.margin);
+  const int y1 = std::min(area.y + area.height, response.rows - o.margin);
+  if (x0 >= x1 || y0 >= y1) return {};
+
+  double peak = 0;
+  cv::minMaxLoc(response(cv::Rect(x0, y0, x1 - x0, y1 - y0)), nullptr, &peak);
+  const double d_max = [&] {
+    if (!o.epipole) return 1.0;
+    double m = 0;
+    for (double cx : {0.0, response.cols - 1.0})
+      for (double cy : {0.0, response.rows - 1.0}) m = std::max(m, std::hypot(cx - o.epipole->x, cy - o.epipole->y));
+    return std::max(m, 1.0);
+  }();
+  const auto weight = [&](int x, int y) {
+    if (!o.epipole || o.epipole_weight == 0) return 1.0;
+    const double d = std::hypot(x - o.epipole->x, y - o.epipole->y);
+    return (1.0 - o.epipole_weight) + o.epipole_weight * d / d_max;
+  };
+  const double threshold = std::max({o.min_strength, o.min_relative_strength * peak, 0.0});
+
+  std::vector<Feature> candidates;
+  for (int y = y0; y < y1; ++y) {
+    const float* row = response.ptr<float>(y);
+    const float* above = y > 0 ? response.ptr<float>(y - 1) : nullptr;
+    const float* below = y + 1 < response.rows ? response.ptr<float>(y + 1) : nullptr;
+    for (int x = x0; x < x1; ++x) {
+      const float v = row[x];
+      if (!(v > 0) || v < threshold) continue;
+      const bool left = x > 0, right = x + 1 < response.cols;
+      if (above && ((left && above[x - 1] >= v) || above[x] >= v || (right && above[x + 1] >= v))) continue;
+      if (left && row[x - 1] >= v) continue;
+      if (right && row[x + 1] > v) continue;
+      if (below && ((left && below[x - 1] > v) || below[x] > v || (right && below[x + 1] > v))) continue;
+      const double weighted = v * weight(x, y);
+      if (weighted < threshold || !(weighted > 0)) continue;
+      candidates.push_back({x, y, static_cast<float>(weighted)});
+    }
+  }
+  std::sort(candidates.begin(), candidates.end(), [](const Feature& a, const Feature& b) {
+    if (a.strength != b.strength) return a.strength > b.strength;
+    return a.y != b.y ? a.y < b.y : a.x < b.x;
+  });
+
+  const int cell = o.min_distance;
+  const int grid_w = (response.cols + cell - 1) / cell, grid_h = (response.rows + cell - 1) / cell;
+  std::vector<std::vector<int>> grid(static_cast<std::size_t>(grid_w) * grid_h);
+  std::vector<Feature> picked;
+  for (const Feature& c : candidates) {
+    const int gx = c.x / cell, gy = c.y / cell;
+    bool free = true;
+    for (int ny = std::max(0, gy - 1); free && ny <= std::min(grid_h - 1, gy + 1); ++ny)
+      for (int nx = std::max(0, gx - 1); free && nx <= std::min(grid_w - 1, gx + 1); ++nx)
+        for (int i : grid[static_cast<std::size_t>(ny) * grid_w + nx]) {
+          const Feature& p = picked[static_cast<std::size_t>(i)];
+          if (std::max(std::abs(p.x - c.x), std::abs(p.y - c.y)) <= o.min_distance) {
+            free = false;
+            break;
+          }
+        }
+    if (!free) continue;
+    grid[static_cast<std::size_t>(gy) * grid_w + gx].push_back(static_cast<int>(picked.size()));
+    picked.push_back(c);
+    if (static_cast<int>(picked.size()) == o.max_features) break;
+  }
+  return picked;
+}
+
+// ---- Inputs -------------------------------------------------------------------------------------
+
+// A response with plateaus and ties: values from a few levels (negative, zero, positive), blocks of
+// equal values, occasional wide-range floats; or a Harris response.
+cv::Mat random_response(int width, int height, std::mt19937& rng) {
+  cv::Mat r(height, width, CV_32FC1);
+  const int kind = static_cast<int>(rng() % 4);
+  if (kind == 3 && width >= 3 && height >= 3) {
+    return harris(test::make_image(width, height, test::Texture::Natural, rng()));
+  }
+  std::uniform_int_distribution<int> level(-2, kind == 0 ? 3 : 40);
+  std::uniform_real_distribution<float> wide(-1e-3f, 1.0f);
+  for (int y = 0; y < height; ++y)
+    for (int x = 0; x < width; ++x) {
+      if (kind == 2) {
+        r.at<float>(y, x) = (rng() % 8 == 0) ? 0.0f : wide(rng);
+      } else {
+        r.at<float>(y, x) = static_cast<float>(level(rng)) * 0.25f;
+      }
+    }
+  if (kind != 2 && width > 4 && height > 4) {  // plateaus: blocks of one value
+    for (int b = 0; b < (width * height) / 40 + 1; ++b) {
+      const int bw = 1 + static_cast<int>(rng() % 4), bh = 1 + static_cast<int>(rng() % 4);
+      const int bx = static_cast<int>(rng() % (width - bw + 1)), by = static_cast<int>(rng() % (height - bh + 1));
+      r(cv::Rect(bx, by, bw, bh)).setTo(static_cast<float>(level(rng)) * 0.25f);
+    }
+  }
+  if (rng() % 5 == 0) r.at<float>(static_cast<int>(rng() % height), static_cast<int>(rng() % width)) = -0.0f;
+  return r;
+}
+
+FeatureOptions random_options(int width, int height, std::mt19937& rng) {
+  FeatureOptions o;
+  const int pick = static_cast<int>(rng() % 6);
+  o.max_features = pick == 0 ? 0 : pick == 1 ? 1 : pick == 2 ? 100000 : static_cast<int>(rng() % 300);
+  o.min_distance = 1 + static_cast<int>(rng() % 12);
+  o.margin = rng() % 3 == 0 ? 0 : static_cast<int>(rng() % 16);
+  const double strengths[] = {0.0, -1.0, 0.25, 0.5, 1e-3, 3.0};
+  o.min_strength = strengths[rng() % 6];
+  const double relatives[] = {0.0, 0.01, 0.3, 1.0};
+  o.min_relative_strength = rng() % 2 ? relatives[rng() % 4] : std::uniform_real_distribution<double>(0, 1)(rng);
+  if (rng() % 3 == 0) {
+    Rect roi;
+    roi.width = 1 + static_cast<int>(rng() % width);
+    roi.height = 1 + static_cast<int>(rng() % height);
+    roi.x = static_cast<int>(rng() % (width - roi.width + 1));
+    roi.y = static_cast<int>(rng() % (height - roi.height + 1));
+    o.roi = roi;
+  }
+  if (rng() % 3 == 0) {
+    std::uniform_real_distribution<double> where(-0.5, 1.5);
+    o.epipole = cv::Point2d(where(rng) * width, where(rng) * height);
+    const double weights[] = {0.0, 1.0, 0.5};
+    o.epipole_weight = rng() % 2 ? weights[rng() % 3] : std::uniform_real_distribution<double>(0, 1)(rng);
+  }
+  return o;
+}
+
+std::string describe(const FeatureOptions& o) {
+  std::ostringstream os;
+  os << "max " << o.max_features << " dist " << o.min_distance << " margin " << o.margin << " min "
+     << o.min_strength << " rel " << o.min_relative_strength;
+  if (o.roi) os << " roi " << o.roi->x << "," << o.roi->y << " " << o.roi->width << "x" << o.roi->height;
+  if (o.epipole) os << " epipole " << o.epipole->x << "," << o.epipole->y << " w " << o.epipole_weight;
+  return os.str();
+}
+
+::testing::AssertionResult same_features(const std::vector<Feature>& expected, const std::vector<Feature>& actual) {
+  if (expected.size() != actual.size()) {
+    return ::testing::AssertionFailure() << "expected " << expected.size() << " features, got " << actual.size();
+  }
+  for (std::size_t i = 0; i < expected.size(); ++i) {
+    const Feature &e = expected[i], &a = actual[i];
+    if (e.x != a.x || e.y != a.y || std::bit_cast<std::uint32_t>(e.strength) != std::bit_cast<std::uint32_t>(a.strength)) {
+      return ::testing::AssertionFailure()
+             << "feature " << i << ": expected (" << e.x << ", " << e.y << ", " << e.strength << " 0x" << std::hex
+             << std::bit_cast<std::uint32_t>(e.strength) << std::dec << "), got (" << a.x << ", " << a.y << ", "
+             << a.strength << " 0x" << std::hex << std::bit_cast<std::uint32_t>(a.strength) << ")";
+    }
+  }
+  return ::testing::AssertionSuccess();
+}
+
+// ---- The reference against the oracle -------------------------------------------------------
+
+TEST(Selection, ScalarEqualsTheFormerAlgorithmOnRandomResponsesAndOptions) {
+  const std::uint32_t seed = test::test_seed();
+  std::mt19937 rng(seed);
+  for (int i = 0; i < 400; ++i) {
+    const int width = 1 + static_cast<int>(rng() % (i % 4 == 0 ? 9 : 160));
+    const int height = 1 + static_cast<int>(rng() % (i % 4 == 1 ? 9 : 120));
+    const cv::Mat r = random_response(width, height, rng);
+    FeatureOptions o = random_options(width, height, rng);
+    o.backend = Backend::Scalar;
+    SCOPED_TRACE(::testing::Message() << "seed " << seed << " case " << i << ": " << width << "x" << height << " "
+                                      << describe(o));
+    ASSERT_TRUE(same_features(legacy_select_features(r, o), select_features(r, o)));
+  }
+}
+
+// The greedy picks skip most of the strongest candidates (they crowd one corner), so the partial
+// selection must go on to later chunks: still the full sort's result.
+TEST(Selection, PartialSortRunsOutAndContinues) {
+  cv::Mat r(300, 400, CV_32FC1, cv::Scalar(0));
+  for (int y = 1; y < r.rows; y += 2)
+    for (int x = 1; x < r.cols; x += 2) r.at<float>(y, x) = 1.0f / static_cast<float>(1 + x + y);
+  for (int max_features : {1, 5, 40, 400}) {
+    for (int min_distance : {1, 3, 25, 120}) {
+      FeatureOptions o;
+      o.max_features = max_features;
+      o.min_distance = min_distance;
+      o.min_relative_strength = 0;
+      o.margin = 0;
+      o.backend = Backend::Scalar;
+      SCOPED_TRACE(::testing::Message() << "max " << max_features << " distance " << min_distance);
+      ASSERT_TRUE(same_features(legacy_select_features(r, o), select_features(r, o)));
+    }
+  }
+}
+
+// ---- Every accelerated backend and thread count against the reference --------------------------
+
+class SelectionBackend : public test::BackendTest {
+ protected:
+  std::vector<Feature> run(const cv::Mat& r, FeatureOptions o, bool device_input = false) const {
+    o.backend = GetParam().backend;
+    if (device_input) {
+      const cv::UMat u = r.getUMat(cv::ACCESS_READ);
+      return select_features(u, o);
+    }
+    return select_features(r, o);
+  }
+  std::vector<int> thread_counts() const {
+    return GetParam().backend == Backend::OpenCL ? std::vector<int>{1} : std::vector<int>{1, 2, 3};
+  }
+};
+
+TEST_P(SelectionBackend, EqualsTheFormerAlgorithmAtEveryThreadCount) {
+  const std::uint32_t seed = test::test_seed();
+  std::mt19937 rng(seed);
+  const int cases = GetParam().backend == Backend::OpenCL ? 60 : 150;
+  for (int i = 0; i < cases; ++i) {
+    // Widths around every vector width and the strip heights, and larger frames.
+    const int special[] = {1, 2, 3, 4, 5, 7, 8, 9, 15, 16, 17, 18, 31, 32, 33, 34, 63, 64, 65, 66, 127, 129};
+    const int width = rng() % 2 ? special[rng() % 22] : 1 + static_cast<int>(rng() % 400);
+    const int height = rng() % 3 == 0 ? special[rng() % 22] : 1 + static_cast<int>(rng() % 250);
+    const cv::Mat r = random_response(width, height, rng);
+    const FeatureOptions o = random_options(width, height, rng);
+    const std::vector<Feature> expected = legacy_select_features(r, o);
+    for (int threads : thread_counts()) {
+      set_num_threads(threads);
+      SCOPED_TRACE(::testing::Message() << "seed " << seed << " case " << i << ": " << width << "x" << height << " "
+                                        << describe(o) << " threads " << threads);
+      ASSERT_TRUE(same_features(expected, run(r, o)));
+    }
+  }
+}
+
+TEST_P(SelectionBackend, EqualsTheReferenceOnHarrisResponsesOfFullFrames) {
+  const std::uint32_t seed = test::test_seed();
+  for (auto [w, h] : {std::pair{640, 480}, std::pair{1280, 720}, std::pair{1920, 1080}}) {
+    const cv::Mat r = harris(test::make_image(w, h, test::Texture::Natural, seed));
+    for (int max_features : {200, 5000}) {
+      FeatureOptions o;
+      o.max_features = max_features;
+      FeatureOptions reference = o;
+      reference.backend = Backend::Scalar;
+      const std::vector<Feature> expected = select_features(r, reference);
+      ASSERT_TRUE(same_features(legacy_select_features(r, o), expected));
+      for (int threads : thread_counts()) {
+        set_num_threads(threads);
+        SCOPED_TRACE(::testing::Message() << "seed " << seed << " " << w << "x" << h << " max " << max_features
+                                          << " threads " << threads);
+        ASSERT_TRUE(same_features(expected, run(r, o)));
+        if (GetParam().backend == Backend::OpenCL) {
+          ASSERT_TRUE(same_features(expected, run(r, o, true)));
+        }
+      }
+    }
+  }
+}
+
+TEST_P(SelectionBackend, RoiViewsAndStridedResponses) {
+  const std::uint32_t seed = test::test_seed();
+  std::mt19937 rng(seed);
+  for (int i = 0; i < 20; ++i) {
+    const int width = 3 + static_cast<int>(rng() % 200), height = 3 + static_cast<int>(rng() % 150);
+    const cv::Mat big = random_response(width + 7, height + 5, rng);
+    const cv::Mat view = big(cv::Rect(static_cast<int>(rng() % 8), static_cast<int>(rng() % 6), width, height));
+    const FeatureOptions o = random_options(width, height, rng);
+    SCOPED_TRACE(::testing::Message() << "seed " << seed << " case " << i << " " << describe(o));
+    const std::vector<Feature> expected = legacy_select_features(view, o);
+    ASSERT_TRUE(same_features(expected, run(view, o)));
+    if (GetParam().backend == Backend::OpenCL) {
+      ASSERT_TRUE(same_features(expected, run(view, o, true)));
+    }
+  }
+}
+
+// A non-finite value anywhere (inside the area, in the margin, outside the ROI), with any
+// max_features, is the former error; the message also says where.
+TEST_P(SelectionBackend, NonFiniteValuesAreTheFormerError) {
+  const std::uint32_t seed = test::test_seed();
+  std::mt19937 rng(seed);
+  const float bad[] = {std::numeric_limits<float>::quiet_NaN(), std::numeric_limits<float>::infinity(),
+                       -std::numeric_limits<float>::infinity()};
+  for (int i = 0; i < 40; ++i) {
+    const int width = 1 + static_cast<int>(rng() % 150), height = 1 + static_cast<int>(rng() % 100);
+    cv::Mat r = random_response(width, height, rng);
+    const int x = static_cast<int>(rng() % width), y = static_cast<int>(rng() % height);
+    r.at<float>(y, x) = bad[rng() % 3];
+    const FeatureOptions o = random_options(width, height, rng);
+    SCOPED_TRACE(::testing::Message() << "seed " << seed << " case " << i << ": " << width << "x" << height
+                                      << " bad at " << x << "," << y << " " << describe(o));
+    std::string legacy;
+    try {
+      legacy_select_features(r, o);
+    } catch (const Error& e) {
+      legacy = e.what();
+    }
+    ASSERT_EQ(legacy, "select_features: response contains NaN or infinite values");
+    for (int threads : thread_counts()) {
+      set_num_threads(threads);
+      try {
+        run(r, o);
+        FAIL() << "no error";
+      } catch (const Error& e) {
+        const std::string message = e.what();
+        EXPECT_EQ(message.rfind(legacy, 0), 0u) << message;
+        EXPECT_NE(message.find("at x=" + std::to_string(x) + ", y=" + std::to_string(y)), std::string::npos)
+            << message;
+      }
+    }
+  }
+}
+
+INSTANTIATE_TEST_SUITE_P(Backends, SelectionBackend, ::testing::ValuesIn(test::accelerated_configs()),
+                         [](const auto& info) { return info.param.name; });
+
+// ---- The SIMD candidate pass of every target against the reference pass ------------------------
+
+class SelectionKernel : public ::testing::TestWithParam<std::string> {
+ protected:
+  void SetUp() override { set_simd_target(GetParam()); }
+  void TearDown() override { set_simd_target("auto"); }
+};
+
+struct PassOutput {
+  selection_kernel::StripResult result;
+  std::vector<std::int32_t> x, y;
+  std::vector<float> value;
+};
+
+template <class Pass>
+PassOutput run_pass(Pass pass, const cv::Mat& r, Rect area, int y0, int y1, float floor) {
+  PassOutput out;
+  const std::size_t capacity = selection_kernel::max_candidates(area.width, y1 - y0) + selection_kernel::kBufferSlack;
+  out.x.assign(capacity, -1);
+  out.y.assign(capacity, -1);
+  out.value.assign(capacity, -1);
+  const selection_kernel::FloatView view{r.ptr<float>(), static_cast<std::ptrdiff_t>(r.step), r.cols, r.rows};
+  out.result = pass(view, area, y0, y1, floor, selection_kernel::CandidateBuffer{out.x.data(), out.y.data(), out.value.data()});
+  out.x.resize(out.result.count);
+  out.y.resize(out.result.count);
+  out.value.resize(out.result.count);
+  return out;
+}
+
+TEST_P(SelectionKernel, CandidatesEqualTheReferenceOnEveryStrip) {
+  const std::uint32_t seed = test::test_seed();
+  std::mt19937 rng(seed);
+  for (int i = 0; i < 300; ++i) {
+    const int width = 1 + static_cast<int>(rng() % (i % 3 ? 140 : 40));
+    const int height = 1 + static_cast<int>(rng() % 60);
+    const cv::Mat r = random_response(width, height, rng);
+    Rect area;
+    if (rng() % 6 == 0) {
+      area = {};  // finiteness only
+    } else {
+      area.width = 1 + static_cast<int>(rng() % width);
+      area.height = 1 + static_cast<int>(rng() % height);
+      area.x = static_cast<int>(rng() % (width - area.width + 1));
+      area.y = static_cast<int>(rng() % (height - area.height + 1));
+    }
+    const int y0 = static_cast<int>(rng() % height);
+    const int y1 = y0 + 1 + static_cast<int>(rng() % (height - y0));
+    const float floors[] = {0.0f, 0.25f, 0.5f, 1e-3f, std::numeric_limits<float>::infinity()};
+    const float floor = floors[rng() % 5];
+    SCOPED_TRACE(::testing::Message() << "seed " << seed << " case " << i << ": " << width << "x" << height << " area "
+                                      << area.x << "," << area.y << " " << area.width << "x" << area.height << " rows "
+                                      << y0 << ".." << y1 << " floor " << floor);
+    const PassOutput expected = run_pass(selection_kernel::candidates_reference, r, area, y0, y1, floor);
+    const PassOutput actual = run_pass(selection_kernel::simd::candidates, r, area, y0, y1, floor);
+    ASSERT_TRUE(expected.result.finite);
+    ASSERT_EQ(expected.result.finite, actual.result.finite);
+    ASSERT_EQ(std::bit_cast<std::uint32_t>(expected.result.peak), std::bit_cast<std::uint32_t>(actual.result.peak));
+    ASSERT_EQ(expected.result.count, actual.result.count);
+    ASSERT_EQ(expected.x, actual.x);
+    ASSERT_EQ(expected.y, actual.y);
+    for (std::size_t k = 0; k < expected.value.size(); ++k)
+      ASSERT_EQ(std::bit_cast<std::uint32_t>(expected.value[k]), std::bit_cast<std::uint32_t>(actual.value[k]));
+    // The strips' lists, concatenated, are the list of one pass.
+    if (y1 - y0 >= 2) {
+      const int mid = y0 + 1 + static_cast<int>(rng() % (y1 - y0 - 1));
+      const PassOutput top = run_pass(selection_kernel::simd::candidates, r, area, y0, mid, floor);
+      const PassOutput bottom = run_pass(selection_kernel::simd::candidates, r, area, mid, y1, floor);
+      std::vector<std::int32_t> xs = top.x;
+      xs.insert(xs.end(), bottom.x.begin(), bottom.x.end());
+      ASSERT_EQ(expected.x, xs);
+      ASSERT_EQ(expected.result.peak, std::max(top.result.peak, bottom.result.peak));
+    }
+  }
+}
+
+TEST_P(SelectionKernel, NonFiniteValuesAreFoundAnywhereInTheRows) {
+  const std::uint32_t seed = test::test_seed();
+  std::mt19937 rng(seed);
+  for (int i = 0; i < 200; ++i) {
+    const int width = 1 + static_cast<int>(rng() % 100), height = 1 + static_cast<int>(rng() % 20);
+    cv::Mat r = random_response(width, height, rng);
+    const int x = static_cast<int>(rng() % width), y = static_cast<int>(rng() % height);
+    const float bad[] = {std::numeric_limits<float>::quiet_NaN(), std::numeric_limits<float>::infinity(),
+                         -std::numeric_limits<float>::infinity()};
+    r.at<float>(y, x) = bad[i % 3];
+    Rect area;
+    area.width = 1 + static_cast<int>(rng() % width);
+    area.height = 1 + static_cast<int>(rng() % height);
+    area.x = static_cast<int>(rng() % (width - area.width + 1));
+    area.y = static_cast<int>(rng() % (height - area.height + 1));
+    SCOPED_TRACE(::testing::Message() << "seed " << seed << " case " << i);
+    EXPECT_FALSE(run_pass(selection_kernel::simd::candidates, r, area, 0, height, 0.0f).result.finite);
+    EXPECT_FALSE(run_pass(selection_kernel::candidates_reference, r, area, 0, height, 0.0f).result.finite);
+    if (y + 1 < height) {
+      EXPECT_TRUE(run_pass(selection_kernel::simd::candidates, r, area, y + 1, height, 0.0f).result.finite);
+    }
+  }
+}
+
+INSTANTIATE_TEST_SUITE_P(Targets, SelectionKernel, ::testing::ValuesIn(simd_targets()),
+                         [](const auto& info) { return info.param; });
+
+// ---- Contract details and errors --------------------------------------------------------------
+
+TEST(Selection, CandidateFloorIsTheDoubleThresholdInFloat) {
+  for (double t : {0.0, -3.0, 1e-3, 0.1, 1.0 / 3.0, 1e-45, 1e-40, 3.4e38, 3.5e38, 1e300}) {
+    const float f = selection_kernel::candidate_floor(t);
+    const double threshold = std::max(t, 0.0);
+    EXPECT_GE(static_cast<double>(f), threshold) << t;
+    const float below = std::nextafter(f, -std::numeric_limits<float>::infinity());
+    if (std::isfinite(f)) {
+      EXPECT_LT(static_cast<double>(below), threshold) << t;
+    }
+  }
+}
+
+TEST(Selection, BadInputIsAClearErrorOnEveryBackend) {
+  const cv::Mat r = harris(test::make_image(64, 48, test::Texture::Noise, 1));
+  const auto message = [&](const cv::Mat& response, FeatureOptions o) {
+    try {
+      select_features(response, o);
+    } catch (const Error& e) {
+      return std::string(e.what());
+    }
+    return std::string("no error");
+  };
+  for (Backend b : available_backends()) {
+    FeatureOptions o;
+    o.backend = b;
+    SCOPED_TRACE(std::string(backend_name(b)));
+    EXPECT_NE(message(cv::Mat(), o).find("response is empty"), std::string::npos);
+    EXPECT_NE(message(cv::Mat(10, 10, CV_8UC1, cv::Scalar(0)), o).find("CV_8UC1"), std::string::npos);
+    FeatureOptions f = o;
+    f.min_distance = 0;
+    EXPECT_NE(message(r, f).find("min_distance must be >= 1, got 0"), std::string::npos);
+    f = o;
+    f.max_features = -3;
+    EXPECT_NE(message(r, f).find("max_features must be >= 0, got -3"), std::string::npos);
+    f = o;
+    f.roi = Rect{50, 40, 30, 30};
+    EXPECT_NE(message(r, f).find("roi (x=50, y=40, width=30, height=30)"), std::string::npos);
+    f = o;
+    f.epipole_weight = 2;
+    EXPECT_NE(message(r, f).find("epipole_weight must be in [0, 1], got 2"), std::string::npos);
+    f = o;
+    f.min_strength = std::numeric_limits<double>::infinity();
+    EXPECT_NE(message(r, f).find("min_strength must be finite"), std::string::npos);
+    // Options are checked before the values: a bad option wins over a NaN, as it did.
+    cv::Mat nan = r.clone();
+    nan.at<float>(3, 3) = NAN;
+    f = o;
+    f.min_distance = 0;
+    EXPECT_NE(message(nan, f).find("min_distance"), std::string::npos);
+    EXPECT_NE(message(nan, o).find("NaN or infinite values (nan at x=3, y=3)"), std::string::npos);
+  }
+}
+
+}  // namespace
+}  // namespace sightline
