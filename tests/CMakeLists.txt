@@ -25,6 +25,8 @@ add_executable(sightline_tests
   cpp/mapping_test.cpp
   cpp/guidance_test.cpp
   cpp/localization_test.cpp)
+# The edges of every public entry point's input domain (issue 10).
+target_sources(sightline_tests PRIVATE cpp/hardening_test.cpp)
 target_include_directories(sightline_tests PRIVATE ${PROJECT_SOURCE_DIR} ${PROJECT_SOURCE_DIR}/core/src ${CMAKE_CURRENT_SOURCE_DIR}/cpp)
 target_link_libraries(sightline_tests PRIVATE sightline GTest::gtest GTest::gtest_main)
 # The test computes float64 oracles; keep its arithmetic literal too.

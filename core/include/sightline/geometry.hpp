@@ -80,7 +80,8 @@ struct RayIntersection {
   double gap = 0;
   double k1 = 0, k2 = 0;
 };
-// min_angle: rays closer to parallel than this (radians) give RayStatus::Parallel.
+// min_angle: rays closer to parallel than this (radians, in [0, pi/2]; outside is an Error) give
+// RayStatus::Parallel.
 RayIntersection closest_points(const Ray& a, const Ray& b, double min_angle = 1e-4);
 // The same, throwing Error (a ValueError in Python) on parallel, behind-camera or non-finite rays.
 RayIntersection intersect_rays(const Eigen::Vector3d& p1, const Eigen::Vector3d& v1, const Eigen::Vector3d& p2,
@@ -91,6 +92,7 @@ RayIntersection intersect_rays(const Eigen::Vector3d& p1, const Eigen::Vector3d&
 //   C = (sum_i w_i (I - v_i v_i^T))^-1,   w_i = 1 / (range_i * sigma_angle)^2,
 // where sigma_angle = pixel_sigma / focal length. One reweighting pass uses the ranges of the
 // unweighted solution. Fails (status) for fewer than two rays, near-parallel sets, points behind.
+// sigma_angle must be finite and positive, min_angle in [0, pi/2] (an Error otherwise).
 struct Triangulation {
   RayStatus status = RayStatus::Ok;
   Eigen::Vector3d point = Eigen::Vector3d::Zero();

@@ -47,7 +47,7 @@ struct VehicleCommand {
 };
 
 struct VehicleParams {
-  double alpha_course = 1.5, alpha_altitude = 0.8, alpha_airspeed = 1.0;  // 1/s
+  double alpha_course = 1.5, alpha_altitude = 0.8, alpha_airspeed = 1.0;  // 1/s, each in (0, 100]
   VehicleLimits limits;
   Eigen::Vector2d wind = Eigen::Vector2d::Zero();  // north, east, m/s
 };
@@ -55,7 +55,8 @@ struct VehicleParams {
 class VehicleModel {
  public:
   explicit VehicleModel(VehicleParams params = {});
-  // Advances state by dt (> 0) with the command held, by fixed-step RK4 (sub-steps of at most 0.05 s).
+  // Advances state by dt (in (0, 3600] s) with the command held, by fixed-step RK4 (sub-steps of at
+  // most 0.05 s and at most 0.5 / alpha for the fastest response, so the integration stays stable).
   VehicleState step(const VehicleState& state, const VehicleCommand& command, double dt) const;
   // The derived quantities of a state (heading, ground speed, roll, pitch, rates) for a command.
   VehicleState derive(VehicleState state, const VehicleCommand& command) const;

@@ -25,7 +25,10 @@ Linkage parse_linkage(std::string_view name);  // "single", "complete", "average
 // scipy.cluster.hierarchy.fcluster(linkage(points, method), threshold, criterion="distance").
 // Labels are 0, 1, ... in the order of each cluster's first point; points of clusters smaller than
 // min_size get -1 (the paper's wrong correlations fall away here).
-// Single linkage runs in O(n log n) expected time (a grid of threshold-sized cells); complete and
+// Single linkage runs in O(n) expected time for points spread over space, duplicates and dense
+// clumps included (a grid of cells whose points are all within the threshold; only two clumps
+// within about twice the threshold of each other but not within it cost the product of their
+// sizes); coordinates must lie within 1e15 thresholds of the origin; complete and
 // average use the nearest-neighbour chain on a distance matrix: O(n^2) time and memory, at most
 // 6000 points.
 std::vector<int> cluster(std::span<const Eigen::Vector3d> points, double threshold, Linkage linkage = Linkage::Single,
@@ -58,7 +61,9 @@ std::vector<Cylinder> bounding_cylinders(std::span<const Eigen::Vector3d> points
                                          const Terrain* terrain = nullptr);
 
 // Where a path segment from -> to (NED) enters a cylinder inflated by margin, counting only the part
-// of the segment within the cylinder's height range.
+// of the segment within the cylinder's height range. Every coordinate, the radius and the margin
+// lie within kMaxPathCoordinate metres (radius and margin >= 0); anything else is an Error.
+inline constexpr double kMaxPathCoordinate = 1e9;
 struct PathCrossing {
   double entry = 0;     // fraction of the segment, 0..1
   double exit = 0;

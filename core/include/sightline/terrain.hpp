@@ -24,6 +24,12 @@ struct HeightmapGeometry {
   double height_scale = 1, height_offset = 0;
 };
 
+// The terrain's domain: every coordinate it takes or returns (vertices, ray origins, query
+// positions, metres NED) lies within +-kMaxTerrainCoordinate, and ray directions are finite, not
+// zero, with components within the same bound. Embree works in float32, whose spacing is 64 m at
+// 1e9 m; beyond, a finite double rounds to an infinite float. Anything outside is an Error.
+inline constexpr double kMaxTerrainCoordinate = 1e9;
+
 class Terrain {
  public:
   // A horizontal plane at `altitude` (up positive), half_extent metres around the origin each way.

@@ -2,6 +2,7 @@
 
 #include <array>
 #include <cmath>
+#include <numbers>
 #include <string>
 
 #include <Eigen/Eigenvalues>
@@ -157,6 +158,14 @@ cv::Matx33d rotation_homography(const Camera& camera, const Pose& from, const Po
   return out;
 }
 
+namespace {
+// Beyond pi/2 the sine the parallel test compares with falls again, and a NaN passes every test.
+void check_min_angle(const char* who, double min_angle) {
+  if (!(min_angle >= 0 && min_angle <= std::numbers::pi / 2))
+    throw Error(std::string(who) + ": min_angle must be in [0, pi/2] radians, got " + std::to_string(min_angle));
+}
+}  // namespace
+
 std::string_view ray_status_name(RayStatus status) noexcept {
   static constexpr std::array<std::string_view, 4> names = {"ok", "parallel", "behind_camera", "non_finite"};
   const auto i = static_cast<std::size_t>(status);
@@ -164,6 +173,7 @@ std::string_view ray_status_name(RayStatus status) noexcept {
 }
 
 RayIntersection closest_points(const Ray& a, const Ray& b, double min_angle) {
+  check_min_angle("closest_points", min_angle);
   RayIntersection r;
   if (!finite(a.origin) || !finite(a.direction) || !finite(b.origin) || !finite(b.direction) ||
       a.direction.norm() == 0 || b.direction.norm() == 0) {
@@ -178,7 +188,9 @@ RayIntersection closest_points(const Ray& a, const Ray& b, double min_angle) {
   const Eigen::Vector3d w = b.origin - a.origin;
   const double d1 = w.dot(v1), d2 = w.dot(v2);
   const double det = b12 * b12 - 1.0;  // of [[1, -b], [b, -1]] with unit directions
-  if (std::sqrt(std::max(0.0, 1.0 - b12 * b12)) < std::sin(min_angle)) {
+  // Exactly parallel rays (det 0) are parallel whatever min_angle says, 0 included.
+  const double sin_angle = std::sqrt(std::max(0.0, 1.0 - b12 * b12));
+  if (sin_angle < std::sin(min_angle) || !(det < 0)) {
     r.status = RayStatus::Parallel;
     return r;
   }
@@ -193,7 +205,7 @@ RayIntersection closest_points(const Ray& a, const Ray& b, double min_angle) {
 
 RayIntersection intersect_rays(const Eigen::Vector3d& p1, const Eigen::Vector3d& v1, const Eigen::Vector3d& p2,
                                const Eigen::Vector3d& v2, double min_angle) {
-  if (!(min_angle >= 0)) throw Error("intersect_rays: min_angle must be >= 0");
+  check_min_angle("intersect_rays", min_angle);
   if (v1.allFinite() && v1.norm() == 0) throw Error("intersect_rays: v1 has zero length");
   if (v2.allFinite() && v2.norm() == 0) throw Error("intersect_rays: v2 has zero length");
   const RayIntersection r = closest_points({p1, v1}, {p2, v2}, min_angle);
@@ -207,7 +219,9 @@ RayIntersection intersect_rays(const Eigen::Vector3d& p1, const Eigen::Vector3d&
 }
 
 Triangulation triangulate(std::span<const Ray> rays, double sigma_angle, double min_angle) {
-  if (!(sigma_angle > 0 && std::isfinite(sigma_angle))) throw Error("triangulate: sigma_angle must be positive");
+  if (!(sigma_angle > 0 && std::isfinite(sigma_angle)))
+    throw Error("triangulate: sigma_angle must be finite and positive, got " + std::to_string(sigma_angle));
+  check_min_angle("triangulate", min_angle);
   Triangulation t;
   if (rays.size() < 2) {
     t.status = RayStatus::Parallel;  // one ray has no parallax
@@ -235,7 +249,8 @@ Triangulation triangulate(std::span<const Ray> rays, double sigma_angle, double 
   auto [a0, b0, n0] = solve([](std::size_t) { return 1.0; });
   // Near-parallel: the smallest eigenvalue of the mean projector is 1 - cos(angle) for two rays.
   const Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> eig(a0 / n0);
-  if (eig.eigenvalues()(0) < 0.5 * (1.0 - std::cos(min_angle))) {
+  // Below ~1e-15 (rays within about 5e-8 rad) the system is singular in float64, whatever min_angle.
+  if (!(eig.eigenvalues()(0) >= std::max(0.5 * (1.0 - std::cos(min_angle)), 1e-15))) {
     t.status = RayStatus::Parallel;
     return t;
   }

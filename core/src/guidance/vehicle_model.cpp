@@ -12,6 +12,11 @@ using guidance_detail::finite_state;
 using guidance_detail::kPi;
 using guidance_detail::require;
 
+namespace {
+constexpr double kMaxBandwidth = 100;  // 1/s: a small aircraft's responses take seconds, not milliseconds
+constexpr double kMaxStep = 3600;      // s: one step() call at most an hour of flight
+}  // namespace
+
 double wrap_angle(double a) noexcept {
   a = std::remainder(a, 2 * kPi);  // in [-pi, pi]
   return a <= -kPi ? a + 2 * kPi : a;
@@ -27,9 +32,10 @@ Pose VehicleState::pose() const {
 }
 
 VehicleModel::VehicleModel(VehicleParams p) : params_(p) {
-  require(p.alpha_course > 0 && p.alpha_altitude > 0 && p.alpha_airspeed > 0 && std::isfinite(p.alpha_course) &&
-              std::isfinite(p.alpha_altitude) && std::isfinite(p.alpha_airspeed),
-          "VehicleModel: the response bandwidths (alpha_*) must be positive and finite");
+  const auto bandwidth = [](double a) { return a > 0 && a <= kMaxBandwidth; };
+  require(bandwidth(p.alpha_course) && bandwidth(p.alpha_altitude) && bandwidth(p.alpha_airspeed),
+          "VehicleModel: the response bandwidths (alpha_*) must be in (0, 100] 1/s, got " + std::to_string(p.alpha_course) +
+              ", " + std::to_string(p.alpha_altitude) + ", " + std::to_string(p.alpha_airspeed));
   const VehicleLimits& l = p.limits;
   require(l.max_bank > 0 && l.max_bank < kPi / 2, "VehicleModel: max_bank must be in (0, pi/2) radians");
   require(l.max_climb_rate > 0 && std::isfinite(l.max_climb_rate), "VehicleModel: max_climb_rate must be positive");
@@ -66,7 +72,7 @@ VehicleState VehicleModel::step(const VehicleState& s0, const VehicleCommand& c,
   require(s0.airspeed > 0, "VehicleModel.step: airspeed must be positive, got " + std::to_string(s0.airspeed));
   require(std::isfinite(c.course) && std::isfinite(c.altitude) && std::isfinite(c.airspeed),
           "VehicleModel.step: the command has a NaN or infinite value");
-  require(dt > 0 && std::isfinite(dt), "VehicleModel.step: dt must be positive, got " + std::to_string(dt));
+  require(dt > 0 && dt <= kMaxStep, "VehicleModel.step: dt must be in (0, 3600] seconds, got " + std::to_string(dt));
   VehicleCommand cmd = c;
   cmd.airspeed = std::clamp(c.airspeed, params_.limits.min_airspeed, params_.limits.max_airspeed);
   // State vector: north, east, altitude, course, airspeed.
@@ -86,9 +92,13 @@ VehicleState VehicleModel::step(const VehicleState& s0, const VehicleCommand& c,
   };
   Vec x;
   x << s0.north, s0.east, s0.altitude, s0.course, s0.airspeed;
-  const int steps = static_cast<int>(std::ceil(dt / 0.05));
-  const double h = dt / steps;
-  for (int i = 0; i < steps; ++i) {
+  // Sub-steps of at most 0.05 s, and short enough against the fastest response that RK4 stays
+  // stable and accurate (h alpha <= 0.5; RK4 diverges past h alpha = 2.78).
+  const double alpha = std::max({params_.alpha_course, params_.alpha_altitude, params_.alpha_airspeed});
+  const double longest = std::min(0.05, 0.5 / alpha);
+  const auto steps = static_cast<long long>(std::ceil(dt / longest));  // <= 3600 / 0.005
+  const double h = dt / static_cast<double>(steps);
+  for (long long i = 0; i < steps; ++i) {
     const Vec k1 = rates(x), k2 = rates(x + 0.5 * h * k1), k3 = rates(x + 0.5 * h * k2), k4 = rates(x + h * k3);
     x += h / 6 * (k1 + 2 * k2 + 2 * k3 + k4);
     x[3] = wrap_angle(x[3]);

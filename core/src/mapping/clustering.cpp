@@ -38,8 +38,12 @@ struct DisjointSets {
   }
 };
 
-// Single linkage cut at t = the connected components of the graph of pairs at most t apart. A grid of
-// t-sized cells means a point's partners lie in the 27 cells around its own.
+// Single linkage cut at t = the connected components of the graph of pairs at most t apart.
+// Points go into cubic cells of side t / sqrt(3) (shrunk by a part in 1e9, so rounding cannot
+// stretch them): any two points of one cell are within t, so each cell is one component from the
+// start, and a point's partners lie at most two cells away along each axis. A pair of cells already
+// in one component is skipped whole, and one whose bounding boxes are more than t apart is never
+// searched, so duplicates and dense cells cost linear time.
 void single_linkage(std::span<const Eigen::Vector3d> points, double t, DisjointSets& sets) {
   const std::size_t n = points.size();
   if (t == 0 || !std::isfinite(1.0 / t)) {
@@ -52,29 +56,66 @@ void single_linkage(std::span<const Eigen::Vector3d> points, double t, DisjointS
       if (distance(points[order[k]], points[order[k - 1]]) <= t) sets.unite(order[k], order[k - 1]);
     return;
   }
-  struct CellHash {
-    std::size_t operator()(const std::array<std::int64_t, 3>& c) const noexcept {
+  using Key = std::array<std::int64_t, 3>;
+  struct KeyHash {
+    std::size_t operator()(const Key& c) const noexcept {
       return static_cast<std::size_t>(c[0] * 73856093 ^ c[1] * 19349663 ^ c[2] * 83492791);
     }
   };
-  std::unordered_map<std::array<std::int64_t, 3>, std::vector<int>, CellHash> grid;
-  grid.reserve(n);
-  std::vector<std::array<std::int64_t, 3>> cell_of(n);
+  struct Cell {
+    std::vector<int> members;
+    Eigen::Vector3d low, high;  // the members' bounding box
+  };
+  const double side = t / std::sqrt(3.0) * (1 - 1e-9);
+  constexpr double kMaxCell = 1e15;  // cell indices (and their +-2 neighbours) stay exact in int64
+  std::unordered_map<Key, int, KeyHash> index;
+  index.reserve(n);
+  std::vector<Cell> cells;
+  std::vector<Key> keys;
   for (std::size_t i = 0; i < n; ++i) {
-    for (int a = 0; a < 3; ++a) cell_of[i][a] = static_cast<std::int64_t>(std::floor(points[i][a] / t));
-    grid[cell_of[i]].push_back(static_cast<int>(i));
+    Key k;
+    for (int a = 0; a < 3; ++a) {
+      const double c = std::floor(points[i][a] / side);
+      if (!(std::abs(c) <= kMaxCell))
+        throw Error("cluster: threshold " + std::to_string(t) + " is too small for point " + std::to_string(i) +
+                    ": its coordinates are more than 1e15 thresholds from the origin");
+      k[a] = static_cast<std::int64_t>(c);
+    }
+    const auto [it, fresh] = index.try_emplace(k, static_cast<int>(cells.size()));
+    if (fresh) {
+      cells.push_back({{}, points[i], points[i]});
+      keys.push_back(k);
+    }
+    Cell& cell = cells[static_cast<std::size_t>(it->second)];
+    if (!cell.members.empty()) sets.unite(cell.members.front(), static_cast<int>(i));
+    cell.members.push_back(static_cast<int>(i));
+    cell.low = cell.low.cwiseMin(points[i]);
+    cell.high = cell.high.cwiseMax(points[i]);
   }
-  for (std::size_t i = 0; i < n; ++i) {
-    const auto c = cell_of[i];
-    for (std::int64_t dx = -1; dx <= 1; ++dx)
-      for (std::int64_t dy = -1; dy <= 1; ++dy)
-        for (std::int64_t dz = -1; dz <= 1; ++dz) {
-          const auto it = grid.find({c[0] + dx, c[1] + dy, c[2] + dz});
-          if (it == grid.end()) continue;
-          for (int j : it->second)
-            if (j > static_cast<int>(i) && sets.find(j) != sets.find(static_cast<int>(i)) &&
-                distance(points[i], points[j]) <= t)
-              sets.unite(static_cast<int>(i), j);
+  const auto box_gap = [](const Cell& a, const Cell& b) {
+    const Eigen::Vector3d gap = (a.low - b.high).cwiseMax(b.low - a.high).cwiseMax(0.0);
+    return gap.norm();
+  };
+  for (std::size_t ci = 0; ci < cells.size(); ++ci) {
+    const Cell& a = cells[ci];
+    for (std::int64_t dx = -2; dx <= 2; ++dx)
+      for (std::int64_t dy = -2; dy <= 2; ++dy)
+        for (std::int64_t dz = -2; dz <= 2; ++dz) {
+          if (std::array{dx, dy, dz} <= std::array<std::int64_t, 3>{0, 0, 0}) continue;  // each pair once
+          const auto it = index.find({keys[ci][0] + dx, keys[ci][1] + dy, keys[ci][2] + dz});
+          if (it == index.end()) continue;
+          const Cell& b = cells[static_cast<std::size_t>(it->second)];
+          if (sets.find(a.members.front()) == sets.find(b.members.front()) || box_gap(a, b) > t) continue;
+          for (int i : a.members) {
+            bool joined = false;
+            for (int j : b.members)
+              if (distance(points[i], points[j]) <= t) {
+                sets.unite(i, j);
+                joined = true;
+                break;
+              }
+            if (joined) break;
+          }
         }
   }
 }

@@ -91,8 +91,17 @@ std::vector<Cylinder> bounding_cylinders(std::span<const Eigen::Vector3d> points
 
 std::optional<PathCrossing> path_crossing(const Cylinder& c, const Eigen::Vector3d& from, const Eigen::Vector3d& to,
                                           double margin) {
-  if (!from.allFinite() || !to.allFinite()) throw Error("path_crossing: from and to must be finite");
-  if (!(margin >= 0) || !std::isfinite(margin)) throw Error("path_crossing: margin must be finite and >= 0");
+  // Squares of coordinates within 1e9 m stay far from overflow (a cylinder 1e160 m away once
+  // overflowed to NaN and was reported crossed).
+  const auto in_domain = [](double v) { return std::abs(v) <= kMaxPathCoordinate; };
+  const auto point_in_domain = [&](const Eigen::Vector3d& p) { return in_domain(p.x()) && in_domain(p.y()) && in_domain(p.z()); };
+  if (!point_in_domain(from) || !point_in_domain(to))
+    throw Error("path_crossing: from and to must be finite and within +-1e9 m");
+  if (!(margin >= 0) || !in_domain(margin)) throw Error("path_crossing: margin must be in [0, 1e9] m, got " + std::to_string(margin));
+  if (!in_domain(c.centre.x()) || !in_domain(c.centre.y()) || !(c.radius >= 0) || !in_domain(c.radius) || !in_domain(c.top) ||
+      (c.floor && !in_domain(*c.floor)))
+    throw Error("path_crossing: cylinder " + std::to_string(c.label) +
+                " must have a finite centre, radius >= 0, top and floor, all within 1e9 m");
   const double r = c.radius + margin;
   const Eigen::Vector2d p(from.x() - c.centre.x(), from.y() - c.centre.y());
   const Eigen::Vector2d d(to.x() - from.x(), to.y() - from.y());

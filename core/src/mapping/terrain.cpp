@@ -51,8 +51,13 @@ void add_polygon(Mesh& mesh, const std::vector<long long>& face, std::size_t ver
   }
 }
 
+bool in_domain(double v) { return std::abs(v) <= kMaxTerrainCoordinate; }  // false for NaN too
+
 void add_vertex(Mesh& mesh, double north, double east, double altitude, const std::string& where) {
   if (!std::isfinite(north) || !std::isfinite(east) || !std::isfinite(altitude)) fail(where + ": a vertex is not finite");
+  if (!in_domain(north) || !in_domain(east) || !in_domain(altitude))
+    fail(where + ": a vertex lies beyond +-1e9 m (" + std::to_string(north) + ", " + std::to_string(east) + ", " +
+         std::to_string(altitude) + ")");
   mesh.vertices.push_back(static_cast<float>(north));
   mesh.vertices.push_back(static_cast<float>(east));
   mesh.vertices.push_back(static_cast<float>(-altitude));
@@ -68,6 +73,13 @@ Mesh read_obj(const std::string& path) {
   const std::size_t n = attrib.vertices.size() / 3;
   for (std::size_t i = 0; i < n; ++i) add_vertex(mesh, attrib.vertices[3 * i], attrib.vertices[3 * i + 1], attrib.vertices[3 * i + 2], path);
   for (const auto& shape : reader.GetShapes()) {
+    // tinyobjloader counts a face's vertices in an unsigned char: a polygon of more than 255 wraps
+    // around and the faces after it are read from the wrong indices. The counts then no longer add
+    // up to the indices read.
+    std::size_t total = 0;
+    for (unsigned char count : shape.mesh.num_face_vertices) total += count;
+    if (total != shape.mesh.indices.size())
+      fail(path + ": shape '" + shape.name + "' has a face of more than 255 vertices (split it into smaller polygons)");
     std::size_t offset = 0;
     for (unsigned char count : shape.mesh.num_face_vertices) {
       std::vector<long long> face;
@@ -104,7 +116,10 @@ Mesh read_ply(const std::string& path) {
     if (word == "format") ss >> format;
     else if (word == "element") {
       Element e;
-      ss >> e.name >> e.count;
+      long long count = -1;
+      ss >> e.name >> count;
+      if (!ss || count < 0) fail(path + ": malformed PLY element line '" + line + "'");
+      e.count = static_cast<std::size_t>(count);
       elements.push_back(e);
     } else if (word == "property") {
       if (elements.empty()) fail(path + ": property before any element");
@@ -115,7 +130,24 @@ Mesh read_ply(const std::string& path) {
       elements.back().properties.push_back(p);
     } else if (word == "end_header") break;
   }
+  if (!in) fail(path + ": the PLY header has no end_header");
   if (format != "ascii" && format != "binary_little_endian") fail(path + ": PLY format '" + format + "' is not supported (ascii or binary_little_endian)");
+  // Every entry of an element takes at least one byte per property (ASCII: a character), so a count
+  // the rest of the file cannot hold is malformed, and an element without properties must be empty:
+  // either would otherwise loop for as long as the count says.
+  {
+    const std::streampos data = in.tellg();
+    in.seekg(0, std::ios::end);
+    const auto remaining = static_cast<unsigned long long>(in.tellg() - data);
+    in.seekg(data);
+    for (const Element& e : elements) {
+      if (e.count > 0 && e.properties.empty())
+        fail(path + ": PLY element '" + e.name + "' has " + std::to_string(e.count) + " entries but no properties");
+      if (e.count > remaining / std::max<std::size_t>(1, e.properties.size()))
+        fail(path + ": PLY element '" + e.name + "' claims " + std::to_string(e.count) + " entries, more than the file's " +
+             std::to_string(remaining) + " bytes of data can hold");
+    }
+  }
   const bool binary = format == "binary_little_endian";
   const auto size_of = [&](const std::string& t) -> int {
     if (t == "char" || t == "uchar" || t == "int8" || t == "uint8") return 1;
@@ -243,8 +275,9 @@ std::unique_ptr<Terrain::Impl> build(const Mesh& mesh, const std::string& source
 }  // namespace
 
 Terrain Terrain::flat(double altitude, double half_extent) {
-  if (!std::isfinite(altitude)) throw Error("Terrain.flat: altitude must be finite");
-  if (!(half_extent > 0) || !std::isfinite(half_extent)) throw Error("Terrain.flat: half_extent must be positive");
+  if (!in_domain(altitude)) throw Error("Terrain.flat: altitude must be finite and within +-1e9 m, got " + std::to_string(altitude));
+  if (!(half_extent > 0) || !in_domain(half_extent))
+    throw Error("Terrain.flat: half_extent must be positive and at most 1e9 m, got " + std::to_string(half_extent));
   Mesh m;
   for (auto [n, e] : {std::pair{-1.0, -1.0}, {1.0, -1.0}, {1.0, 1.0}, {-1.0, 1.0}}) add_vertex(m, n * half_extent, e * half_extent, altitude, "flat");
   m.indices = {0, 1, 2, 0, 2, 3};
@@ -300,9 +333,14 @@ Terrain Terrain::from_triangles(std::span<const Eigen::Vector3d> vertices, std::
 }
 
 std::vector<double> Terrain::raycast(std::span<const Ray> rays) const {
-  for (std::size_t i = 0; i < rays.size(); ++i)
-    if (!rays[i].origin.allFinite() || !rays[i].direction.allFinite() || rays[i].direction.squaredNorm() == 0)
-      throw Error("Terrain.raycast: ray " + std::to_string(i) + " has a non-finite origin or a zero or non-finite direction");
+  const auto inside = [](const Eigen::Vector3d& v) { return in_domain(v.x()) && in_domain(v.y()) && in_domain(v.z()); };
+  for (std::size_t i = 0; i < rays.size(); ++i) {
+    if (!inside(rays[i].origin))
+      throw Error("Terrain.raycast: ray " + std::to_string(i) + "'s origin is not finite or lies beyond +-1e9 m");
+    // float32 directions: a component under ~1e-38 would flush to zero.
+    if (!inside(rays[i].direction) || !(rays[i].direction.cwiseAbs().maxCoeff() >= 1e-30))
+      throw Error("Terrain.raycast: ray " + std::to_string(i) + "'s direction is zero, not finite or has a component beyond 1e9");
+  }
   std::vector<double> out(rays.size(), std::numeric_limits<double>::infinity());
   const int packets = static_cast<int>((rays.size() + 15) / 16);
   detail::parallel_strips(packets, 16, [&](int begin, int end) {
@@ -348,7 +386,9 @@ std::vector<std::optional<double>> Terrain::heights_at(std::span<const Eigen::Ve
   std::vector<Ray> rays;
   rays.reserve(ne.size());
   for (std::size_t i = 0; i < ne.size(); ++i) {
-    if (!ne[i].allFinite()) throw Error("Terrain.height_at: position " + std::to_string(i) + " is not finite");
+    if (!in_domain(ne[i].x()) || !in_domain(ne[i].y()))
+      throw Error("Terrain.height_at: position " + std::to_string(i) + " (" + std::to_string(ne[i].x()) + ", " +
+                  std::to_string(ne[i].y()) + ") is not finite or lies beyond +-1e9 m");
     rays.push_back({Eigen::Vector3d(ne[i].x(), ne[i].y(), kAbove), Eigen::Vector3d(0, 0, 1)});
   }
   const std::vector<double> t = raycast(rays);
@@ -364,7 +404,8 @@ std::optional<double> Terrain::height_at(double north, double east) const {
 }
 
 std::optional<double> Terrain::lowest_ground(const Eigen::Vector2d& centre, double radius) const {
-  if (!centre.allFinite() || !(radius >= 0) || !std::isfinite(radius)) throw Error("Terrain.lowest_ground: centre and radius must be finite, radius >= 0");
+  if (!in_domain(centre.x()) || !in_domain(centre.y()) || !(radius >= 0) || !in_domain(radius))
+    throw Error("Terrain.lowest_ground: centre and radius must be finite and within +-1e9 m, radius >= 0");
   std::vector<Eigen::Vector2d> samples = {centre};
   if (radius > 0)
     for (int ring = 1; ring <= 8; ++ring)

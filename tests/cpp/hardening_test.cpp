@@ -1,0 +1,199 @@
+// The edges of the input domain (issue 10): each case once crashed, hung or silently returned garbage.
+// Every one must now give either a correct result within the promised complexity or an Error that
+// names the argument.
+#include <chrono>
+#include <cmath>
+#include <filesystem>
+#include <fstream>
+#include <functional>
+#include <limits>
+#include <numbers>
+#include <string>
+#include <vector>
+
+#include <gtest/gtest.h>
+#include <unistd.h>
+
+#include "sightline/geometry.hpp"
+#include "sightline/guidance.hpp"
+#include "sightline/mapping.hpp"
+#include "sightline/terrain.hpp"
+#include "sightline/types.hpp"
+
+namespace sightline {
+namespace {
+
+// Runs f and checks that it throws sightline::Error whose message contains `part`.
+void expect_error(const std::function<void()>& f, const std::string& part) {
+  try {
+    f();
+    ADD_FAILURE() << "no Error; expected one mentioning '" << part << "'";
+  } catch (const Error& e) {
+    EXPECT_NE(std::string(e.what()).find(part), std::string::npos) << e.what();
+  }
+}
+
+class TempDir {
+ public:
+  TempDir() : path_(std::filesystem::temp_directory_path() / ("sightline_hardening_" + std::to_string(::getpid()))) {
+    std::filesystem::create_directories(path_);
+  }
+  ~TempDir() { std::filesystem::remove_all(path_); }
+  std::string file(const std::string& name, const std::string& text) const {
+    const auto p = path_ / name;
+    std::ofstream(p, std::ios::binary) << text;
+    return p.string();
+  }
+
+ private:
+  std::filesystem::path path_;
+};
+
+TEST(Hardening, TerrainCoordinatesBeyondFloatRangeAreErrorsNotEmbreeAborts) {
+  const Terrain flat = Terrain::flat(0);
+  // 1e39 is a finite double but an infinite float: Embree aborted the process on it.
+  expect_error([&] { (void)flat.height_at(1e39, 0); }, "beyond +-1e9 m");
+  expect_error([&] { (void)flat.height_at(0, -1e39); }, "beyond +-1e9 m");
+  expect_error([&] { (void)flat.height_at(NAN, 0); }, "not finite");
+  expect_error([&] { (void)flat.lowest_ground({1e39, 0}, 10); }, "lowest_ground");
+  expect_error([&] { (void)flat.raycast(std::vector<Ray>{{Eigen::Vector3d(0, 0, -1e39), Eigen::Vector3d(0, 0, 1)}}); },
+               "ray 0's origin");
+  expect_error([&] { (void)flat.raycast(std::vector<Ray>{{Eigen::Vector3d(0, 0, -10), Eigen::Vector3d(0, 0, 1e39)}}); },
+               "ray 0's direction");
+  expect_error([&] { (void)flat.raycast(std::vector<Ray>{{Eigen::Vector3d(0, 0, -10), Eigen::Vector3d(0, 0, 1e-300)}}); },
+               "ray 0's direction");
+  expect_error([] { (void)Terrain::flat(1e39); }, "altitude");
+  expect_error([] { (void)Terrain::flat(0, 1e39); }, "half_extent");
+  const std::vector<Eigen::Vector3d> far = {{0, 0, 0}, {1e39, 0, 0}, {0, 1, 0}};
+  const std::vector<Eigen::Vector3i> tri = {{0, 1, 2}};
+  expect_error([&] { (void)Terrain::from_triangles(far, tri); }, "beyond +-1e9 m");
+  // Inside the domain, a large but valid query still answers.
+  EXPECT_NEAR(*Terrain::flat(7, 1e8).height_at(9e7, -9e7), 7, 1e-3);
+}
+
+TEST(Hardening, MalformedMeshFilesAreRejectedQuickly) {
+  const TempDir dir;
+  // An element count no file could hold, and properties-free elements with a huge count: both once
+  // looped for as long as the count said.
+  const std::string huge = dir.file("huge.ply",
+                                    "ply\nformat binary_little_endian 1.0\nelement vertex 999999999999999\n"
+                                    "property float x\nproperty float y\nproperty float z\nend_header\n0000");
+  expect_error([&] { (void)Terrain::from_mesh(huge); }, "claims 999999999999999 entries");
+  const std::string empty_element = dir.file("noprops.ply",
+                                             "ply\nformat ascii 1.0\nelement junk 999999999999999\nend_header\n");
+  expect_error([&] { (void)Terrain::from_mesh(empty_element); }, "no properties");
+  expect_error([&] { (void)Terrain::from_mesh(dir.file("neg.ply", "ply\nformat ascii 1.0\nelement vertex -3\nend_header\n")); },
+               "malformed PLY element line");
+  expect_error([&] { (void)Terrain::from_mesh(dir.file("nohead.ply", "ply\nformat ascii 1.0\nelement vertex 1\n")); },
+               "no end_header");
+  // An OBJ polygon of 300 vertices: tinyobjloader counts them in a byte, so the faces after it were
+  // read from the wrong indices.
+  std::string obj;
+  for (int i = 0; i < 300; ++i) {
+    const double a = 2 * std::numbers::pi * i / 300;
+    obj += "v " + std::to_string(10 * std::cos(a)) + " " + std::to_string(10 * std::sin(a)) + " 0\n";
+  }
+  obj += "f";
+  for (int i = 1; i <= 300; ++i) obj += " " + std::to_string(i);
+  obj += "\nf 1 2 3\n";
+  expect_error([&] { (void)Terrain::from_mesh(dir.file("big.obj", obj)); }, "more than 255 vertices");
+  // 255 is still fine: the disc's centre is on the ground.
+  std::string ok;
+  for (int i = 0; i < 255; ++i) {
+    const double a = 2 * std::numbers::pi * i / 255;
+    ok += "v " + std::to_string(10 * std::cos(a)) + " " + std::to_string(10 * std::sin(a)) + " 2\n";
+  }
+  ok += "f";
+  for (int i = 1; i <= 255; ++i) ok += " " + std::to_string(i);
+  ok += "\n";
+  const Terrain disc = Terrain::from_mesh(dir.file("ok.obj", ok));
+  EXPECT_EQ(disc.triangle_count(), 253u);
+  EXPECT_NEAR(*disc.height_at(0.5, 0.5), 2, 1e-4);
+}
+
+// Single linkage promised O(n log n); 1e5 identical points sat in one grid cell and took O(n^2).
+TEST(Hardening, SingleLinkageOnDuplicatesAndDenseClumpsIsFast) {
+  const auto start = std::chrono::steady_clock::now();
+  const std::vector<Eigen::Vector3d> same(100000, Eigen::Vector3d(3, -4, 5));
+  const std::vector<int> labels = cluster(same, 1.0);
+  for (int l : labels) ASSERT_EQ(l, 0);
+  // Two dense clumps 1.5 thresholds apart stay two clusters; a bridge point joins them.
+  std::vector<Eigen::Vector3d> clumps;
+  for (int i = 0; i < 20000; ++i) clumps.emplace_back(1e-6 * (i % 100), 1e-6 * (i / 100), 0);
+  for (int i = 0; i < 20000; ++i) clumps.emplace_back(1.5 + 1e-6 * (i % 100), 1e-6 * (i / 100), 0);
+  const std::vector<int> two = cluster(clumps, 1.0);
+  EXPECT_EQ(two.front(), 0);
+  EXPECT_EQ(two.back(), 1);
+  clumps.emplace_back(0.75, 0, 0);
+  const std::vector<int> one = cluster(clumps, 1.0);
+  EXPECT_EQ(one.back(), 0);
+  EXPECT_EQ(one[20000], 0);
+  // A generous bound (the quadratic version took minutes): this is a complexity check, not a timing.
+  EXPECT_LT(std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count(), 60.0);
+  // The grid's cell index must fit: coordinates a quadrillion thresholds out are an Error.
+  const std::vector<Eigen::Vector3d> far = {{0, 0, 0}, {1e300, 0, 0}};
+  expect_error([&] { (void)cluster(far, 1e-3); }, "too small for point 1");
+}
+
+TEST(Hardening, PathCrossingOutsideItsDomainIsAnErrorNotACrossing) {
+  Cylinder c;
+  c.centre = {1e160, 0};
+  c.radius = 10;
+  c.top = -50;
+  // The squares overflowed to NaN and the cylinder was reported crossed, so avoidance steered round it.
+  expect_error([&] { (void)path_crossing(c, {0, 0, -20}, {100, 0, -20}); }, "cylinder 0");
+  c.centre = {50, 0};
+  expect_error([&] { (void)path_crossing(c, {0, 0, -20}, {1e300, 0, -20}); }, "from and to");
+  expect_error([&] { (void)path_crossing(c, {0, 0, -20}, {100, 0, -20}, 1e300); }, "margin");
+  c.radius = -1;
+  expect_error([&] { (void)path_crossing(c, {0, 0, -20}, {100, 0, -20}); }, "radius >= 0");
+  c.radius = 10;
+  const auto hit = path_crossing(c, {0, 0, -20}, {100, 0, -20});
+  ASSERT_TRUE(hit.has_value());
+  EXPECT_NEAR(hit->distance, 40, 1e-9);
+}
+
+TEST(Hardening, RayParametersOutsideTheirRangeAreErrors) {
+  const Ray a{Eigen::Vector3d(0, 0, 0), Eigen::Vector3d(1, 0, 0)};
+  const Ray b{Eigen::Vector3d(0, 1, 0), Eigen::Vector3d(1, -0.1, 0)};
+  EXPECT_EQ(closest_points(a, b).status, RayStatus::Ok);
+  // Beyond pi/2 the parallel test compared against a falling sine; NaN passed every test.
+  for (double bad : {2.0, 1e300, -0.1, double(NAN)}) {
+    expect_error([&] { (void)closest_points(a, b, bad); }, "closest_points: min_angle must be in [0, pi/2]");
+    expect_error([&] { (void)triangulate(std::vector<Ray>{a, b}, 1e-3, bad); }, "triangulate: min_angle");
+  }
+  expect_error([&] { (void)intersect_rays({0, 0, 0}, {1, 0, 0}, {0, 1, 0}, {1, -0.1, 0}, 2.0); }, "intersect_rays: min_angle");
+  expect_error([&] { (void)triangulate(std::vector<Ray>{a, b}, NAN); }, "sigma_angle");
+  // Exactly parallel rays at the edge of the range are reported, not turned into NaN.
+  const Ray c{Eigen::Vector3d(0, 1, 0), Eigen::Vector3d(1, 0, 0)};
+  EXPECT_EQ(closest_points(a, c, std::numbers::pi / 2).status, RayStatus::Parallel);
+  EXPECT_EQ(closest_points(a, c, 0).status, RayStatus::Parallel);
+}
+
+TEST(Hardening, VehicleModelStepsAreBoundedAndStable) {
+  const VehicleModel model;
+  VehicleState s;
+  s.airspeed = 13;
+  const VehicleCommand hold{0, 0, 13};
+  // A huge dt once looped for ever (or, past ~1e8 s, overflowed the step count and returned the
+  // state unmoved).
+  expect_error([&] { (void)model.step(s, hold, 1e12); }, "dt must be in (0, 3600]");
+  expect_error([&] { (void)model.step(s, hold, 3600.5); }, "dt must be in (0, 3600]");
+  const VehicleState hour = model.step(s, hold, 3600);
+  EXPECT_NEAR(hour.north, 13.0 * 3600, 1e-6 * 13 * 3600);
+  // Large gains made the fixed 0.05 s RK4 step diverge (airspeed -8272 m/s); within the allowed
+  // bandwidths the response settles on the command.
+  VehicleParams fast;
+  fast.alpha_course = fast.alpha_altitude = fast.alpha_airspeed = 100;
+  const VehicleModel quick(fast);
+  const VehicleState settled = quick.step(s, {0.3, 25, 20}, 10);
+  EXPECT_NEAR(settled.airspeed, 20, 1e-6);
+  EXPECT_NEAR(settled.course, 0.3, 1e-6);
+  EXPECT_NEAR(settled.altitude, 25, 1e-6);
+  VehicleParams too_fast = fast;
+  too_fast.alpha_airspeed = 1e4;
+  expect_error([&] { (void)VehicleModel(too_fast); }, "(0, 100]");
+}
+
+}  // namespace
+}  // namespace sightline
