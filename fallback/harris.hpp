@@ -38,6 +38,8 @@ inline double response_scale(int block_size) noexcept {
 //   det   = a*c - b*b
 //   trace = a + c
 //   R     = (float)((det - k*(trace*trace)) * scale)
+// The conversion rounds to nearest as IEEE 754 does, so a response beyond float's range (an extreme
+// k) is +-inf, never a clamped +-FLT_MAX.
 inline float finish(std::int32_t sxx, std::int32_t sxy, std::int32_t syy, double k,
                     double scale) noexcept {
   const double a = sxx, b = sxy, c = syy;

@@ -13,6 +13,7 @@
 #include "kernels/simd/harris_simd.hpp"
 
 #include <algorithm>
+#include <cmath>
 #include <cstring>
 
 #undef HWY_TARGET_INCLUDE
@@ -96,10 +97,19 @@ HWY_INLINE void Finish(DD dd, hn::Vec<DD> a, hn::Vec<DD> b, hn::Vec<DD> c, doubl
   const auto det = hn::Sub(hn::Mul(a, c), hn::Mul(b, b));
   const auto trace = hn::Add(a, c);
   const auto r = hn::Mul(hn::Sub(det, hn::Mul(hn::Set(dd, k), hn::Mul(trace, trace))), hn::Set(dd, scale));
+  auto demoted = hn::DemoteTo(df, r);
+#if HWY_TARGET == HWY_SCALAR || HWY_TARGET == HWY_EMU128
+  // These targets' DemoteTo clamps to +-FLT_MAX (a C++ cast out of range is undefined); the
+  // reference rounds as IEEE 754 does: from halfway between FLT_MAX and 2^128 on, +-inf.
+  // The double mask crosses to float lanes as a demoted 0 / 1.
+  const auto flag = hn::IfThenElseZero(hn::Ge(hn::Abs(r), hn::Set(dd, 0x1.ffffffp+127)), hn::Set(dd, 1.0));
+  const auto overflow = hn::Gt(hn::DemoteTo(df, flag), hn::Zero(df));
+  demoted = hn::IfThenElse(overflow, hn::CopySign(hn::Set(df, HUGE_VALF), demoted), demoted);
+#endif
   if constexpr (kStream) {
-    hn::Stream(hn::DemoteTo(df, r), df, out);
+    hn::Stream(demoted, df, out);
   } else {
-    hn::StoreU(hn::DemoteTo(df, r), df, out);
+    hn::StoreU(demoted, df, out);
   }
 }
 

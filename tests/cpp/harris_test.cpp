@@ -147,11 +147,15 @@ TEST_P(HarrisBackend, ThreadCountDoesNotChangeBits) {
 TEST_P(HarrisBackend, ExtremeValuesOfK) {
   const std::uint32_t seed = test::test_seed();
   const cv::Mat img = make_image(67, 45, Texture::Noise, seed);
-  for (double k : {0.0, 1e-30, -1e-30, 1e-300, 1.0, -3.5, 1e10, 0.04}) {
+  // Past 1e30 the response leaves float's range somewhere in the image: the reference rounds to
+  // +-inf (IEEE), and no backend may clamp to +-FLT_MAX instead (Highway's scalar target once did).
+  for (double k : {0.0, 1e-30, -1e-30, 1e-300, 1.0, -3.5, 1e10, 0.04, 1e33, 1e35, 1e38, 1e300, -1e300, -1.7e308}) {
     HarrisOptions o;
     o.k = k;
     SCOPED_TRACE(::testing::Message() << "seed " << seed << " k " << k);
-    ASSERT_TRUE(same_bits(reference(img, o), run(img, o)));
+    const cv::Mat expected = reference(img, o);
+    if (std::abs(k) >= 1e300) EXPECT_FALSE(cv::checkRange(expected)) << "the overflow was not exercised";
+    ASSERT_TRUE(same_bits(expected, run(img, o)));
   }
 }
 
