@@ -6,6 +6,8 @@
 #include <cstdlib>
 #include <cstring>
 #include <string>
+#include <thread>
+#include <vector>
 
 #include <gtest/gtest.h>
 #include <opencv2/core/ocl.hpp>
@@ -14,6 +16,7 @@
 
 #include "sightline/backend.hpp"
 #include "sightline/harris.hpp"
+#include "sightline/tracking.hpp"
 #include "test_images.hpp"
 
 namespace sightline {
@@ -42,6 +45,68 @@ HarrisOptions on_opencl() {
   HarrisOptions o;
   o.backend = Backend::OpenCL;
   return o;
+}
+
+// Calls from several threads at once: each thread binds its own execution context on first use.
+// Fresh UMats (Mat in, UMat in and out, different sizes so the buffer pool keeps allocating) and
+// correlation batches interleave; every call must succeed with the reference's bits.
+TEST(OpenCLRuntime, FourThreadsCallingAtOnceNeverFail) {
+  REQUIRE_OPENCL();
+  const std::uint32_t seed = test::test_seed();
+  struct Case {
+    cv::Mat img, expected, surfaces;
+  };
+  std::vector<Case> cases;
+  const std::vector<cv::Point> templates = {{12, 12}, {20, 15}, {25, 20}};
+  CorrelationOptions correlation;
+  correlation.search_radius = 4;
+  for (const auto& [w, h] : {std::pair{97, 61}, {64, 48}, {160, 120}, {41, 33}}) {
+    Case c;
+    c.img = test::make_image(w, h, test::Texture::Natural, seed + static_cast<std::uint32_t>(w));
+    c.expected = scalar_response(c.img);
+    correlation.backend = Backend::Scalar;
+    correlation_surfaces(c.img, c.img, templates, templates, c.surfaces, correlation);
+    cases.push_back(std::move(c));
+  }
+  constexpr int kThreads = 4, kCalls = 1000;
+  std::vector<int> failures(kThreads, 0), wrong(kThreads, 0);
+  std::vector<std::string> first_error(kThreads);
+  std::vector<std::thread> threads;
+  for (int t = 0; t < kThreads; ++t) {
+    threads.emplace_back([&, t] {
+      CorrelationOptions on_device = correlation;
+      on_device.backend = Backend::OpenCL;
+      for (int i = 0; i < kCalls; ++i) {
+        const Case& c = cases[static_cast<std::size_t>(i + t) % cases.size()];
+        try {
+          cv::Mat out;
+          switch ((i + t) % 3) {
+            case 0:
+              harris(c.img, out, on_opencl());
+              break;
+            case 1: {
+              cv::UMat in = c.img.getUMat(cv::ACCESS_READ), result;
+              harris(in, result, on_opencl());
+              out = result.getMat(cv::ACCESS_READ).clone();
+              break;
+            }
+            default:
+              correlation_surfaces(c.img, c.img, templates, templates, out, on_device);
+              wrong[t] += !test::same_bits(c.surfaces, out);
+              continue;
+          }
+          wrong[t] += !test::same_bits(c.expected, out);
+        } catch (const std::exception& e) {
+          if (failures[t]++ == 0) first_error[t] = e.what();
+        }
+      }
+    });
+  }
+  for (std::thread& th : threads) th.join();
+  for (int t = 0; t < kThreads; ++t) {
+    EXPECT_EQ(failures[t], 0) << "thread " << t << ": " << first_error[t];
+    EXPECT_EQ(wrong[t], 0) << "thread " << t;
+  }
 }
 
 TEST(OpenCLRuntime, SaysWhichDeviceItRunsOn) {

@@ -144,7 +144,10 @@ Activation::Activation() {
   // try (and log) its GPU search again: take it as false.
   previous_use_ = s.owns_context ? false : cv::ocl::useOpenCL();
   cv::ocl::setUseOpenCL(true);
-  if (!s.owns_context) return;
+  // Every thread gets its own execution context (our context and device, a queue of its own) the
+  // first time it runs a kernel, bound here rather than by OpenCV's lazy per-thread initialisation:
+  // threads calling at once must not race to set up the default one. A thread already bound to
+  // our context (OpenCV's default, when it is ours) keeps its binding.
   cv::ocl::OpenCLExecutionContext& current = cv::ocl::OpenCLExecutionContext::getCurrentRef();
   if (current.empty() || current.getContext().ptr() != s.context.ptr()) {
     cv::ocl::OpenCLExecutionContext::create(s.context, s.device).bind();
