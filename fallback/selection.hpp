@@ -3,24 +3,36 @@
 // The pass runs over a strip of response rows [y_begin, y_end) (any rows of the response) and yields
 //   finite      whether every value of those rows (all columns) is finite: a non-finite value
 //               anywhere in the response is an error, as cv::checkRange(response) made it;
-//   peak        max(+0, the largest value in the strip's part of the area), the relative
-//               threshold's reference (only a positive peak matters: the threshold is at least 0);
+//   peak        the relative threshold's reference: max(+0, the largest value in the strip's part
+//               of the area that is at least its row's pass level max(floor(y), smallest positive
+//               float)); see below why that is as good as the largest value;
 //   candidates  the 3 x 3 local maxima of the area's part of the strip, in row-major order:
-//               pixels with v > 0, v >= floor and every neighbour inside the image
+//               pixels with v > 0, v >= floor(y) and every neighbour inside the image
 //                 earlier in row-major order (the row above, the left one)  strictly weaker: n < v
 //                 later   in row-major order (the right one, the row below) no stronger:     n <= v
-//               (written as "reject when an earlier neighbour is >= v or a later one > v", which is
-//               what NaN neighbours make of it), so a plateau yields its first pixel only.
+//               so a plateau yields its first pixel only.
 // peak and the candidates are specified only when finite is true: otherwise the caller throws.
 //
-// Splitting the rows into strips and concatenating the strips' lists in order gives the list of one
-// pass over all rows: each pixel's test reads only the response. There is no floating-point
-// arithmetic: comparisons only, so every backend agrees to the bit.
+// floor(y) = row_floor(thresholds, peak of the strip's area rows before y): the absolute threshold,
+// raised row by row to the relative threshold of the peak seen so far. That peak never exceeds the
+// area's, so every pixel it drops fails the final threshold T = max(min_strength, relative * P, 0)
+// too (P the area's largest value): the relative threshold, applied after the pass on the
+// candidates (in core/), gives the same features whatever the strips, while the weak local maxima
+// (most of them) never become candidates. With relative = 0 the list is the same for every split
+// of the rows into strips.
 //
-// The relative threshold (which needs the area's peak) and the epipole weighting come after the pass,
-// on the candidates, in core/ (sightline/features.hpp); `floor` is only the absolute part.
+// The peak skips pixels below their row's pass level (so that accelerated backends look no further
+// at most pixels), and T is still the same with the merged strips' peak P' in place of P. Suppose
+// P' < P: the largest value P > 0 was skipped, P < floor(y) for its row, i.e. P < t = max(min_strength,
+// relative * p, 0) with p <= P' the peak before that row. t = relative * p is impossible (P would be
+// below p <= P'), so P < min_strength, and then relative * P' <= relative * P <= P < min_strength:
+// T = max(min_strength, 0) either way (products by relative in [0, 1] round monotonically).
+//
+// There is no floating-point arithmetic on pixels: comparisons only, so every backend agrees to the
+// bit; the floor's one product (relative * peak, float64) is this header's row_floor().
 #pragma once
 
+#include <algorithm>
 #include <cmath>
 #include <cstddef>
 #include <cstdint>
@@ -64,20 +76,35 @@ constexpr std::size_t max_candidates(int width, int rows) noexcept {
 // hold max_candidates(...) + kBufferSlack elements.
 inline constexpr std::size_t kBufferSlack = 64;
 
-// The float `floor` for which (v >= floor) == ((double)v >= max(min_strength, 0)) for every float v:
+// The float `floor` for which (v >= floor) == ((double)v >= max(threshold, 0)) for every float v:
 // the least float not below the double threshold (+inf when no finite float reaches it).
-inline float candidate_floor(double min_strength) noexcept {
-  const double t = min_strength > 0 ? min_strength : 0.0;
+inline float candidate_floor(double threshold) noexcept {
+  const double t = threshold > 0 ? threshold : 0.0;
   if (!(t <= std::numeric_limits<float>::max())) return std::numeric_limits<float>::infinity();
   float f = static_cast<float>(t);
   if (static_cast<double>(f) < t) f = std::nextafter(f, std::numeric_limits<float>::infinity());
   return f;
 }
 
+struct Thresholds {
+  double min_strength = 0;  // absolute, finite
+  double relative = 0;      // fraction of the peak, in [0, 1]
+};
+
+// The floor of a row, given the peak (>= +0) of the strip's area rows before it.
+inline float row_floor(const Thresholds& t, float peak_before) noexcept {
+  return candidate_floor(std::max(t.min_strength, t.relative * static_cast<double>(peak_before)));
+}
+
+// The level below which a pixel can be neither a candidate nor the peak, for a row's floor.
+inline float pass_level(float floor) noexcept {
+  return std::max(floor, std::numeric_limits<float>::denorm_min());
+}
+
 // The reference pass over response rows [y_begin, y_end); `area` (the rectangle where features may
 // be chosen) inside the response, possibly empty. Writes the candidates from out's start.
-StripResult candidates_reference(FloatView response, Rect area, int y_begin, int y_end, float floor,
-                                 CandidateBuffer out) noexcept;
+StripResult candidates_reference(FloatView response, Rect area, int y_begin, int y_end,
+                                 const Thresholds& thresholds, CandidateBuffer out) noexcept;
 
 // The one pixel's test, shared by the reference and the edges of the accelerated backends.
 // row is the pixel's row, above / below its neighbours (nullptr outside the image).

@@ -29,6 +29,10 @@ add_executable(sightline_tests
 target_sources(sightline_tests PRIVATE cpp/hardening_test.cpp)
 target_include_directories(sightline_tests PRIVATE ${PROJECT_SOURCE_DIR} ${PROJECT_SOURCE_DIR}/core/src ${CMAKE_CURRENT_SOURCE_DIR}/cpp)
 target_link_libraries(sightline_tests PRIVATE sightline GTest::gtest GTest::gtest_main)
+# The selection test also runs the OpenCL pass on its own (core/src/opencl).
+if(SIGHTLINE_OPENCL)
+  target_compile_definitions(sightline_tests PRIVATE SIGHTLINE_HAVE_OPENCL CL_TARGET_OPENCL_VERSION=120)
+endif()
 # The test computes float64 oracles; keep its arithmetic literal too.
 target_compile_options(sightline_tests PRIVATE ${SIGHTLINE_EXACT_FLAGS})
 

@@ -11,13 +11,15 @@
 #error "SEGMENT must be defined (pixels per work item)"
 #endif
 
+// The floor is constant (the contract's relative = 0): floor_value = candidate_floor(min_strength),
+// pass_value = pass_level(floor_value).
 // state[0]: candidates found (may exceed capacity only if the bound were wrong: they are dropped and
-// the host reports it); state[1]: bits of max(+0, area peak), a non-negative float, so its bits order
-// as ints; state[2]: non-zero when a value is not finite.
+// the host reports it); state[1]: bits of the peak, max(+0, area values >= pass_value), a float >= +0,
+// so its bits order as ints; state[2]: non-zero when a value is not finite.
 // out: capacity triples (x, y, bits of the value).
 __kernel void selection_candidates(__global const uchar* response, int step, int offset, int rows,
                                    int cols, int area_x0, int area_y0, int area_x1, int area_y1,
-                                   float floor_value, __global int* state, __global int* out,
+                                   float floor_value, float pass_value, __global int* state, __global int* out,
                                    int capacity) {
   const int y = get_global_id(1);
   const int x_begin = get_global_id(0) * SEGMENT;
@@ -33,7 +35,7 @@ __kernel void selection_candidates(__global const uchar* response, int step, int
     const float v = row[x];
     bad |= !isfinite(v);
     if (!area_row || x < area_x0 || x >= area_x1) continue;
-    if (v > peak) peak = v;
+    if (v >= pass_value && v > peak) peak = v;
     if (!(v > 0.0f) || !(v >= floor_value)) continue;
     const bool left = x > 0, right = x + 1 < cols;
     if (above && ((left && above[x - 1] >= v) || above[x] >= v || (right && above[x + 1] >= v))) continue;

@@ -17,109 +17,17 @@
 
 #include "fallback/selection.hpp"
 #include "kernels/simd/selection_simd.hpp"
+#ifdef SIGHTLINE_HAVE_OPENCL
+#include "opencl/selection_opencl.hpp"
+#endif
 #include "sightline/features.hpp"
 #include "sightline/harris.hpp"
+#include "former_selection.hpp"
 #include "test_backends.hpp"
 #include "test_images.hpp"
 
 namespace sightline {
 namespace {
-
-// ---- The oracle: select_features as it was before the candidate pass became a kernel. ----------
-
-void legacy_check(const cv::Mat& r, const FeatureOptions& o) {
-  const std::string who = "select_features: ";
-  if (r.empty()) throw Error(who + "response is empty");
-  if (r.type() != CV_32FC1) throw Error(who + "response must be CV_32FC1, got " + cv::typeToString(r.type()));
-  if (o.max_features < 0) throw Error(who + "max_features must be >= 0, got " + std::to_string(o.max_features));
-  if (o.min_distance < 1) throw Error(who + "min_distance must be >= 1, got " + std::to_string(o.min_distance));
-  if (o.margin < 0) throw Error(who + "margin must be >= 0, got " + std::to_string(o.margin));
-  if (!std::isfinite(o.min_strength)) throw Error(who + "min_strength must be finite");
-  if (!(o.min_relative_strength >= 0 && o.min_relative_strength <= 1))
-    throw Error(who + "min_relative_strength must be in [0, 1], got " + std::to_string(o.min_relative_strength));
-  if (!(o.epipole_weight >= 0 && o.epipole_weight <= 1))
-    throw Error(who + "epipole_weight must be in [0, 1], got " + std::to_string(o.epipole_weight));
-  if (o.epipole && !(std::isfinite(o.epipole->x) && std::isfinite(o.epipole->y)))
-    throw Error(who + "epipole must be finite");
-  if (o.roi && (o.roi->empty() || o.roi->x < 0 || o.roi->y < 0 || o.roi->x + o.roi->width > r.cols ||
-                o.roi->y + o.roi->height > r.rows)) {
-    throw Error(who + "roi is empty or not inside the " + std::to_string(r.cols) + "x" + std::to_string(r.rows) +
-                " response");
-  }
-  if (!cv::checkRange(r)) throw Error(who + "response contains NaN or infinite values");
-}
-
-std::vector<Feature> legacy_select_features(const cv::Mat& response, const FeatureOptions& o) {
-  legacy_check(response, o);
-  if (o.max_features == 0) return {};
-  const Rect area = o.roi.value_or(Rect{0, 0, response.cols, response.rows});
-  const int x0 = std::max(area.x, o.margin), y0 = std::max(area.y, o.margin);
-  const int x1 = std::min(area.x + area.width, response.cols - o.margin);
-  const int y1 = std::min(area.y + area.height, response.rows - o.margin);
-  if (x0 >= x1 || y0 >= y1) return {};
-
-  double peak = 0;
-  cv::minMaxLoc(response(cv::Rect(x0, y0, x1 - x0, y1 - y0)), nullptr, &peak);
-  const double d_max = [&] {
-    if (!o.epipole) return 1.0;
-    double m = 0;
-    for (double cx : {0.0, response.cols - 1.0})
-      for (double cy : {0.0, response.rows - 1.0}) m = std::max(m, std::hypot(cx - o.epipole->x, cy - o.epipole->y));
-    return std::max(m, 1.0);
-  }();
-  const auto weight = [&](int x, int y) {
-    if (!o.epipole || o.epipole_weight == 0) return 1.0;
-    const double d = std::hypot(x - o.epipole->x, y - o.epipole->y);
-    return (1.0 - o.epipole_weight) + o.epipole_weight * d / d_max;
-  };
-  const double threshold = std::max({o.min_strength, o.min_relative_strength * peak, 0.0});
-
-  std::vector<Feature> candidates;
-  for (int y = y0; y < y1; ++y) {
-    const float* row = response.ptr<float>(y);
-    const float* above = y > 0 ? response.ptr<float>(y - 1) : nullptr;
-    const float* below = y + 1 < response.rows ? response.ptr<float>(y + 1) : nullptr;
-    for (int x = x0; x < x1; ++x) {
-      const float v = row[x];
-      if (!(v > 0) || v < threshold) continue;
-      const bool left = x > 0, right = x + 1 < response.cols;
-      if (above && ((left && above[x - 1] >= v) || above[x] >= v || (right && above[x + 1] >= v))) continue;
-      if (left && row[x - 1] >= v) continue;
-      if (right && row[x + 1] > v) continue;
-      if (below && ((left && below[x - 1] > v) || below[x] > v || (right && below[x + 1] > v))) continue;
-      const double weighted = v * weight(x, y);
-      if (weighted < threshold || !(weighted > 0)) continue;
-      candidates.push_back({x, y, static_cast<float>(weighted)});
-    }
-  }
-  std::sort(candidates.begin(), candidates.end(), [](const Feature& a, const Feature& b) {
-    if (a.strength != b.strength) return a.strength > b.strength;
-    return a.y != b.y ? a.y < b.y : a.x < b.x;
-  });
-
-  const int cell = o.min_distance;
-  const int grid_w = (response.cols + cell - 1) / cell, grid_h = (response.rows + cell - 1) / cell;
-  std::vector<std::vector<int>> grid(static_cast<std::size_t>(grid_w) * grid_h);
-  std::vector<Feature> picked;
-  for (const Feature& c : candidates) {
-    const int gx = c.x / cell, gy = c.y / cell;
-    bool free = true;
-    for (int ny = std::max(0, gy - 1); free && ny <= std::min(grid_h - 1, gy + 1); ++ny)
-      for (int nx = std::max(0, gx - 1); free && nx <= std::min(grid_w - 1, gx + 1); ++nx)
-        for (int i : grid[static_cast<std::size_t>(ny) * grid_w + nx]) {
-          const Feature& p = picked[static_cast<std::size_t>(i)];
-          if (std::max(std::abs(p.x - c.x), std::abs(p.y - c.y)) <= o.min_distance) {
-            free = false;
-            break;
-          }
-        }
-    if (!free) continue;
-    grid[static_cast<std::size_t>(gy) * grid_w + gx].push_back(static_cast<int>(picked.size()));
-    picked.push_back(c);
-    if (static_cast<int>(picked.size()) == o.max_features) break;
-  }
-  return picked;
-}
 
 // ---- Inputs -------------------------------------------------------------------------------------
 
@@ -217,7 +125,7 @@ TEST(Selection, ScalarEqualsTheFormerAlgorithmOnRandomResponsesAndOptions) {
     o.backend = Backend::Scalar;
     SCOPED_TRACE(::testing::Message() << "seed " << seed << " case " << i << ": " << width << "x" << height << " "
                                       << describe(o));
-    ASSERT_TRUE(same_features(legacy_select_features(r, o), select_features(r, o)));
+    ASSERT_TRUE(same_features(test::former_select_features(r, o), select_features(r, o)));
   }
 }
 
@@ -236,7 +144,7 @@ TEST(Selection, PartialSortRunsOutAndContinues) {
       o.margin = 0;
       o.backend = Backend::Scalar;
       SCOPED_TRACE(::testing::Message() << "max " << max_features << " distance " << min_distance);
-      ASSERT_TRUE(same_features(legacy_select_features(r, o), select_features(r, o)));
+      ASSERT_TRUE(same_features(test::former_select_features(r, o), select_features(r, o)));
     }
   }
 }
@@ -269,7 +177,7 @@ TEST_P(SelectionBackend, EqualsTheFormerAlgorithmAtEveryThreadCount) {
     const int height = rng() % 3 == 0 ? special[rng() % 22] : 1 + static_cast<int>(rng() % 250);
     const cv::Mat r = random_response(width, height, rng);
     const FeatureOptions o = random_options(width, height, rng);
-    const std::vector<Feature> expected = legacy_select_features(r, o);
+    const std::vector<Feature> expected = test::former_select_features(r, o);
     for (int threads : thread_counts()) {
       set_num_threads(threads);
       SCOPED_TRACE(::testing::Message() << "seed " << seed << " case " << i << ": " << width << "x" << height << " "
@@ -289,7 +197,7 @@ TEST_P(SelectionBackend, EqualsTheReferenceOnHarrisResponsesOfFullFrames) {
       FeatureOptions reference = o;
       reference.backend = Backend::Scalar;
       const std::vector<Feature> expected = select_features(r, reference);
-      ASSERT_TRUE(same_features(legacy_select_features(r, o), expected));
+      ASSERT_TRUE(same_features(test::former_select_features(r, o), expected));
       for (int threads : thread_counts()) {
         set_num_threads(threads);
         SCOPED_TRACE(::testing::Message() << "seed " << seed << " " << w << "x" << h << " max " << max_features
@@ -312,7 +220,7 @@ TEST_P(SelectionBackend, RoiViewsAndStridedResponses) {
     const cv::Mat view = big(cv::Rect(static_cast<int>(rng() % 8), static_cast<int>(rng() % 6), width, height));
     const FeatureOptions o = random_options(width, height, rng);
     SCOPED_TRACE(::testing::Message() << "seed " << seed << " case " << i << " " << describe(o));
-    const std::vector<Feature> expected = legacy_select_features(view, o);
+    const std::vector<Feature> expected = test::former_select_features(view, o);
     ASSERT_TRUE(same_features(expected, run(view, o)));
     if (GetParam().backend == Backend::OpenCL) {
       ASSERT_TRUE(same_features(expected, run(view, o, true)));
@@ -337,7 +245,7 @@ TEST_P(SelectionBackend, NonFiniteValuesAreTheFormerError) {
                                       << " bad at " << x << "," << y << " " << describe(o));
     std::string legacy;
     try {
-      legacy_select_features(r, o);
+      test::former_select_features(r, o);
     } catch (const Error& e) {
       legacy = e.what();
     }
@@ -375,14 +283,15 @@ struct PassOutput {
 };
 
 template <class Pass>
-PassOutput run_pass(Pass pass, const cv::Mat& r, Rect area, int y0, int y1, float floor) {
+PassOutput run_pass(Pass pass, const cv::Mat& r, Rect area, int y0, int y1, selection_kernel::Thresholds thresholds) {
   PassOutput out;
   const std::size_t capacity = selection_kernel::max_candidates(area.width, y1 - y0) + selection_kernel::kBufferSlack;
   out.x.assign(capacity, -1);
   out.y.assign(capacity, -1);
   out.value.assign(capacity, -1);
   const selection_kernel::FloatView view{r.ptr<float>(), static_cast<std::ptrdiff_t>(r.step), r.cols, r.rows};
-  out.result = pass(view, area, y0, y1, floor, selection_kernel::CandidateBuffer{out.x.data(), out.y.data(), out.value.data()});
+  out.result = pass(view, area, y0, y1, thresholds,
+                    selection_kernel::CandidateBuffer{out.x.data(), out.y.data(), out.value.data()});
   out.x.resize(out.result.count);
   out.y.resize(out.result.count);
   out.value.resize(out.result.count);
@@ -407,13 +316,15 @@ TEST_P(SelectionKernel, CandidatesEqualTheReferenceOnEveryStrip) {
     }
     const int y0 = static_cast<int>(rng() % height);
     const int y1 = y0 + 1 + static_cast<int>(rng() % (height - y0));
-    const float floors[] = {0.0f, 0.25f, 0.5f, 1e-3f, std::numeric_limits<float>::infinity()};
-    const float floor = floors[rng() % 5];
+    const double strengths[] = {0.0, -1.0, 0.25, 0.5, 1e-3, 1e300};
+    const double relatives[] = {0.0, 0.0, 0.01, 0.3, 1.0};
+    const selection_kernel::Thresholds thresholds{strengths[rng() % 6], relatives[rng() % 5]};
     SCOPED_TRACE(::testing::Message() << "seed " << seed << " case " << i << ": " << width << "x" << height << " area "
                                       << area.x << "," << area.y << " " << area.width << "x" << area.height << " rows "
-                                      << y0 << ".." << y1 << " floor " << floor);
-    const PassOutput expected = run_pass(selection_kernel::candidates_reference, r, area, y0, y1, floor);
-    const PassOutput actual = run_pass(selection_kernel::simd::candidates, r, area, y0, y1, floor);
+                                      << y0 << ".." << y1 << " min " << thresholds.min_strength << " relative "
+                                      << thresholds.relative);
+    const PassOutput expected = run_pass(selection_kernel::candidates_reference, r, area, y0, y1, thresholds);
+    const PassOutput actual = run_pass(selection_kernel::simd::candidates, r, area, y0, y1, thresholds);
     ASSERT_TRUE(expected.result.finite);
     ASSERT_EQ(expected.result.finite, actual.result.finite);
     ASSERT_EQ(std::bit_cast<std::uint32_t>(expected.result.peak), std::bit_cast<std::uint32_t>(actual.result.peak));
@@ -422,11 +333,11 @@ TEST_P(SelectionKernel, CandidatesEqualTheReferenceOnEveryStrip) {
     ASSERT_EQ(expected.y, actual.y);
     for (std::size_t k = 0; k < expected.value.size(); ++k)
       ASSERT_EQ(std::bit_cast<std::uint32_t>(expected.value[k]), std::bit_cast<std::uint32_t>(actual.value[k]));
-    // The strips' lists, concatenated, are the list of one pass.
-    if (y1 - y0 >= 2) {
+    // Without a relative threshold, the strips' lists concatenated are the list of one pass.
+    if (y1 - y0 >= 2 && thresholds.relative == 0) {
       const int mid = y0 + 1 + static_cast<int>(rng() % (y1 - y0 - 1));
-      const PassOutput top = run_pass(selection_kernel::simd::candidates, r, area, y0, mid, floor);
-      const PassOutput bottom = run_pass(selection_kernel::simd::candidates, r, area, mid, y1, floor);
+      const PassOutput top = run_pass(selection_kernel::simd::candidates, r, area, y0, mid, thresholds);
+      const PassOutput bottom = run_pass(selection_kernel::simd::candidates, r, area, mid, y1, thresholds);
       std::vector<std::int32_t> xs = top.x;
       xs.insert(xs.end(), bottom.x.begin(), bottom.x.end());
       ASSERT_EQ(expected.x, xs);
@@ -451,13 +362,52 @@ TEST_P(SelectionKernel, NonFiniteValuesAreFoundAnywhereInTheRows) {
     area.x = static_cast<int>(rng() % (width - area.width + 1));
     area.y = static_cast<int>(rng() % (height - area.height + 1));
     SCOPED_TRACE(::testing::Message() << "seed " << seed << " case " << i);
-    EXPECT_FALSE(run_pass(selection_kernel::simd::candidates, r, area, 0, height, 0.0f).result.finite);
-    EXPECT_FALSE(run_pass(selection_kernel::candidates_reference, r, area, 0, height, 0.0f).result.finite);
+    const selection_kernel::Thresholds none;
+    EXPECT_FALSE(run_pass(selection_kernel::simd::candidates, r, area, 0, height, none).result.finite);
+    EXPECT_FALSE(run_pass(selection_kernel::candidates_reference, r, area, 0, height, none).result.finite);
     if (y + 1 < height) {
-      EXPECT_TRUE(run_pass(selection_kernel::simd::candidates, r, area, y + 1, height, 0.0f).result.finite);
+      EXPECT_TRUE(run_pass(selection_kernel::simd::candidates, r, area, y + 1, height, none).result.finite);
     }
   }
 }
+
+#ifdef SIGHTLINE_HAVE_OPENCL
+// The OpenCL pass (constant floor: relative = 0) against the reference pass, candidates in row-major
+// order after the host's sort.
+TEST(SelectionKernelOpenCL, CandidatesEqualTheReference) {
+  if (!backend_available(Backend::OpenCL)) GTEST_SKIP() << opencl_unavailable_reason();
+  const std::uint32_t seed = test::test_seed();
+  std::mt19937 rng(seed);
+  for (int i = 0; i < 60; ++i) {
+    const int width = 1 + static_cast<int>(rng() % 200), height = 1 + static_cast<int>(rng() % 100);
+    const cv::Mat r = random_response(width, height, rng);
+    Rect area;
+    if (rng() % 6 != 0) {
+      area.width = 1 + static_cast<int>(rng() % width);
+      area.height = 1 + static_cast<int>(rng() % height);
+      area.x = static_cast<int>(rng() % (width - area.width + 1));
+      area.y = static_cast<int>(rng() % (height - area.height + 1));
+    }
+    const double strengths[] = {0.0, -1.0, 0.25, 1e-3};
+    const selection_kernel::Thresholds thresholds{strengths[rng() % 4], 0.0};
+    SCOPED_TRACE(::testing::Message() << "seed " << seed << " case " << i << ": " << width << "x" << height);
+    const PassOutput expected = run_pass(selection_kernel::candidates_reference, r, area, 0, height, thresholds);
+    std::vector<Feature> actual;
+    cv::UMat u;
+    r.copyTo(u);
+    const selection_kernel::StripResult result =
+        opencl::selection_candidates(u, area, selection_kernel::candidate_floor(thresholds.min_strength), actual);
+    ASSERT_TRUE(result.finite);
+    ASSERT_EQ(std::bit_cast<std::uint32_t>(expected.result.peak), std::bit_cast<std::uint32_t>(result.peak));
+    ASSERT_EQ(expected.result.count, actual.size());
+    for (std::size_t k = 0; k < actual.size(); ++k) {
+      ASSERT_EQ(expected.x[k], actual[k].x);
+      ASSERT_EQ(expected.y[k], actual[k].y);
+      ASSERT_EQ(std::bit_cast<std::uint32_t>(expected.value[k]), std::bit_cast<std::uint32_t>(actual[k].strength));
+    }
+  }
+}
+#endif
 
 INSTANTIATE_TEST_SUITE_P(Targets, SelectionKernel, ::testing::ValuesIn(simd_targets()),
                          [](const auto& info) { return info.param; });

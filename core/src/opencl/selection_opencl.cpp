@@ -47,6 +47,7 @@ selection_kernel::StripResult selection_candidates(const cv::UMat& response, Rec
   cv::UMat state(1, 3, CV_32SC1, cv::Scalar(0));
   cv::UMat out(static_cast<int>(capacity), 3, CV_32SC1);
   k.args(cv::ocl::KernelArg::ReadOnly(response), area.x, area.y, area.x + area.width, area.y + area.height, floor,
+         selection_kernel::pass_level(floor),
          cv::ocl::KernelArg::PtrReadWrite(state), cv::ocl::KernelArg::PtrWriteOnly(out), static_cast<int>(capacity));
   run_2d(k, "selection_candidates", (response.cols + kSegment - 1) / kSegment, response.rows);
 

@@ -101,7 +101,7 @@ struct StripBuffers {
 // Rows per strip at least: a strip's cost is a few microseconds per 32 rows of 640 pixels.
 constexpr int kMinStripRows = 32;
 
-Pass cpu_pass(Backend backend, const cv::Mat& response, Rect area, float floor) {
+Pass cpu_pass(Backend backend, const cv::Mat& response, Rect area, const kernel::Thresholds& thresholds) {
   const kernel::FloatView view = view_of(response);
   Pass pass;
   std::mutex mutex;
@@ -110,9 +110,9 @@ Pass cpu_pass(Backend backend, const cv::Mat& response, Rect area, float floor) 
   const auto strip = [&](int begin, int end) {
     const int area_rows = std::max(0, std::min(end, area.y + area.height) - std::max(begin, area.y));
     StripBuffers b(kernel::max_candidates(area.width, area_rows) + kernel::kBufferSlack);
-    const kernel::StripResult r = backend == Backend::Scalar
-                                      ? kernel::candidates_reference(view, area, begin, end, floor, b.buffer)
-                                      : kernel::simd::candidates(view, area, begin, end, floor, b.buffer);
+    const kernel::StripResult r =
+        backend == Backend::Scalar ? kernel::candidates_reference(view, area, begin, end, thresholds, b.buffer)
+                                   : kernel::simd::candidates(view, area, begin, end, thresholds, b.buffer);
     std::vector<Feature> list(r.count);
     for (std::size_t i = 0; i < r.count; ++i) list[i] = {b.buffer.x[i], b.buffer.y[i], b.buffer.value[i]};
     const std::lock_guard lock(mutex);
@@ -245,7 +245,7 @@ std::vector<Feature> finish(const Pass& pass, const FeatureOptions& o, int cols,
 
 std::vector<Feature> select_cpu(Backend backend, const cv::Mat& response, const FeatureOptions& o) {
   const Rect area = selection_area(o, response.cols, response.rows);
-  const Pass pass = cpu_pass(backend, response, area, kernel::candidate_floor(o.min_strength));
+  const Pass pass = cpu_pass(backend, response, area, {o.min_strength, o.min_relative_strength});
   if (!pass.finite) throw_non_finite(response);
   if (area.empty()) return {};
   return finish(pass, o, response.cols, response.rows);
