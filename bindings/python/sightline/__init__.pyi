@@ -66,6 +66,7 @@ def select_features(
     epipole: Optional[Sequence[float]] = None,
     epipole_weight: float = 0.0,
     margin: Optional[int] = None,
+    backend: BackendName | str = "auto",
 ) -> npt.NDArray[np.float64]:
     """The strongest spread-out corners of a response: (N, 3) float64 x, y, strength, strongest first."""
 

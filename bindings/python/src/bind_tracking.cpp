@@ -371,7 +371,8 @@ std::string track_repr(const Track& t) {
 py::array select_features_py(const py::object& response, int max_features, int min_distance,
                              double min_strength, double min_relative_strength,
                              const py::object& roi, const py::object& epipole,
-                             double epipole_weight, std::optional<int> margin) {
+                             double epipole_weight, std::optional<int> margin,
+                             const std::string& backend) {
   const std::string who = "select_features";
   if (!py::isinstance<py::array>(response)) {
     throw py::type_error(who + ": response must be a 2-D float32 numpy array, got " +
@@ -392,6 +393,7 @@ py::array select_features_py(const py::object& response, int max_features, int m
   if (!epipole.is_none()) o.epipole = real_pair_of(epipole, who, "epipole");
   o.epipole_weight = epipole_weight;
   if (margin) o.margin = *margin;
+  o.backend = resolved_backend(backend, who);
   const cv::Mat mat = header_of(array, CV_32FC1, who, "response");
   std::vector<Feature> features;
   {
@@ -779,8 +781,8 @@ length.)doc")
       py::arg("min_distance") = 8, py::arg("min_strength") = 0.0,
       py::arg("min_relative_strength") = 0.01, py::arg("roi") = py::none(),
       py::arg("epipole") = py::none(), py::arg("epipole_weight") = 0.0,
-      py::arg("margin") = py::none(),
-      R"doc(select_features(response, max_features=200, min_distance=8, min_strength=0.0, min_relative_strength=0.01, roi=None, epipole=None, epipole_weight=0.0, margin=None) -> numpy.ndarray
+      py::arg("margin") = py::none(), py::arg("backend") = "auto",
+      R"doc(select_features(response, max_features=200, min_distance=8, min_strength=0.0, min_relative_strength=0.01, roi=None, epipole=None, epipole_weight=0.0, margin=None, backend="auto") -> numpy.ndarray
 
 The strongest corners of a Harris response, spread out (reference paper, II.C): the 3x3 local
 maxima, strongest first (ties by row, then column), each more than min_distance pixels (Chebyshev)
@@ -802,12 +804,15 @@ epipole                None, or (x, y): the pixel without parallax; strengths ar
 epipole_weight         in [0, 1]; 0 disables the weighting.
 margin                 pixels next to the image's edges never chosen (>= 0); None: 13, which fits
                        an 11x11 template searched within radius 8.
+backend                "auto", "scalar", "simd" or "opencl": where the pass over the response runs
+                       (checks, peak, local maxima); every backend returns the same features.
 
 Returns a float64 array (N, 3) of x, y (integer pixels) and strength (the response, weighted when
 an epipole is given). The GIL is released while it computes.
 
 Raises TypeError when response is not a 2-D float32 array; ValueError (sightline.Error) for an
-empty or non-finite response, an unusable layout or an option out of range, naming it.)doc");
+empty or non-finite response, an unusable layout, an option out of range or an unknown backend
+name, naming it; sightline.BackendUnavailableError when the backend does not work here.)doc");
 
   m.def(
       "correlation_surface", &correlation_surface_py, py::arg("prev"), py::arg("curr"),
