@@ -18,6 +18,7 @@
 #include "sightline/guidance.hpp"
 #include "sightline/mapping.hpp"
 #include "sightline/terrain.hpp"
+#include "sightline/tracking.hpp"
 #include "sightline/types.hpp"
 
 namespace sightline {
@@ -193,6 +194,21 @@ TEST(Hardening, VehicleModelStepsAreBoundedAndStable) {
   VehicleParams too_fast = fast;
   too_fast.alpha_airspeed = 1e4;
   expect_error([&] { (void)VehicleModel(too_fast); }, "(0, 100]");
+}
+
+// The window-fits test added the half-width to a position near INT_MAX, overflowed and passed: the
+// kernels then read far outside the frame (SIGSEGV on every backend).
+TEST(Hardening, CorrelationWindowsNearIntMaxAreOutsideTheFrame) {
+  const cv::Mat a(64, 64, CV_8UC1, cv::Scalar(7));
+  constexpr int kMax = std::numeric_limits<int>::max(), kMin = std::numeric_limits<int>::min();
+  for (const cv::Point p : {cv::Point(kMax, 60), cv::Point(30, kMax), cv::Point(kMin, 30), cv::Point(30, kMin)}) {
+    for (Backend b : {Backend::Scalar, Backend::Simd}) {
+      CorrelationOptions o;
+      o.backend = b;
+      expect_error([&] { (void)correlation_surface(a, a, p, {30, 30}, o); }, "feature 0");
+      expect_error([&] { (void)correlation_surface(a, a, {30, 30}, p, o); }, "feature 0");
+    }
+  }
 }
 
 }  // namespace

@@ -1,4 +1,5 @@
 // The public correlation API: argument checks and backend dispatch (fallback, SIMD, OpenCL).
+#include <cstdint>
 #include <string>
 #include <vector>
 
@@ -45,8 +46,10 @@ void check_frames(cv::Size prev, int prev_type, cv::Size curr, int curr_type, co
   }
 }
 
+// In 64 bits: a position near INT_MAX plus the half-width once overflowed and passed the test.
 bool template_fits(cv::Point p, int half, cv::Size size) noexcept {
-  return p.x - half >= 0 && p.y - half >= 0 && p.x + half < size.width && p.y + half < size.height;
+  const std::int64_t x = p.x, y = p.y, h = half;
+  return x - h >= 0 && y - h >= 0 && x + h < size.width && y + h < size.height;
 }
 
 bool search_fits(cv::Point p, int half, int radius, cv::Size size) noexcept {
