@@ -1,7 +1,7 @@
 # libsightline: the public API, the backend registry and the pipeline, with the kernels linked in.
 set(SIGHTLINE_CORE_SOURCES src/backend.cpp src/parallel.cpp src/harris.cpp src/io.cpp
     src/geometry/geometry.cpp src/geometry/localization.cpp src/guidance/vehicle_model.cpp src/guidance/waypoint_follower.cpp src/guidance/orbit_controller.cpp src/guidance/avoidance_manager.cpp src/mapping/clustering.cpp src/mapping/cylinders.cpp src/mapping/terrain.cpp
-    src/tracking/correlation.cpp src/tracking/features.cpp src/tracking/subpixel.cpp src/tracking/track.cpp src/tracking/tracker.cpp)
+    src/tracking/correlation.cpp src/tracking/features.cpp src/tracking/refine.cpp src/tracking/subpixel.cpp src/tracking/track.cpp src/tracking/tracker.cpp)
 if(SIGHTLINE_OPENCL)
   list(APPEND SIGHTLINE_CORE_SOURCES src/opencl/runtime.cpp src/opencl/harris_opencl.cpp src/opencl/correlation_opencl.cpp src/opencl/selection_opencl.cpp
        $<TARGET_OBJECTS:sightline_opencl_sources>)
@@ -10,6 +10,8 @@ endif()
 add_library(sightline SHARED ${SIGHTLINE_CORE_SOURCES}
   $<TARGET_OBJECTS:sightline_fallback> $<TARGET_OBJECTS:sightline_simd>)
 add_library(sightline::sightline ALIAS sightline)
+# The refinement is shared by every backend with a documented order of float operations.
+set_source_files_properties(src/tracking/refine.cpp PROPERTIES COMPILE_OPTIONS "${SIGHTLINE_EXACT_FLAGS}")
 # The public headers use C++20 (defaulted comparisons, std::span): consumers need it too.
 target_compile_features(sightline PUBLIC cxx_std_20)
 target_include_directories(sightline

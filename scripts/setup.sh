@@ -8,6 +8,7 @@ packages=(
   build-essential cmake pkg-config
   libopencv-dev libeigen3-dev libembree-dev libtbb-dev libhwy-dev
   pybind11-dev python3-dev python3-numpy python3-opencv python3-pytest python3-scipy python3-matplotlib python3-yaml
+  python3-skimage  # photographs (tests/python/test_tracking.py: astronaut, camera, coffee, brick, grass, gravel...)
   pocl-opencl-icd ocl-icd-opencl-dev clinfo
   libgtest-dev libgmock-dev libbenchmark-dev libcli11-dev
   libtinyobjloader-dev libyaml-cpp-dev

@@ -338,6 +338,80 @@ def test_track_recovers_known_subpixel_shifts(subpixel, median_limit, rng):
     assert tracked >= 0.9 * total, summary
 
 
+# Photographs that Debian packages ship, several kinds of texture: a portrait (python3-matplotlib), and
+# scikit-image's data (python3-skimage): faces, a street scene, a cat, and brick, grass and gravel.
+SKIMAGE_DATA = "/usr/lib/python3/dist-packages/skimage/data/"
+PHOTOGRAPHS = {
+    "grace_hopper": "/usr/share/matplotlib/mpl-data/sample_data/grace_hopper.jpg",
+    "astronaut": SKIMAGE_DATA + "astronaut.png",
+    "camera": SKIMAGE_DATA + "camera.png",
+    "coffee": SKIMAGE_DATA + "coffee.png",
+    "chelsea": SKIMAGE_DATA + "chelsea.png",
+    "brick": SKIMAGE_DATA + "brick.png",
+    "grass": SKIMAGE_DATA + "grass.png",
+    "gravel": SKIMAGE_DATA + "gravel.png",
+}
+
+
+def photograph(name):
+    import os
+
+    cv2 = pytest.importorskip("cv2")
+    path = PHOTOGRAPHS[name]
+    if name != "grace_hopper" and not os.path.exists(path):
+        pytest.skip(f"{path} missing: install python3-skimage (scripts/setup.sh does)")
+    img = cv2.imread(path, cv2.IMREAD_GRAYSCALE)
+    assert img is not None, path
+    return img.astype(np.float64)
+
+
+def band_limited_shift(img, dx, dy):
+    """img(x - dx, y - dy) for the band-limited image through these samples: a phase ramp on the
+    even (mirrored) extension, so the edges do not wrap around; rounded to 8 bits."""
+    h, w = img.shape
+    big = np.pad(img, ((0, h), (0, w)), mode="symmetric")
+    fy, fx = np.fft.fftfreq(2 * h)[:, None], np.fft.fftfreq(2 * w)[None, :]
+    out = np.fft.ifft2(np.fft.fft2(big) * np.exp(-2j * np.pi * (fx * dx + fy * dy))).real[:h, :w]
+    return np.ascontiguousarray(np.clip(np.rint(out), 0, 255).astype(np.uint8))
+
+
+def error_summary(errors, kept, total):
+    e = np.asarray(errors)
+    return {"median": float(np.median(e)), "p95": float(np.percentile(e, 95)), "wrong": float(np.mean(e > 0.5)),
+            "kept": kept / total}
+
+
+@pytest.mark.parametrize("name", list(PHOTOGRAPHS))
+def test_refined_tracking_of_photographs_beats_opencvs_pyramidal_lucas_kanade(name):
+    """As a new user would try it: Harris features of a photograph, known band-limited sub-pixel shifts,
+    track() with its defaults against calcOpticalFlowPyrLK (11 x 11, 3 levels, 30 iterations, eps 0.001)
+    from the same features. Median and p95 no worse, at most 0.5% over half a pixel, 95% kept."""
+    cv2 = pytest.importorskip("cv2")
+    img = photograph(name)
+    prev = np.ascontiguousarray(np.clip(np.rint(img), 0, 255).astype(np.uint8))
+    points = sightline.select_features(sightline.harris(prev), margin=20)[:, :2]
+    rng = np.random.default_rng(SEED)
+    ours, theirs, kept, kept_cv, total = [], [], 0, 0, 0
+    for _ in range(4):
+        dx, dy = rng.uniform(-3.5, 3.5, 2)
+        curr = band_limited_shift(img, dx, dy)
+        r = sightline.track(prev, curr, points)
+        ours += list(np.hypot(*(r.points[r.ok] - points[r.ok] - (dx, dy)).T))
+        p1, status, _ = cv2.calcOpticalFlowPyrLK(
+            prev, curr, points.astype(np.float32).reshape(-1, 1, 2), None, winSize=(11, 11), maxLevel=3,
+            criteria=(cv2.TERM_CRITERIA_COUNT | cv2.TERM_CRITERIA_EPS, 30, 0.001))
+        ok = status.ravel() == 1
+        theirs += list(np.hypot(*(p1.reshape(-1, 2)[ok] - points[ok] - (dx, dy)).T))
+        kept, kept_cv, total = kept + int(r.ok.sum()), kept_cv + int(ok.sum()), total + len(points)
+    a, b = error_summary(ours, kept, total), error_summary(theirs, kept_cv, total)
+    summary = f"{name} (seed {SEED}, {total} features): sightline {a}, OpenCV {b}"
+    assert total >= 150, summary
+    assert a["median"] <= b["median"], summary
+    assert a["p95"] <= b["p95"], summary
+    assert a["wrong"] <= 0.005, summary
+    assert a["kept"] >= 0.95, summary
+
+
 def test_both_subpixel_methods_are_selectable_and_refined_is_more_accurate(rng):
     dx, dy = 1.37, -2.61
     prev, curr = smooth_pair(rng, 240, 320, dx, dy)

@@ -41,15 +41,24 @@ QuadricFit fit_quadric(const float s[9]) {
   return q;
 }
 
-float second_peak_score(const float* surface, int s, int px, int py) {
+cv::Point second_peak(const float* surface, int s, int px, int py) {
   const int side = 2 * s + 1;
+  cv::Point at(-1, -1);
   float second = 0;  // scores are >= 0; a surface with nothing outside the exclusion has no rival
   for (int y = 0; y < side; ++y) {
     const bool near_row = std::abs(y - py) <= kAmbiguityExclusion;
     for (int x = 0; x < side; ++x)
-      if (!(near_row && std::abs(x - px) <= kAmbiguityExclusion)) second = std::max(second, surface[y * side + x]);
+      if (!(near_row && std::abs(x - px) <= kAmbiguityExclusion) && (at.x < 0 || surface[y * side + x] > second)) {
+        second = surface[y * side + x];
+        at = {x, y};
+      }
   }
-  return second;
+  return at;
+}
+
+float second_peak_score(const float* surface, int s, int px, int py) {
+  const cv::Point at = second_peak(surface, s, px, py);
+  return at.x < 0 ? 0.0f : std::max(0.0f, surface[at.y * (2 * s + 1) + at.x]);
 }
 
 bool ambiguous(float best, float second, double max_ambiguity) {

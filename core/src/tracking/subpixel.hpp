@@ -32,6 +32,10 @@ struct PeakResult {
 // main lobe of the correlation peak (5 x 5).
 inline constexpr int kAmbiguityExclusion = 2;
 
+// Where the highest score of the surface outside the exclusion box around (px, py) lies (column, row;
+// the first of equal scores in row-major order), or (-1, -1) when the box covers the whole surface.
+cv::Point second_peak(const float* surface, int search_radius, int px, int py);
+
 // The highest score of the surface outside the (2 kAmbiguityExclusion + 1)^2 box centred on the
 // best score at column px, row py (0 when the box covers the whole surface).
 float second_peak_score(const float* surface, int search_radius, int px, int py);

@@ -9,85 +9,21 @@
 #include "sightline/tracking.hpp"
 #include "sightline/types.hpp"
 #include "tracking/correlation_dispatch.hpp"
+#include "tracking/refine.hpp"
 #include "tracking/subpixel.hpp"
 
 namespace sightline {
 namespace {
 
+using detail::gray_view;
+using detail::Refinement;
+using detail::TemplatePatch;
+using detail::template_patch;
+using detail::refine_translation;
+
 constexpr std::array<std::string_view, 10> kStatusNames = {
     "tracked", "out_of_image", "peak_on_border", "low_score", "not_a_maximum", "subpixel_jump", "bad_fit",
     "invalid_input", "ambiguous", "inconsistent"};
-
-double bilinear(const cv::Mat& img, double x, double y) {
-  const int x0 = static_cast<int>(std::floor(x)), y0 = static_cast<int>(std::floor(y));
-  const double fx = x - x0, fy = y - y0;
-  const std::uint8_t* r0 = img.ptr<std::uint8_t>(y0);
-  const std::uint8_t* r1 = img.ptr<std::uint8_t>(y0 + 1);
-  const double top = r0[x0] + fx * (r0[x0 + 1] - r0[x0]);
-  const double bottom = r1[x0] + fx * (r1[x0 + 1] - r1[x0]);
-  return top + fy * (bottom - top);
-}
-
-// Beyond the paper: translation-only inverse-compositional Lucas-Kanade of the template against
-// curr, started at the quadric's peak, with the windows' means removed (a brightness offset between
-// frames does not bias it). The quadric alone is biased towards whole pixels ("pixel locking");
-// this removes most of that bias. Returns false (keeping `displacement`) when the template has too
-// little texture to refine or an iteration would leave the image.
-bool refine_lucas_kanade(const cv::Mat& prev, const cv::Mat& curr, cv::Point centre, int half,
-                         cv::Point2d& displacement) {
-  const int inner = half - 1;  // central differences need the template's own border pixels
-  if (inner < 1) return false;
-  const int n = (2 * inner + 1) * (2 * inner + 1);
-  std::vector<double> t(n), gx(n), gy(n);
-  double hxx = 0, hxy = 0, hyy = 0, t_mean = 0;
-  int i = 0;
-  for (int v = -inner; v <= inner; ++v) {
-    const std::uint8_t* row = prev.ptr<std::uint8_t>(centre.y + v) + centre.x;
-    const std::uint8_t* up = prev.ptr<std::uint8_t>(centre.y + v - 1) + centre.x;
-    const std::uint8_t* down = prev.ptr<std::uint8_t>(centre.y + v + 1) + centre.x;
-    for (int u = -inner; u <= inner; ++u, ++i) {
-      t[i] = row[u];
-      gx[i] = 0.5 * (row[u + 1] - row[u - 1]);
-      gy[i] = 0.5 * (down[u] - up[u]);
-      hxx += gx[i] * gx[i];
-      hxy += gx[i] * gy[i];
-      hyy += gy[i] * gy[i];
-      t_mean += t[i];
-    }
-  }
-  t_mean /= n;
-  const double det = hxx * hyy - hxy * hxy;
-  const double trace = hxx + hyy;
-  // Too little texture in some direction: det / trace^2 (about the ratio of the smaller eigenvalue of
-  // H to the larger when it is small; 1/4 when they are equal) under 1%.
-  if (!(det > 0) || det < 1e-2 * trace * trace) return false;
-  cv::Point2d d = displacement;
-  std::vector<double> w(n);
-  for (int iteration = 0; iteration < 10; ++iteration) {
-    const double ox = centre.x + d.x, oy = centre.y + d.y;
-    if (ox - inner < 0 || oy - inner < 0 || ox + inner + 1 >= curr.cols || oy + inner + 1 >= curr.rows) return false;
-    double w_mean = 0;
-    i = 0;
-    for (int v = -inner; v <= inner; ++v)
-      for (int u = -inner; u <= inner; ++u, ++i) {
-        w[i] = bilinear(curr, ox + u, oy + v);
-        w_mean += w[i];
-      }
-    w_mean /= n;
-    double bx = 0, by = 0;
-    for (i = 0; i < n; ++i) {
-      const double e = (w[i] - w_mean) - (t[i] - t_mean);
-      bx += gx[i] * e;
-      by += gy[i] * e;
-    }
-    const double step_x = (hyy * bx - hxy * by) / det, step_y = (hxx * by - hxy * bx) / det;
-    d.x -= step_x;
-    d.y -= step_y;
-    if (std::abs(step_x) < 1e-3 && std::abs(step_y) < 1e-3) break;
-  }
-  displacement = d;
-  return true;
-}
 
 // One feature's match from its surface: the shared peak search and fit, then the chosen sub-pixel
 // method. displacement is the template window's, from `from` (the template's frame) into `to`.
@@ -95,27 +31,61 @@ struct Match {
   detail::PeakResult peak;
   TrackStatus status;
   cv::Point2d displacement;
+  const float* surface;
 };
 
-// keep_quadric: when the refinement runs more than a pixel from the quadric's peak, keep the
-// quadric's position instead of failing (the backward pass only asks where the match returns to).
+// The Refined method (beyond the paper): Lucas-Kanade from the quadric's peak, or from the integer
+// peak where the quadric is no maximum, jumps or fits badly (those checks judge the quadric as a
+// sub-pixel estimator, which the refinement replaces; such a match is kept only when the refined
+// windows correlate, zero-mean, at least kMinRescuedZncc: under a translation they do up to the 8-bit
+// rounding, 0.99-1 on photographs, while at occlusions and other motion the surface's odd shape was
+// the paper's evidence of a wrong match). Then the ambiguity test like with like (below). A
+// refinement that cannot run (too little texture, the window leaves the frame) keeps the paper's
+// result and statuses. One that ends more than a pixel from the integer peak is a SubpixelJump, or
+// with keep_quadric (the backward pass only asks where the match returns to) keeps the paper's result.
+constexpr float kMinRescuedZncc = 0.95f;
+
+void refine_match(Match& m, const correlation_kernel::Query& q, const cv::Mat& from, const cv::Mat& to, int half,
+                  int search_radius, const TrackOptions& o, bool keep_quadric) {
+  const TrackStatus paper = m.status;
+  const bool quadric_failed =
+      paper == TrackStatus::NotAMaximum || paper == TrackStatus::SubpixelJump || paper == TrackStatus::BadFit;
+  if (paper != TrackStatus::Tracked && paper != TrackStatus::Ambiguous && !quadric_failed) return;
+  const cv::Point2d integer(q.search_x - q.template_x + m.peak.peak.x, q.search_y - q.template_y + m.peak.peak.y);
+  const cv::Point2d start = quadric_failed ? integer : m.displacement;
+  cv::Mat storage;
+  const cv::Point centre(q.template_x, q.template_y);
+  const TemplatePatch patch = template_patch(gray_view(from), centre, 2 * half + 1, storage);
+  cv::Point2d d = start;
+  const Refinement r = refine_translation(patch, gray_view(to), centre, d);
+  if (!r.ok) return;
+  if (std::abs(d.x - integer.x) > 1 || std::abs(d.y - integer.y) > 1) {
+    if (!keep_quadric) m.status = TrackStatus::SubpixelJump;
+    return;
+  }
+  if (quadric_failed && r.zncc < kMinRescuedZncc) return;
+  m.displacement = d;
+  // The ambiguity test, like with like: where the integer scores find a rival, refine the rival too
+  // (a rival the refinement pulls into the best one's main lobe is that lobe's flank, not a rival).
+  const int px = m.peak.peak.x + search_radius, py = m.peak.peak.y + search_radius;
+  const cv::Point rival = detail::second_peak(m.surface, search_radius, px, py);
+  const float second = rival.x < 0 ? 0.0f : std::max(0.0f, m.surface[rival.y * (2 * search_radius + 1) + rival.x]);
+  m.status = TrackStatus::Tracked;
+  if (!detail::ambiguous(m.peak.score, second, o.max_ambiguity)) return;
+  cv::Point2d d2(q.search_x - q.template_x + rival.x - search_radius, q.search_y - q.template_y + rival.y - search_radius);
+  const Refinement r2 = refine_translation(patch, gray_view(to), centre, d2);
+  const bool main_lobe = r2.ok && std::max(std::abs(d2.x - d.x), std::abs(d2.y - d.y)) <= detail::kAmbiguityExclusion;
+  if (!r2.ok || (!main_lobe && detail::ambiguous(r.score, r2.score, o.max_ambiguity)))
+    m.status = TrackStatus::Ambiguous;
+}
+
 Match match_from_surface(const float* surface, const correlation_kernel::Query& q, const cv::Mat& from,
                          const cv::Mat& to, int half, int search_radius, const TrackOptions& o,
                          bool keep_quadric = false) {
-  Match m{detail::find_peak(surface, search_radius, o), TrackStatus::Tracked, {}};
+  Match m{detail::find_peak(surface, search_radius, o), TrackStatus::Tracked, {}, surface};
   m.status = m.peak.status;
-  if (m.status != TrackStatus::Tracked) return m;
   m.displacement = {q.search_x - q.template_x + m.peak.offset.x, q.search_y - q.template_y + m.peak.offset.y};
-  if (o.subpixel == SubpixelMethod::Refined) {
-    const cv::Point2d quadric = m.displacement;
-    if (refine_lucas_kanade(from, to, {q.template_x, q.template_y}, half, m.displacement) &&
-        (std::abs(m.displacement.x - quadric.x) > 1 || std::abs(m.displacement.y - quadric.y) > 1)) {
-      if (keep_quadric)
-        m.displacement = quadric;
-      else
-        m.status = TrackStatus::SubpixelJump;
-    }
-  }
+  if (o.subpixel == SubpixelMethod::Refined) refine_match(m, q, from, to, half, search_radius, o, keep_quadric);
   return m;
 }
 
