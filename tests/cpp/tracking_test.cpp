@@ -2,6 +2,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstring>
+#include <map>
 #include <random>
 #include <string>
 #include <vector>
@@ -72,10 +73,12 @@ TEST(SubpixelAccuracy, RefinedMeetsTheTargetsUnderBandLimitedShifts) {
   RecordProperty("refined", ::testing::PrintToString(s.median));
   std::cout << "refined:     " << s << "\n";
   SCOPED_TRACE(::testing::Message() << "seed " << seed << ": " << s);
-  EXPECT_LT(s.median, 0.06);
-  EXPECT_LT(s.p95, 0.2);
-  EXPECT_LE(s.over_half_pixel, 0.01);
-  EXPECT_GE(s.tracked_fraction, 0.85);
+  // Lanczos-3 Lucas-Kanade measured median 0.009-0.011 px, p95 0.021, none over 0.5 px, 99.7-100%
+  // kept (the bilinear one it replaced: 0.025-0.067, p95 0.053-0.17, up to 0.5% wrong, 87-98% kept).
+  EXPECT_LT(s.median, 0.02);
+  EXPECT_LT(s.p95, 0.05);
+  EXPECT_LE(s.over_half_pixel, 0.005);
+  EXPECT_GE(s.tracked_fraction, 0.95);
 }
 
 TEST(SubpixelAccuracy, PapersBiquadraticIsSelectableAndSubPixel) {
@@ -602,6 +605,51 @@ TEST(Tracker, FollowsAPanDropsWhatLeavesAndTopsUp) {
   for (const Track& t : tracker.tracks()) ids.push_back(t.id);
   std::sort(ids.begin(), ids.end());
   EXPECT_EQ(std::adjacent_find(ids.begin(), ids.end()), ids.end()) << "ids are unique";
+}
+
+// Steady sub-pixel motion followed frame after frame: each frame's sub-pixel error must not add up
+// (the frame-to-frame matches alone drifted 0.3 px refined, 1-2 px biquadratic, in 30 frames).
+double median_drift(SubpixelMethod method, const cv::Point2d& step, int frames, std::uint32_t seed, int& started,
+                    int& survivors) {
+  const auto sequence = panning(step, frames + 1, seed);
+  TrackerOptions o;
+  o.tracking.subpixel = method;
+  o.target_count = 100;
+  o.features.min_relative_strength = 0.001;  // the texture's corners, not just the shapes'
+  Tracker tracker(o);
+  tracker.update(sequence[0]);
+  std::map<int, cv::Point2d> start;
+  for (const Track& t : tracker.tracks()) start[t.id] = t.position();
+  started = static_cast<int>(start.size());
+  for (int k = 1; k <= frames; ++k) tracker.update(sequence[k]);
+  std::vector<double> errors;
+  for (const Track& t : tracker.tracks()) {
+    const auto it = start.find(t.id);
+    if (it == start.end()) continue;
+    const cv::Point2d e = t.position() - it->second - frames * step;
+    errors.push_back(std::hypot(e.x, e.y));
+  }
+  survivors = static_cast<int>(errors.size());
+  if (errors.empty()) return INFINITY;
+  std::sort(errors.begin(), errors.end());
+  return errors[errors.size() / 2];
+}
+
+TEST(Tracker, SteadySubpixelMotionDoesNotDrift) {
+  const std::uint32_t seed = test::test_seed();
+  const cv::Point2d step(0.37, -0.23);
+  int started = 0, survivors = 0;
+  const double refined = median_drift(SubpixelMethod::Refined, step, 30, seed, started, survivors);
+  std::cout << "refined: median error after 30 frames " << refined << " px, " << survivors << " of " << started
+            << " tracks\n";
+  EXPECT_LT(refined, 0.05) << "seed " << seed;
+  EXPECT_GE(started, 80);
+  EXPECT_GE(survivors, 0.7 * started) << "seed " << seed;
+  const double biquadratic = median_drift(SubpixelMethod::Biquadratic, step, 30, seed, started, survivors);
+  std::cout << "biquadratic: median error after 30 frames " << biquadratic << " px, " << survivors << " of "
+            << started << " tracks\n";
+  EXPECT_LT(biquadratic, 0.2) << "seed " << seed << ": the paper's method is worse, but bounded too";
+  EXPECT_GE(survivors, 0.5 * started) << "seed " << seed;
 }
 
 TEST(Tracker, AHomographyKeepsTheSearchSmallForLargeMotion) {

@@ -105,6 +105,12 @@ struct Track {
   std::vector<cv::Point2d> history;   // positions, oldest first (at most max_history of them)
   int first_frame = 0;                // the Tracker's index of the frame history.front() was seen in
   cv::Mat window;                     // the w x w window (CV_8UC1) searched for in the next frame
+  // The key template (drift correction): the frame-to-frame match is corrected by matching the
+  // template of the frame the track was keyed in against the new frame, so that the sub-pixel
+  // error of each frame does not add up; the key is renewed when that match fails or disagrees.
+  cv::Mat key_window;                 // (w+2) x (w+2) pixels around the key pixel (the ring: its gradient)
+  cv::Point2d key_point;              // the track's position in the key frame (key pixel: its rounding)
+  int key_frame = 0;                  // the Tracker's index of the key frame
   int age = 0;                        // frames it has been tracked through (0 when just found)
   float score = 0;                    // correlation score of the last match (0 when just found)
   cv::Point2d position() const { return history.back(); }
@@ -158,6 +164,7 @@ class Tracker {
  private:
   const std::vector<Track>& advance(const cv::Mat& frame, std::span<const cv::Point2d> predicted);
   void top_up(const cv::Mat& frame);
+  void correct_drift(const cv::Mat& frame);
   void refresh_windows(const cv::Mat& frame);
 
   TrackerOptions options_;

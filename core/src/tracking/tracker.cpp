@@ -3,8 +3,13 @@
 #include <cmath>
 #include <string>
 
+#include "fallback/correlation.hpp"
+#include "parallel.hpp"
 #include "sightline/tracking.hpp"
 #include "sightline/types.hpp"
+#include "tracking/correlation_dispatch.hpp"
+#include "tracking/refine.hpp"
+#include "tracking/subpixel.hpp"
 
 namespace sightline {
 namespace {
@@ -12,6 +17,42 @@ namespace {
 using Clock = std::chrono::steady_clock;
 double ms_since(Clock::time_point start) {
   return std::chrono::duration<double, std::milli>(Clock::now() - start).count();
+}
+
+// The key template's match may move a track by at most this much from the frame-to-frame match
+// (pixels, either axis), and its zero-mean correlation after the refinement must reach kMinKeyZncc;
+// otherwise the track is re-keyed in the new frame (its appearance changed, or the match slipped).
+constexpr double kMaxKeyCorrection = 0.5;
+constexpr float kMinKeyZncc = 0.98f;
+// The biquadratic method searches for the key template within this radius of the frame-to-frame match.
+constexpr int kKeySearchRadius = 2;
+
+// The track's position in `frame` by its key template, refined from `position` (the frame-to-frame
+// match); false when the match fails the method's checks. Reads only the track and frame.
+bool key_match(const Track& t, const cv::Mat& frame, const TrackOptions& o, cv::Point2d& position) {
+  const int w = t.key_window.rows - 2, half = w / 2;
+  const cv::Point key_pixel(cvRound(t.key_point.x), cvRound(t.key_point.y));
+  const GrayView key{t.key_window.ptr<std::uint8_t>(), static_cast<std::ptrdiff_t>(t.key_window.step),
+                     t.key_window.cols, t.key_window.rows};
+  const GrayView view = detail::gray_view(frame);
+  if (o.subpixel == SubpixelMethod::Refined) {
+    cv::Point2d d = position - t.key_point;
+    const detail::Refinement r =
+        detail::refine_translation({key.data, key.stride, w}, view, key_pixel, d);
+    if (!r.ok || r.zncc < kMinKeyZncc) return false;
+    position = t.key_point + d;
+    return true;
+  }
+  const cv::Point search(cvRound(position.x), cvRound(position.y));
+  if (!detail::search_fits(search, half, kKeySearchRadius, frame.size())) return false;
+  const correlation_kernel::Params params{w, kKeySearchRadius};
+  const correlation_kernel::Query query{half + 1, half + 1, search.x, search.y};
+  float surface[(2 * kKeySearchRadius + 1) * (2 * kKeySearchRadius + 1)];
+  correlation_kernel::surfaces_reference(key, view, {&query, 1}, params, surface);
+  const detail::PeakResult peak = detail::find_peak(surface, kKeySearchRadius, o);
+  if (peak.status != TrackStatus::Tracked) return false;
+  position = t.key_point + cv::Point2d(search - key_pixel) + peak.offset;
+  return true;
 }
 
 }  // namespace
@@ -91,6 +132,7 @@ const std::vector<Track>& Tracker::advance(const cv::Mat& frame, std::span<const
     }
     tracks_ = std::move(alive);
   }
+  correct_drift(frame);
   timings_.track_ms = ms_since(start);
   if (static_cast<int>(tracks_.size()) < options_.target_count) top_up(frame);
   previous_ = frame.clone();
@@ -133,9 +175,38 @@ void Tracker::top_up(const cv::Mat& frame) {
   timings_.select_ms = ms_since(start);
 }
 
+// Each track tracked into this frame is matched again from its key template; a match that fails or
+// disagrees with the frame-to-frame one drops the key (refresh_windows re-keys the track here).
+void Tracker::correct_drift(const cv::Mat& frame) {
+  const TrackOptions& o = options_.tracking;
+  detail::parallel_strips(static_cast<int>(tracks_.size()), 8, [&](int begin, int end) {
+    for (int i = begin; i < end; ++i) {
+      Track& t = tracks_[i];
+      if (t.key_window.empty() || t.key_frame >= frame_index_ - 1) continue;
+      cv::Point2d p = t.position();
+      if (key_match(t, frame, o, p) && std::abs(p.x - t.position().x) <= kMaxKeyCorrection &&
+          std::abs(p.y - t.position().y) <= kMaxKeyCorrection) {
+        t.history.back() = p;
+      } else {
+        t.key_window = cv::Mat();  // a new Mat: copies of the track keep the old pixels
+      }
+    }
+  });
+}
+
 void Tracker::refresh_windows(const cv::Mat& frame) {
   const int w = options_.tracking.template_size, half = w / 2;
   for (Track& t : tracks_) {
+    if (t.key_window.empty()) {
+      cv::Mat storage;
+      const cv::Point c(cvRound(t.position().x), cvRound(t.position().y));
+      if (detail::template_fits(c, half, frame.size())) {
+        const detail::TemplatePatch patch = detail::template_patch(detail::gray_view(frame), c, w, storage);
+        t.key_window = cv::Mat(w + 2, w + 2, CV_8UC1, const_cast<std::uint8_t*>(patch.data), patch.stride).clone();
+        t.key_point = t.position();
+        t.key_frame = frame_index_;
+      }
+    }
     const cv::Point c(cvRound(t.position().x), cvRound(t.position().y));
     const cv::Rect r(c.x - half, c.y - half, w, w);
     if ((r & cv::Rect(0, 0, frame.cols, frame.rows)) == r) {
