@@ -9,7 +9,8 @@ target_link_libraries(sightline_bench PRIVATE sightline ${OpenCV_LIBS} benchmark
 
 # Correlation search (per backend and SIMD target, against cv::matchTemplate), selection, track().
 add_executable(sightline_bench_tracking tracking_bench.cpp)
-target_include_directories(sightline_bench_tracking PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
+# The project root too: the selection rows compare with the former algorithm, kept with the tests.
+target_include_directories(sightline_bench_tracking PRIVATE ${CMAKE_CURRENT_SOURCE_DIR} ${PROJECT_SOURCE_DIR})
 target_link_libraries(sightline_bench_tracking PRIVATE sightline ${OpenCV_LIBS} benchmark::benchmark)
 
 # Clustering, terrain ray casts, triangulation.

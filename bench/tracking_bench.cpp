@@ -1,18 +1,24 @@
 // Correlation search for a frame's features, per backend and SIMD target, against the best
-// cv::matchTemplate way in the same binary; feature selection on a 640x480 response.
+// cv::matchTemplate way in the same binary; feature selection per backend, SIMD target, size and
+// thread count, beside the former scalar selection and the Harris response it selects from.
+#include <bit>
+#include <algorithm>
 #include <cstring>
+#include <exception>
 #include <string>
 #include <vector>
 
 #include <benchmark/benchmark.h>
 #include <opencv2/core/ocl.hpp>
 #include <opencv2/imgproc.hpp>
+#include <opencv2/video/tracking.hpp>
 
 #include "bench_common.hpp"
 #include "sightline/backend.hpp"
 #include "sightline/features.hpp"
 #include "sightline/harris.hpp"
 #include "sightline/tracking.hpp"
+#include "tests/cpp/former_selection.hpp"
 
 namespace {
 
@@ -104,20 +110,137 @@ void BM_opencv_matchtemplate(benchmark::State& state, int s, int threads) {
   cv::setNumThreads(-1);
 }
 
-void BM_select_features(benchmark::State& state) {
-  const cv::Mat response = harris(bench::make_test_image(640, 480));
-  if (select_features(response).size() != 200) state.SkipWithError("fewer than 200 features");
-  for (auto _ : state) benchmark::DoNotOptimize(select_features(response));
+// ---- Feature selection on the Harris response of bench::make_test_image ------------------------
+//
+// Names: select_features/<variant>/<width>x<height>/threads:<n>, variants scalar, simd:<target>,
+// opencl:mat (the response uploaded each time), opencl:umat (the response already on the device,
+// only the candidates come back), former (the algorithm before issue 9, single-threaded); beside
+// harris/simd:<best target> on the same image and threads, the response's own cost.
+// Each checks its features once against the former algorithm (same features, order and bits).
+
+bool same_features(const std::vector<Feature>& a, const std::vector<Feature>& b) {
+  if (a.size() != b.size()) return false;
+  for (std::size_t i = 0; i < a.size(); ++i) {
+    if (a[i].x != b[i].x || a[i].y != b[i].y ||
+        std::bit_cast<std::uint32_t>(a[i].strength) != std::bit_cast<std::uint32_t>(b[i].strength))
+      return false;
+  }
+  return true;
 }
 
-void BM_track(benchmark::State& state, SubpixelMethod method) {
+enum class SelectionVariant { Backend, OpenCLUMat, Former };
+
+void BM_selection(benchmark::State& state, SelectionVariant variant, Backend backend, std::string target, int width,
+                  int height, int threads) {
+  try {
+    if (backend == Backend::Simd) set_simd_target(target);
+    set_num_threads(threads);
+    const cv::Mat& response = bench::test_case(width, height).reference;
+    FeatureOptions o;
+    o.backend = backend;
+    const std::vector<Feature> expected = test::former_select_features(response, o);
+    if (expected.size() != 200) state.SkipWithError("fewer than 200 features");
+    if (variant == SelectionVariant::Former) {
+      for (auto _ : state) benchmark::DoNotOptimize(test::former_select_features(response, o));
+    } else if (variant == SelectionVariant::OpenCLUMat) {
+      // The response made on the device, as a UMat pipeline would have it.
+      HarrisOptions h;
+      h.backend = Backend::OpenCL;
+      cv::UMat image, device_response;
+      bench::test_case(width, height).image.copyTo(image);
+      harris(image, device_response, h);
+      if (!same_features(expected, select_features(device_response, o))) state.SkipWithError("differs from the former selection");
+      for (auto _ : state) benchmark::DoNotOptimize(select_features(device_response, o));
+    } else {
+      if (!same_features(expected, select_features(response, o))) state.SkipWithError("differs from the former selection");
+      for (auto _ : state) benchmark::DoNotOptimize(select_features(response, o));
+    }
+  } catch (const std::exception& e) {
+    state.SkipWithError((std::string("exception: ") + e.what()).c_str());
+  }
+  set_simd_target("auto");
+  set_num_threads(0);
+}
+
+// The response the selection reads, on the same image and threads (best SIMD target).
+void BM_harris_beside(benchmark::State& state, int width, int height, int threads) {
+  set_num_threads(threads);
+  const bench::Case& c = bench::test_case(width, height);
+  HarrisOptions h;
+  h.backend = Backend::Simd;
+  cv::Mat dst;
+  harris(c.image, dst, h);
+  if (!bench::check_bit_exact(c, dst).empty()) state.SkipWithError("harris differs from the reference");
+  for (auto _ : state) {
+    harris(c.image, dst, h);
+    benchmark::DoNotOptimize(dst.data);
+  }
+  set_num_threads(0);
+}
+
+void register_selection() {
+  for (auto [w, h] : {std::pair{640, 480}, std::pair{1280, 720}}) {
+    for (int threads : {1, 2}) {
+      std::string tail = "/";
+      tail += std::to_string(w);
+      tail += 'x';
+      tail += std::to_string(h);
+      tail += "/threads:";
+      tail += std::to_string(threads);
+      const auto add = [](const std::string& name, auto... args) {
+        benchmark::RegisterBenchmark(name.c_str(), BM_selection, args...)->Unit(benchmark::kMicrosecond)->UseRealTime();
+      };
+      benchmark::RegisterBenchmark(("harris/simd:" + simd_target() + tail).c_str(), BM_harris_beside, w, h, threads)
+          ->Unit(benchmark::kMicrosecond)->UseRealTime();
+      if (threads == 1) add("select_features/former" + tail, SelectionVariant::Former, Backend::Scalar, std::string(), w, h, threads);
+      add("select_features/scalar" + tail, SelectionVariant::Backend, Backend::Scalar, std::string(), w, h, threads);
+      for (const std::string& t : simd_targets())
+        add("select_features/simd:" + t + tail, SelectionVariant::Backend, Backend::Simd, t, w, h, threads);
+      if (backend_available(Backend::OpenCL) && threads == 1) {
+        add("select_features/opencl:mat" + tail, SelectionVariant::Backend, Backend::OpenCL, std::string(), w, h, threads);
+        add("select_features/opencl:umat" + tail, SelectionVariant::OpenCLUMat, Backend::OpenCL, std::string(), w, h, threads);
+      }
+    }
+  }
+}
+
+// track() on the 200 features of the 2.4 px pair, by sub-pixel method and thread count (checked once
+// against the single-threaded result), beside OpenCV's pyramidal Lucas-Kanade from the same features
+// (11 x 11, 3 levels, 30 iterations, eps 0.001: what a new user would call) on as many threads.
+void BM_track(benchmark::State& state, SubpixelMethod method, int threads) {
   const Frames& f = frames(8);
   std::vector<cv::Point2d> points(f.templates.begin(), f.templates.end());
   TrackOptions o;
   o.subpixel = method;
   o.backend = Backend::Simd;
+  set_num_threads(1);
+  const std::vector<TrackResult> reference = track(f.prev, f.curr, points, {}, o);
+  set_num_threads(threads);
+  const std::vector<TrackResult> ours = track(f.prev, f.curr, points, {}, o);
+  for (std::size_t i = 0; i < ours.size(); ++i)
+    if (ours[i].status != reference[i].status || ours[i].point != reference[i].point)
+      state.SkipWithError("differs from the single-threaded result");
   for (auto _ : state) benchmark::DoNotOptimize(track(f.prev, f.curr, points, {}, o));
   state.SetItemsProcessed(state.iterations() * static_cast<long>(points.size()));
+  set_num_threads(0);
+}
+
+void BM_opencv_lucas_kanade(benchmark::State& state, int threads) {
+  cv::setNumThreads(threads);
+  const Frames& f = frames(8);
+  std::vector<cv::Point2f> points(f.templates.begin(), f.templates.end()), next;
+  std::vector<unsigned char> status;
+  std::vector<float> error;
+  const cv::TermCriteria criteria(cv::TermCriteria::COUNT | cv::TermCriteria::EPS, 30, 0.001);
+  cv::calcOpticalFlowPyrLK(f.prev, f.curr, points, next, status, error, cv::Size(11, 11), 3, criteria);
+  if (std::count(status.begin(), status.end(), 1) < static_cast<long>(points.size() * 9 / 10))
+    state.SkipWithError("OpenCV lost more than a tenth of the features");
+  for (auto _ : state) {
+    cv::calcOpticalFlowPyrLK(f.prev, f.curr, points, next, status, error, cv::Size(11, 11), 3, criteria);
+    benchmark::DoNotOptimize(next.data());
+  }
+  state.SetItemsProcessed(state.iterations() * static_cast<long>(points.size()));
+  cv::setNumThreads(-1);
 }
 
 }  // namespace
@@ -139,9 +262,16 @@ int main(int argc, char** argv) {
           ->Unit(benchmark::kMillisecond)->UseRealTime();
     }
   }
-  benchmark::RegisterBenchmark("select_features/640x480", BM_select_features)->Unit(benchmark::kMillisecond);
-  benchmark::RegisterBenchmark("track/200/biquadratic", BM_track, SubpixelMethod::Biquadratic)->Unit(benchmark::kMillisecond);
-  benchmark::RegisterBenchmark("track/200/refined", BM_track, SubpixelMethod::Refined)->Unit(benchmark::kMillisecond);
+  register_selection();
+  for (int threads : {1, 2}) {
+    const std::string tail = "/200/threads:" + std::to_string(threads);
+    benchmark::RegisterBenchmark(("track/biquadratic" + tail).c_str(), BM_track, SubpixelMethod::Biquadratic, threads)
+        ->Unit(benchmark::kMillisecond)->UseRealTime();
+    benchmark::RegisterBenchmark(("track/refined" + tail).c_str(), BM_track, SubpixelMethod::Refined, threads)
+        ->Unit(benchmark::kMillisecond)->UseRealTime();
+    benchmark::RegisterBenchmark(("opencv/calcOpticalFlowPyrLK" + tail).c_str(), BM_opencv_lucas_kanade, threads)
+        ->Unit(benchmark::kMillisecond)->UseRealTime();
+  }
   benchmark::RunSpecifiedBenchmarks();
   benchmark::Shutdown();
   return 0;

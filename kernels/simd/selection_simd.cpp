@@ -99,8 +99,9 @@ HWY_INLINE void InteriorRow(const float* above, const float* row, const float* b
                                floor_v);
     const auto m = keep(hn::And(hn::Gt(c, earlier), hn::Ge(c, later)));
     if (hn::AllFalse(d, m)) return;
-    // Candidates are few: their lanes one by one from the mask's bits. (Highway 1.0.3's Compress
-    // on AVX2 and SSE4 builds its lookup table on the stack at every call.)
+    // Their lanes one by one from the mask's bits: Highway 1.0.3's Compress on AVX2 and SSE4 builds
+    // its lookup table on the stack at every call, and AVX-512's compress-and-store of every tested
+    // vector measured slower on textured frames than this branch.
     std::uint8_t mask_bytes[8] = {};
     hn::StoreMaskBits(d, m, mask_bytes);
     std::uint64_t lanes_set = 0;

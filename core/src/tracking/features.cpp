@@ -10,10 +10,12 @@
 #include <limits>
 #include <mutex>
 #include <string>
+#include <type_traits>
 
 #include "fallback/selection.hpp"
 #include "kernels/simd/selection_simd.hpp"
 #include "parallel.hpp"
+#include "sightline/backend.hpp"
 #ifdef SIGHTLINE_HAVE_OPENCL
 #include "opencl/runtime.hpp"
 #include "opencl/selection_opencl.hpp"
@@ -73,10 +75,28 @@ Rect selection_area(const FeatureOptions& o, int cols, int rows) {
   throw Error(kWho + "response contains NaN or infinite values");
 }
 
-// The pass's outcome over the whole response: candidates (strength = the unweighted response) in
-// row-major order, as lists to be read one after the other.
+// Candidates (unweighted values) as arrays with a common stride in 4-byte elements: 1 for a
+// kernel's buffer, 3 for a vector of Feature.
+struct CandidateSpan {
+  const std::int32_t* x = nullptr;
+  const std::int32_t* y = nullptr;
+  const float* value = nullptr;
+  std::size_t count = 0;
+  std::size_t stride = 1;
+};
+
+static_assert(sizeof(Feature) == 3 * sizeof(std::int32_t) && std::is_standard_layout_v<Feature>);
+
+CandidateSpan span_of(const std::vector<Feature>& list) {
+  if (list.empty()) return {};
+  return {&list[0].x, &list[0].y, &list[0].strength, list.size(), 3};
+}
+
+// The pass's outcome over the whole response: candidates in row-major order, as spans to be read
+// one after the other (into the kernel's own buffer with one strip, else copies in `owned`).
 struct Pass {
-  std::vector<std::vector<Feature>> lists;
+  std::vector<CandidateSpan> spans;
+  std::vector<std::vector<Feature>> owned;
   double peak = 0;
   bool finite = true;
 };
@@ -103,36 +123,49 @@ constexpr int kMinStripRows = 32;
 
 Pass cpu_pass(Backend backend, const cv::Mat& response, Rect area, const kernel::Thresholds& thresholds) {
   const kernel::FloatView view = view_of(response);
-  Pass pass;
-  std::mutex mutex;
-  std::vector<std::pair<int, kernel::StripResult>> results;
-  std::vector<std::pair<int, std::vector<Feature>>> lists;
-  const auto strip = [&](int begin, int end) {
+  const auto run = [&](int begin, int end, const kernel::CandidateBuffer& buffer) {
+    return backend == Backend::Scalar ? kernel::candidates_reference(view, area, begin, end, thresholds, buffer)
+                                      : kernel::simd::candidates(view, area, begin, end, thresholds, buffer);
+  };
+  const auto capacity = [&](int begin, int end) {
     const int area_rows = std::max(0, std::min(end, area.y + area.height) - std::max(begin, area.y));
-    StripBuffers b(kernel::max_candidates(area.width, area_rows) + kernel::kBufferSlack);
-    const kernel::StripResult r =
-        backend == Backend::Scalar ? kernel::candidates_reference(view, area, begin, end, thresholds, b.buffer)
-                                   : kernel::simd::candidates(view, area, begin, end, thresholds, b.buffer);
+    return kernel::max_candidates(area.width, area_rows) + kernel::kBufferSlack;
+  };
+  Pass pass;
+  // The scalar reference is the plain specification: one strip on the calling thread, as is any
+  // pass on one thread; its candidates stay in the calling thread's scratch.
+  if (backend == Backend::Scalar || num_threads() == 1) {
+    const StripBuffers b(capacity(0, response.rows));
+    const kernel::StripResult r = run(0, response.rows, b.buffer);
+    pass.spans.push_back({b.buffer.x, b.buffer.y, b.buffer.value, r.count, 1});
+    pass.peak = r.peak;
+    pass.finite = r.finite;
+    return pass;
+  }
+  struct Strip {
+    int begin;
+    kernel::StripResult result;
+    std::vector<Feature> list;
+  };
+  std::mutex mutex;
+  std::vector<Strip> strips;
+  detail::parallel_strips(response.rows, kMinStripRows, [&](int begin, int end) {
+    const StripBuffers b(capacity(begin, end));
+    const kernel::StripResult r = run(begin, end, b.buffer);
     std::vector<Feature> list(r.count);
     for (std::size_t i = 0; i < r.count; ++i) list[i] = {b.buffer.x[i], b.buffer.y[i], b.buffer.value[i]};
     const std::lock_guard lock(mutex);
-    results.emplace_back(begin, r);
-    lists.emplace_back(begin, std::move(list));
-  };
-  // The scalar reference is the plain specification: one strip on the calling thread.
-  if (backend == Backend::Scalar) {
-    strip(0, response.rows);
-  } else {
-    detail::parallel_strips(response.rows, kMinStripRows, strip);
-  }
-  std::sort(lists.begin(), lists.end(), [](const auto& a, const auto& b) { return a.first < b.first; });
+    strips.push_back({begin, r, std::move(list)});
+  });
+  std::sort(strips.begin(), strips.end(), [](const Strip& a, const Strip& b) { return a.begin < b.begin; });
   float peak = 0;
-  for (const auto& [begin, r] : results) {
-    pass.finite = pass.finite && r.finite;
-    peak = std::max(peak, r.peak);
+  for (Strip& strip : strips) {
+    pass.finite = pass.finite && strip.result.finite;
+    peak = std::max(peak, strip.result.peak);
+    pass.owned.push_back(std::move(strip.list));
   }
   pass.peak = peak;
-  for (auto& [begin, list] : lists) pass.lists.push_back(std::move(list));
+  for (const std::vector<Feature>& list : pass.owned) pass.spans.push_back(span_of(list));
   return pass;
 }
 
@@ -201,33 +234,40 @@ std::vector<Feature> finish(const Pass& pass, const FeatureOptions& o, int cols,
   // The threshold applies to the weighted strength; the relative one to the frame's unweighted peak.
   const double threshold = std::max({o.min_strength, o.min_relative_strength * pass.peak, 0.0});
 
-  std::vector<Feature> kept;
-  std::size_t total = 0;
-  for (const std::vector<Feature>& list : pass.lists) total += list.size();
-  kept.reserve(total);
-  for (const std::vector<Feature>& list : pass.lists) {
-    for (const Feature& c : list) {
-      const float v = c.strength;
+  // Reused per calling thread: a textured frame has some ten thousand candidates, and fresh
+  // vectors of that size cost page faults on every call.
+  // (References taken once: every access of a thread_local in a shared library is a call.)
+  thread_local std::vector<Feature> kept_storage;
+  thread_local std::vector<std::uint64_t> keys_storage;
+  std::vector<Feature>& kept = kept_storage;
+  std::vector<std::uint64_t>& keys = keys_storage;
+  kept.clear();
+  for (const CandidateSpan& span : pass.spans) {
+    for (std::size_t i = 0, k = 0; i < span.count; ++i, k += span.stride) {
+      const float v = span.value[k];
       if (v < threshold) continue;
-      const double weighted = weighted_by_epipole ? v * weight(c.x, c.y) : v * 1.0;
+      const int x = span.x[k], y = span.y[k];
+      const double weighted = weighted_by_epipole ? v * weight(x, y) : v * 1.0;
       if (weighted < threshold || !(weighted > 0)) continue;
-      kept.push_back({c.x, c.y, static_cast<float>(weighted)});
+      kept.push_back({x, y, static_cast<float>(weighted)});
     }
   }
   if (kept.size() > std::numeric_limits<std::uint32_t>::max()) {
     throw Error(kWho + "more than 2^32 candidates (" + std::to_string(kept.size()) + ")");
   }
-  std::vector<std::uint64_t> keys(kept.size());
+  keys.resize(kept.size());
   for (std::size_t i = 0; i < kept.size(); ++i) keys[i] = pick_key(kept[i].strength, i);
 
   Suppression picks(cols, rows, o.min_distance, o.max_features);
   const std::size_t wanted = static_cast<std::size_t>(o.max_features);
-  std::size_t chunk = 2 * wanted + 64;  // picks skip some candidates; more chunks follow if needed
+  // The suppression skips some candidates (a quarter or so of the strongest, on natural frames); more
+  // chunks, each twice the last, follow when the picks are not complete.
+  std::size_t chunk = wanted + wanted / 2 + 32;
   std::size_t sorted = 0;
   for (std::size_t i = 0; i < keys.size() && picks.size() < wanted; ++i) {
     if (i == sorted) {
       const auto first = keys.begin() + static_cast<std::ptrdiff_t>(sorted);
-      if (keys.size() - sorted <= 2 * chunk) {
+      if (keys.size() - sorted <= chunk + chunk / 2) {
         std::sort(first, keys.end());
         sorted = keys.size();
       } else {
@@ -255,9 +295,10 @@ std::vector<Feature> select_cpu(Backend backend, const cv::Mat& response, const 
 std::vector<Feature> select_opencl(const cv::UMat& response, const FeatureOptions& o) {
   const Rect area = selection_area(o, response.cols, response.rows);
   Pass pass;
-  pass.lists.emplace_back();
+  pass.owned.emplace_back();
   const kernel::StripResult r =
-      opencl::selection_candidates(response, area, kernel::candidate_floor(o.min_strength), pass.lists.back());
+      opencl::selection_candidates(response, area, kernel::candidate_floor(o.min_strength), pass.owned.back());
+  pass.spans.push_back(span_of(pass.owned.back()));
   if (!r.finite) throw_non_finite(response.getMat(cv::ACCESS_READ));
   if (area.empty()) return {};
   pass.peak = r.peak;
