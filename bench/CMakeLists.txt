@@ -11,7 +11,7 @@ target_link_libraries(sightline_bench PRIVATE sightline ${OpenCV_LIBS} benchmark
 add_executable(sightline_bench_tracking tracking_bench.cpp)
 # The project root too: the selection rows compare with the former algorithm, kept with the tests.
 target_include_directories(sightline_bench_tracking PRIVATE ${CMAKE_CURRENT_SOURCE_DIR} ${PROJECT_SOURCE_DIR})
-target_link_libraries(sightline_bench_tracking PRIVATE sightline ${OpenCV_LIBS} benchmark::benchmark)
+target_link_libraries(sightline_bench_tracking PRIVATE sightline ${OpenCV_LIBS} opencv_video benchmark::benchmark)
 
 # Clustering, terrain ray casts, triangulation.
 add_executable(sightline_bench_mapping mapping_bench.cpp)
