@@ -2,6 +2,7 @@
 // cv::matchTemplate way in the same binary; feature selection per backend, SIMD target, size and
 // thread count, beside the former scalar selection and the Harris response it selects from.
 #include <bit>
+#include <algorithm>
 #include <cstring>
 #include <exception>
 #include <string>
@@ -10,6 +11,7 @@
 #include <benchmark/benchmark.h>
 #include <opencv2/core/ocl.hpp>
 #include <opencv2/imgproc.hpp>
+#include <opencv2/video/tracking.hpp>
 
 #include "bench_common.hpp"
 #include "sightline/backend.hpp"
@@ -202,14 +204,43 @@ void register_selection() {
   }
 }
 
-void BM_track(benchmark::State& state, SubpixelMethod method) {
+// track() on the 200 features of the 2.4 px pair, by sub-pixel method and thread count (checked once
+// against the single-threaded result), beside OpenCV's pyramidal Lucas-Kanade from the same features
+// (11 x 11, 3 levels, 30 iterations, eps 0.001: what a new user would call) on as many threads.
+void BM_track(benchmark::State& state, SubpixelMethod method, int threads) {
   const Frames& f = frames(8);
   std::vector<cv::Point2d> points(f.templates.begin(), f.templates.end());
   TrackOptions o;
   o.subpixel = method;
   o.backend = Backend::Simd;
+  set_num_threads(1);
+  const std::vector<TrackResult> reference = track(f.prev, f.curr, points, {}, o);
+  set_num_threads(threads);
+  const std::vector<TrackResult> ours = track(f.prev, f.curr, points, {}, o);
+  for (std::size_t i = 0; i < ours.size(); ++i)
+    if (ours[i].status != reference[i].status || ours[i].point != reference[i].point)
+      state.SkipWithError("differs from the single-threaded result");
   for (auto _ : state) benchmark::DoNotOptimize(track(f.prev, f.curr, points, {}, o));
   state.SetItemsProcessed(state.iterations() * static_cast<long>(points.size()));
+  set_num_threads(0);
+}
+
+void BM_opencv_lucas_kanade(benchmark::State& state, int threads) {
+  cv::setNumThreads(threads);
+  const Frames& f = frames(8);
+  std::vector<cv::Point2f> points(f.templates.begin(), f.templates.end()), next;
+  std::vector<unsigned char> status;
+  std::vector<float> error;
+  const cv::TermCriteria criteria(cv::TermCriteria::COUNT | cv::TermCriteria::EPS, 30, 0.001);
+  cv::calcOpticalFlowPyrLK(f.prev, f.curr, points, next, status, error, cv::Size(11, 11), 3, criteria);
+  if (std::count(status.begin(), status.end(), 1) < static_cast<long>(points.size() * 9 / 10))
+    state.SkipWithError("OpenCV lost more than a tenth of the features");
+  for (auto _ : state) {
+    cv::calcOpticalFlowPyrLK(f.prev, f.curr, points, next, status, error, cv::Size(11, 11), 3, criteria);
+    benchmark::DoNotOptimize(next.data());
+  }
+  state.SetItemsProcessed(state.iterations() * static_cast<long>(points.size()));
+  cv::setNumThreads(-1);
 }
 
 }  // namespace
@@ -232,8 +263,15 @@ int main(int argc, char** argv) {
     }
   }
   register_selection();
-  benchmark::RegisterBenchmark("track/200/biquadratic", BM_track, SubpixelMethod::Biquadratic)->Unit(benchmark::kMillisecond);
-  benchmark::RegisterBenchmark("track/200/refined", BM_track, SubpixelMethod::Refined)->Unit(benchmark::kMillisecond);
+  for (int threads : {1, 2}) {
+    const std::string tail = "/200/threads:" + std::to_string(threads);
+    benchmark::RegisterBenchmark(("track/biquadratic" + tail).c_str(), BM_track, SubpixelMethod::Biquadratic, threads)
+        ->Unit(benchmark::kMillisecond)->UseRealTime();
+    benchmark::RegisterBenchmark(("track/refined" + tail).c_str(), BM_track, SubpixelMethod::Refined, threads)
+        ->Unit(benchmark::kMillisecond)->UseRealTime();
+    benchmark::RegisterBenchmark(("opencv/calcOpticalFlowPyrLK" + tail).c_str(), BM_opencv_lucas_kanade, threads)
+        ->Unit(benchmark::kMillisecond)->UseRealTime();
+  }
   benchmark::RunSpecifiedBenchmarks();
   benchmark::Shutdown();
   return 0;
