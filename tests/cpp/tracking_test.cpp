@@ -11,6 +11,7 @@
 #include <opencv2/imgproc.hpp>
 
 #include "photo_images.hpp"
+#include "sightline/backend.hpp"
 #include "sightline/features.hpp"
 #include "sightline/harris.hpp"
 #include "sightline/tracking.hpp"
@@ -89,6 +90,27 @@ TEST(SubpixelAccuracy, PapersBiquadraticIsSelectableAndSubPixel) {
   // Pixel locking: sub-pixel, but clearly worse than the refinement.
   EXPECT_LT(s.median, 0.2);
   EXPECT_GE(s.tracked_fraction, 0.85);
+}
+
+// The refinement runs features on the library's threads: the same bits at every thread count.
+TEST(SubpixelAccuracy, RefinedTracksAreTheSameBitsOnOneAndTwoThreads) {
+  const cv::Mat base = test::photo_like(320, 240, test::test_seed());
+  cv::Mat prev;
+  base.convertTo(prev, CV_8UC1);
+  const cv::Mat curr = test::shifted_8bit(base, 1.37, -2.71);
+  std::vector<cv::Point2d> points;
+  for (const Feature& p : select_features(harris(prev))) points.emplace_back(p.x + 0.25, p.y - 0.125);
+  ASSERT_GT(points.size(), 30u);
+  set_num_threads(1);
+  const auto one = track(prev, curr, points);
+  set_num_threads(2);
+  const auto two = track(prev, curr, points);
+  set_num_threads(0);
+  ASSERT_EQ(one.size(), two.size());
+  for (std::size_t i = 0; i < one.size(); ++i) {
+    EXPECT_EQ(one[i].status, two[i].status) << i;
+    EXPECT_EQ(std::memcmp(&one[i].point, &two[i].point, sizeof(cv::Point2d)), 0) << i;
+  }
 }
 
 TEST(QuadricFit, RecoversAnExactQuadricAndItsPeak) {

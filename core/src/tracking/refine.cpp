@@ -11,14 +11,14 @@ namespace {
 
 constexpr int kMaxSize = correlation_kernel::kMaxTemplateSize;
 constexpr int kTaps = 6;                       // Lanczos-3: taps at -2..3 around the pixel below
-constexpr int kMaxRows = kMaxSize + kTaps - 1;  // frame rows (and columns) one window's filter reads
 constexpr int kMaxIterations = 10;
 constexpr double kStopStep = 1e-3;
 constexpr double kMinTextureRatio = 1e-2;
 constexpr double kPi = 3.14159265358979323846;
 
 // The six Lanczos-3 weights L(f - k), k = -2..3, for a fraction f in [0, 1), normalised to sum 1.
-// sin(pi (f - k)) = (-1)^k sin(pi f) and sin(pi (f - k) / 3) by the angle-sum rule: three sines a call.
+// sin(pi (f - k)) = (-1)^k sin(pi f) and sin(pi (f - k) / 3) by the angle-sum rule, all from the sine and
+// cosine of pi f / 3.
 void lanczos3_weights(double f, float out[kTaps]) {
   if (f == 0) {
     for (int k = 0; k < kTaps; ++k) out[k] = k == 2 ? 1.0f : 0.0f;
@@ -27,7 +27,8 @@ void lanczos3_weights(double f, float out[kTaps]) {
   static constexpr double kCos[kTaps] = {-0.5, 0.5, 1.0, 0.5, -0.5, -1.0};  // cos(pi k / 3)
   static constexpr double kHalfRoot3 = 0.86602540378443864676;
   static constexpr double kSin[kTaps] = {-kHalfRoot3, -kHalfRoot3, 0.0, kHalfRoot3, kHalfRoot3, 0.0};
-  const double s = std::sin(kPi * f), s3 = std::sin(kPi * f / 3), c3 = std::cos(kPi * f / 3);
+  const double s3 = std::sin(kPi * f / 3), c3 = std::cos(kPi * f / 3);
+  const double s = s3 * (3 - 4 * s3 * s3);  // sin(pi f) = sin(3 a), a = pi f / 3
   double w[kTaps], sum = 0;
   for (int i = 0; i < kTaps; ++i) {
     const int k = i - 2;
@@ -40,44 +41,41 @@ void lanczos3_weights(double f, float out[kTaps]) {
   for (int i = 0; i < kTaps; ++i) out[i] = static_cast<float>(w[i] / sum);
 }
 
-// Row r of the frame rows the filter reads for a window whose first tap column is x0: a pointer to
-// kTaps - 1 + w pixels, into the frame when they lie inside it, else into `spare` with edges repeated.
-const std::uint8_t* frame_row(const GrayView& frame, int y, int x0, int count, std::uint8_t* spare) {
-  const std::uint8_t* row = frame.row(std::clamp(y, 0, frame.height - 1));
-  if (x0 >= 0 && x0 + count <= frame.width) return row + x0;
-  for (int c = 0; c < count; ++c) spare[c] = row[std::clamp(x0 + c, 0, frame.width - 1)];
-  return spare;
-}
-
-}  // namespace
-
-TemplatePatch template_patch(const GrayView& image, cv::Point centre, int w, cv::Mat& storage) {
-  const int half = w / 2, side = w + 2;
-  const int x0 = centre.x - half - 1, y0 = centre.y - half - 1;
-  if (x0 >= 0 && y0 >= 0 && x0 + side <= image.width && y0 + side <= image.height)
-    return {image.row(y0) + x0, image.stride, w};
-  storage.create(side, side, CV_8UC1);
-  for (int r = 0; r < side; ++r) {
-    const std::uint8_t* row = image.row(std::clamp(y0 + r, 0, image.height - 1));
-    std::uint8_t* out = storage.ptr<std::uint8_t>(r);
-    for (int c = 0; c < side; ++c) out[c] = row[std::clamp(x0 + c, 0, image.width - 1)];
+// The frame's pixels the filter reads for one window, as float rows of stride kLanes + kTaps - 1:
+// rows y0.., columns x0.., count of each, edges repeated; columns beyond count stay as they were.
+template <int kLanes>
+void load_frame(const GrayView& frame, int x0, int y0, int count, float* out) {
+  constexpr int stride = kLanes + kTaps - 1;
+  const bool inside_x = x0 >= 0 && x0 + count <= frame.width;
+  for (int r = 0; r < count; ++r) {
+    const std::uint8_t* row = frame.row(std::clamp(y0 + r, 0, frame.height - 1));
+    float* o = out + r * stride;
+    if (inside_x) {
+      const std::uint8_t* p = row + x0;
+      for (int c = 0; c < count; ++c) o[c] = static_cast<float>(p[c]);
+    } else {
+      for (int c = 0; c < count; ++c) o[c] = static_cast<float>(row[std::clamp(x0 + c, 0, frame.width - 1)]);
+    }
   }
-  return {storage.ptr<std::uint8_t>(), static_cast<std::ptrdiff_t>(storage.step), w};
 }
 
-Refinement refine_translation(const TemplatePatch& patch, const GrayView& frame, cv::Point centre,
-                              cv::Point2d& displacement) noexcept {
+// refine_translation with the window's columns as kLanes lanes (w <= kLanes; the columns beyond w
+// are computed and never summed), so that every inner loop has a fixed trip count and vectorises.
+// Each column is its own lane: the result does not depend on how the compiler vectorises.
+template <int kLanes>
+Refinement refine_lanes(const TemplatePatch& patch, const GrayView& frame, cv::Point centre,
+                        cv::Point2d& displacement) noexcept {
   const int w = patch.size, half = w / 2, n = w * w;
+  constexpr int kStride = kLanes + kTaps - 1;
   Refinement result;
-  // The template and its gradient, row-major w x w.
-  alignas(64) std::array<float, kMaxSize * kMaxSize> t, gx, gy;
+  alignas(64) float t[kLanes * kLanes] = {}, gx[kLanes * kLanes] = {}, gy[kLanes * kLanes] = {};
   double sgx = 0, sgy = 0, hxx = 0, hxy = 0, hyy = 0, stt = 0, st = 0;
   for (int v = 0; v < w; ++v) {
     const std::uint8_t* up = patch.data + v * patch.stride + 1;
     const std::uint8_t* row = up + patch.stride;
     const std::uint8_t* down = row + patch.stride;
     for (int u = 0; u < w; ++u) {
-      const int i = v * w + u;
+      const int i = v * kLanes + u;
       t[i] = row[u];
       gx[i] = 0.5f * static_cast<float>(row[u + 1] - row[u - 1]);
       gy[i] = 0.5f * static_cast<float>(down[u] - up[u]);
@@ -96,10 +94,10 @@ Refinement refine_translation(const TemplatePatch& patch, const GrayView& frame,
   const double det = hxx * hyy - hxy * hxy, trace = hxx + hyy;
   if (!(det > 0) || det < kMinTextureRatio * trace * trace) return result;
 
-  alignas(64) std::array<float, kMaxRows * kMaxSize> rows;  // the frame filtered along rows
-  alignas(64) std::array<float, kMaxSize * kMaxSize> win;   // the interpolated window
-  alignas(64) std::array<float, kMaxSize> col_e, col_xe, col_ye;
-  std::uint8_t spare[kMaxRows];
+  alignas(64) float img[(kLanes + kTaps - 1) * kStride] = {};  // the frame's pixels the filter reads
+  alignas(64) float rows[(kLanes + kTaps - 1) * kLanes];       // filtered along rows
+  alignas(64) float win[kLanes * kLanes];                      // the interpolated window
+  alignas(64) float col_e[kLanes], col_xe[kLanes], col_ye[kLanes];
   const int count = w + kTaps - 1;
   cv::Point2d d = displacement;
   bool done = false;
@@ -112,33 +110,33 @@ Refinement refine_translation(const TemplatePatch& patch, const GrayView& frame,
     float wx[kTaps], wy[kTaps];
     lanczos3_weights(ox - fx_floor, wx);
     lanczos3_weights(oy - fy_floor, wy);
-    const int x0 = bx - half - 2, y0 = by - half - 2;
+    load_frame<kLanes>(frame, bx - half - 2, by - half - 2, count, img);
     for (int r = 0; r < count; ++r) {
-      const std::uint8_t* p = frame_row(frame, y0 + r, x0, count, spare);
-      float* out = rows.data() + r * w;
-      for (int u = 0; u < w; ++u) {
-        float acc = wx[0] * static_cast<float>(p[u]);
-        acc = acc + wx[1] * static_cast<float>(p[u + 1]);
-        acc = acc + wx[2] * static_cast<float>(p[u + 2]);
-        acc = acc + wx[3] * static_cast<float>(p[u + 3]);
-        acc = acc + wx[4] * static_cast<float>(p[u + 4]);
-        out[u] = acc + wx[5] * static_cast<float>(p[u + 5]);
+      const float* p = img + r * kStride;
+      float* out = rows + r * kLanes;
+      for (int u = 0; u < kLanes; ++u) {
+        float acc = wx[0] * p[u];
+        acc = acc + wx[1] * p[u + 1];
+        acc = acc + wx[2] * p[u + 2];
+        acc = acc + wx[3] * p[u + 3];
+        acc = acc + wx[4] * p[u + 4];
+        out[u] = acc + wx[5] * p[u + 5];
       }
     }
-    for (int u = 0; u < w; ++u) col_e[u] = col_xe[u] = col_ye[u] = 0.0f;
+    for (int u = 0; u < kLanes; ++u) col_e[u] = col_xe[u] = col_ye[u] = 0.0f;
     for (int v = 0; v < w; ++v) {
-      const float* r0 = rows.data() + v * w;
-      float* out = win.data() + v * w;
-      const float* tv = t.data() + v * w;
-      const float* gxv = gx.data() + v * w;
-      const float* gyv = gy.data() + v * w;
-      for (int u = 0; u < w; ++u) {
+      const float* r0 = rows + v * kLanes;
+      float* out = win + v * kLanes;
+      const float* tv = t + v * kLanes;
+      const float* gxv = gx + v * kLanes;
+      const float* gyv = gy + v * kLanes;
+      for (int u = 0; u < kLanes; ++u) {
         float acc = wy[0] * r0[u];
-        acc = acc + wy[1] * r0[u + w];
-        acc = acc + wy[2] * r0[u + 2 * w];
-        acc = acc + wy[3] * r0[u + 3 * w];
-        acc = acc + wy[4] * r0[u + 4 * w];
-        acc = acc + wy[5] * r0[u + 5 * w];
+        acc = acc + wy[1] * r0[u + kLanes];
+        acc = acc + wy[2] * r0[u + 2 * kLanes];
+        acc = acc + wy[3] * r0[u + 3 * kLanes];
+        acc = acc + wy[4] * r0[u + 4 * kLanes];
+        acc = acc + wy[5] * r0[u + 5 * kLanes];
         out[u] = acc;
         const float e = acc - tv[u];
         col_e[u] = col_e[u] + e;
@@ -161,12 +159,12 @@ Refinement refine_translation(const TemplatePatch& patch, const GrayView& frame,
   }
   if (!std::isfinite(d.x) || !std::isfinite(d.y)) return result;
   // The score of the last interpolated window (within the stopping step of the result).
-  alignas(64) std::array<float, kMaxSize> col_tw, col_ww, col_w, col_ee;
-  for (int u = 0; u < w; ++u) col_tw[u] = col_ww[u] = col_w[u] = col_ee[u] = col_e[u] = 0.0f;
+  alignas(64) float col_tw[kLanes], col_ww[kLanes], col_w[kLanes], col_ee[kLanes];
+  for (int u = 0; u < kLanes; ++u) col_tw[u] = col_ww[u] = col_w[u] = col_ee[u] = col_e[u] = 0.0f;
   for (int v = 0; v < w; ++v)
-    for (int u = 0; u < w; ++u) {
-      const float x = win[v * w + u], e = x - t[v * w + u];
-      col_tw[u] = col_tw[u] + t[v * w + u] * x;
+    for (int u = 0; u < kLanes; ++u) {
+      const float x = win[v * kLanes + u], e = x - t[v * kLanes + u];
+      col_tw[u] = col_tw[u] + t[v * kLanes + u] * x;
       col_ww[u] = col_ww[u] + x * x;
       col_w[u] = col_w[u] + x;
       col_e[u] = col_e[u] + e;
@@ -188,6 +186,29 @@ Refinement refine_translation(const TemplatePatch& patch, const GrayView& frame,
   result.ok = true;
   displacement = d;
   return result;
+}
+
+}  // namespace
+
+TemplatePatch template_patch(const GrayView& image, cv::Point centre, int w, cv::Mat& storage) {
+  const int half = w / 2, side = w + 2;
+  const int x0 = centre.x - half - 1, y0 = centre.y - half - 1;
+  if (x0 >= 0 && y0 >= 0 && x0 + side <= image.width && y0 + side <= image.height)
+    return {image.row(y0) + x0, image.stride, w};
+  storage.create(side, side, CV_8UC1);
+  for (int r = 0; r < side; ++r) {
+    const std::uint8_t* row = image.row(std::clamp(y0 + r, 0, image.height - 1));
+    std::uint8_t* out = storage.ptr<std::uint8_t>(r);
+    for (int c = 0; c < side; ++c) out[c] = row[std::clamp(x0 + c, 0, image.width - 1)];
+  }
+  return {storage.ptr<std::uint8_t>(), static_cast<std::ptrdiff_t>(storage.step), w};
+}
+
+Refinement refine_translation(const TemplatePatch& patch, const GrayView& frame, cv::Point centre,
+                              cv::Point2d& displacement) noexcept {
+  static_assert(kMaxSize <= 32);
+  return patch.size <= 16 ? refine_lanes<16>(patch, frame, centre, displacement)
+                          : refine_lanes<32>(patch, frame, centre, displacement);
 }
 
 }  // namespace sightline::detail

@@ -6,6 +6,7 @@
 #include <vector>
 
 #include "fallback/correlation.hpp"
+#include "parallel.hpp"
 #include "sightline/tracking.hpp"
 #include "sightline/types.hpp"
 #include "tracking/correlation_dispatch.hpp"
@@ -38,15 +39,18 @@ struct Match {
 // peak where the quadric is no maximum, jumps or fits badly (those checks judge the quadric as a
 // sub-pixel estimator, which the refinement replaces; such a match is kept only when the refined
 // windows correlate, zero-mean, at least kMinRescuedZncc: under a translation they do up to the 8-bit
-// rounding, 0.99-1 on photographs, while at occlusions and other motion the surface's odd shape was
-// the paper's evidence of a wrong match). Then the ambiguity test like with like (below). A
-// refinement that cannot run (too little texture, the window leaves the frame) keeps the paper's
-// result and statuses. One that ends more than a pixel from the integer peak is a SubpixelJump, or
-// with keep_quadric (the backward pass only asks where the match returns to) keeps the paper's result.
+// rounding and the aliasing of sharp edges, 0.95-1 on photographs, while at occlusions and other
+// motion the surface's odd shape was the paper's evidence of a wrong match). Then the ambiguity test
+// like with like (below). A refinement that cannot run (too little texture, the window leaves the
+// frame) keeps the paper's result and statuses; one that ends more than a pixel from the integer peak
+// is a SubpixelJump.
 constexpr float kMinRescuedZncc = 0.95f;
 
+// The peak search, fit and refinement of this many features make one task for a thread.
+constexpr int kFeaturesPerStrip = 16;
+
 void refine_match(Match& m, const correlation_kernel::Query& q, const cv::Mat& from, const cv::Mat& to, int half,
-                  int search_radius, const TrackOptions& o, bool keep_quadric) {
+                  int search_radius, const TrackOptions& o) {
   const TrackStatus paper = m.status;
   const bool quadric_failed =
       paper == TrackStatus::NotAMaximum || paper == TrackStatus::SubpixelJump || paper == TrackStatus::BadFit;
@@ -60,7 +64,7 @@ void refine_match(Match& m, const correlation_kernel::Query& q, const cv::Mat& f
   const Refinement r = refine_translation(patch, gray_view(to), centre, d);
   if (!r.ok) return;
   if (std::abs(d.x - integer.x) > 1 || std::abs(d.y - integer.y) > 1) {
-    if (!keep_quadric) m.status = TrackStatus::SubpixelJump;
+    m.status = TrackStatus::SubpixelJump;
     return;
   }
   if (quadric_failed && r.zncc < kMinRescuedZncc) return;
@@ -79,13 +83,23 @@ void refine_match(Match& m, const correlation_kernel::Query& q, const cv::Mat& f
     m.status = TrackStatus::Ambiguous;
 }
 
+// backward: the forward-backward check's way back, which only asks where the match returns to,
+// well within its max_forward_backward of a pixel: with the Refined method the quadric's peak, or the
+// integer peak where the quadric fails (as the forward refinement starts from), without refining.
 Match match_from_surface(const float* surface, const correlation_kernel::Query& q, const cv::Mat& from,
                          const cv::Mat& to, int half, int search_radius, const TrackOptions& o,
-                         bool keep_quadric = false) {
+                         bool backward = false) {
   Match m{detail::find_peak(surface, search_radius, o), TrackStatus::Tracked, {}, surface};
   m.status = m.peak.status;
   m.displacement = {q.search_x - q.template_x + m.peak.offset.x, q.search_y - q.template_y + m.peak.offset.y};
-  if (o.subpixel == SubpixelMethod::Refined) refine_match(m, q, from, to, half, search_radius, o, keep_quadric);
+  if (o.subpixel != SubpixelMethod::Refined) return m;
+  if (!backward) {
+    refine_match(m, q, from, to, half, search_radius, o);
+  } else if (m.status == TrackStatus::NotAMaximum || m.status == TrackStatus::SubpixelJump ||
+             m.status == TrackStatus::BadFit) {
+    m.displacement = {q.search_x - q.template_x + m.peak.peak.x, q.search_y - q.template_y + m.peak.peak.y};
+    m.status = TrackStatus::Tracked;
+  }
   return m;
 }
 
@@ -130,18 +144,20 @@ void check_forward_backward(Backend backend, const cv::Mat& prev, const cv::Mat&
   detail::run_surfaces(backend, curr, prev, queries, params, surfaces);
   TrackOptions back = o;
   back.max_ambiguity = 0;  // the way back only has to return to the start; see tracking.hpp
-  for (std::size_t k = 0; k < queries.size(); ++k) {
-    TrackResult& r = results[owner[k]];
-    const cv::Point2d start = points[owner[k]];
-    const Match m = match_from_surface(surfaces.ptr<float>(static_cast<int>(k)), queries[k], curr, prev, half,
-                                       params.search_radius, back, /*keep_quadric=*/true);
-    const cv::Point2d returned = r.point + m.displacement;
-    if (m.status != TrackStatus::Tracked ||
-        std::hypot(returned.x - start.x, returned.y - start.y) > o.max_forward_backward) {
-      r.status = TrackStatus::Inconsistent;
-      r.point = start;
+  detail::parallel_strips(static_cast<int>(queries.size()), kFeaturesPerStrip, [&](int begin, int end) {
+    for (int k = begin; k < end; ++k) {
+      TrackResult& r = results[owner[k]];
+      const cv::Point2d start = points[owner[k]];
+      const Match m = match_from_surface(surfaces.ptr<float>(k), queries[k], curr, prev, half, params.search_radius, back,
+                                         /*backward=*/true);
+      const cv::Point2d returned = r.point + m.displacement;
+      if (m.status != TrackStatus::Tracked ||
+          std::hypot(returned.x - start.x, returned.y - start.y) > o.max_forward_backward) {
+        r.status = TrackStatus::Inconsistent;
+        r.point = start;
+      }
     }
-  }
+  });
 }
 
 }  // namespace
@@ -195,15 +211,17 @@ std::vector<TrackResult> track(const cv::Mat& prev, const cv::Mat& curr, std::sp
   try {
     cv::Mat surfaces;
     detail::run_surfaces(backend, prev, curr, queries, params, surfaces);
-    for (std::size_t k = 0; k < queries.size(); ++k) {
-      const Match m = match_from_surface(surfaces.ptr<float>(static_cast<int>(k)), queries[k], prev, curr, half,
-                                         params.search_radius, o);
-      TrackResult& r = results[owner[k]];
-      r.status = m.status;
-      r.score = m.peak.score;
-      r.residual = m.peak.residual;
-      if (m.status == TrackStatus::Tracked) r.point = points[owner[k]] + m.displacement;
-    }
+    // Features are independent: spread over the library's threads (the same bits at any count).
+    detail::parallel_strips(static_cast<int>(queries.size()), kFeaturesPerStrip, [&](int begin, int end) {
+      for (int k = begin; k < end; ++k) {
+        const Match m = match_from_surface(surfaces.ptr<float>(k), queries[k], prev, curr, half, params.search_radius, o);
+        TrackResult& r = results[owner[k]];
+        r.status = m.status;
+        r.score = m.peak.score;
+        r.residual = m.peak.residual;
+        if (m.status == TrackStatus::Tracked) r.point = points[owner[k]] + m.displacement;
+      }
+    });
     if (o.max_forward_backward > 0) check_forward_backward(backend, prev, curr, points, params, o, results);
   } catch (const cv::Exception& e) {
     throw Error(std::string(who) + ": OpenCV error: " + e.what());
