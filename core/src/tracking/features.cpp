@@ -241,22 +241,37 @@ std::vector<Feature> finish(const Pass& pass, const FeatureOptions& o, int cols,
   thread_local std::vector<std::uint64_t> keys_storage;
   std::vector<Feature>& kept = kept_storage;
   std::vector<std::uint64_t>& keys = keys_storage;
-  kept.clear();
+  std::size_t total = 0;
+  for (const CandidateSpan& span : pass.spans) total += span.count;
+  if (total > std::numeric_limits<std::uint32_t>::max()) {
+    throw Error(kWho + "more than 2^32 candidates (" + std::to_string(total) + ")");
+  }
+  kept.resize(total);
+  keys.resize(total);
+  std::size_t n = 0;
+  // Without weighting a candidate (v > 0) is kept iff (double)v >= threshold, i.e. v >= the least
+  // float not below it: written whole and kept by advancing n, without a branch.
+  const float floor = kernel::candidate_floor(threshold);
   for (const CandidateSpan& span : pass.spans) {
     for (std::size_t i = 0, k = 0; i < span.count; ++i, k += span.stride) {
       const float v = span.value[k];
-      if (v < threshold) continue;
       const int x = span.x[k], y = span.y[k];
-      const double weighted = weighted_by_epipole ? v * weight(x, y) : v * 1.0;
+      if (!weighted_by_epipole) {
+        kept[n] = {x, y, v};
+        keys[n] = pick_key(v, n);
+        n += v >= floor;
+        continue;
+      }
+      if (v < threshold) continue;
+      const double weighted = v * weight(x, y);
       if (weighted < threshold || !(weighted > 0)) continue;
-      kept.push_back({x, y, static_cast<float>(weighted)});
+      kept[n] = {x, y, static_cast<float>(weighted)};
+      keys[n] = pick_key(kept[n].strength, n);
+      ++n;
     }
   }
-  if (kept.size() > std::numeric_limits<std::uint32_t>::max()) {
-    throw Error(kWho + "more than 2^32 candidates (" + std::to_string(kept.size()) + ")");
-  }
-  keys.resize(kept.size());
-  for (std::size_t i = 0; i < kept.size(); ++i) keys[i] = pick_key(kept[i].strength, i);
+  kept.resize(n);
+  keys.resize(n);
 
   Suppression picks(cols, rows, o.min_distance, o.max_features);
   const std::size_t wanted = static_cast<std::size_t>(o.max_features);
