@@ -8,6 +8,7 @@ option(SIGHTLINE_TESTS "Build the tests" ON)
 set(SIGHTLINE_TEST_OPENCL_DEVICE ":CPU:" CACHE STRING "OPENCV_OPENCL_DEVICE for the tests (empty: OpenCV's default)")
 option(SIGHTLINE_REQUIRE_OPENCL "Tests fail (not skip) when the OpenCL backend is unavailable" ON)
 option(SIGHTLINE_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
+option(SIGHTLINE_FUZZ "Build the libFuzzer harnesses of tests/fuzz (clang)" OFF)
 
 if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
   set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
@@ -22,8 +23,17 @@ set(Python3_EXECUTABLE /usr/bin/python3 CACHE FILEPATH "Python interpreter with 
 
 add_compile_options(-Wall -Wextra)
 if(SIGHTLINE_SANITIZE)
-  add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer)
-  add_link_options(-fsanitize=address,undefined)
+  # Every report is fatal. clang's undefined group includes float-cast-overflow; GCC's has no such
+  # check, so scripts/sanitize.sh builds with clang.
+  add_compile_options(-fsanitize=address,undefined -fno-sanitize-recover=all -fno-omit-frame-pointer)
+  add_link_options(-fsanitize=address,undefined -fno-sanitize-recover=all)
+endif()
+if(SIGHTLINE_FUZZ)
+  if(NOT CMAKE_CXX_COMPILER_ID MATCHES "Clang")
+    message(FATAL_ERROR "SIGHTLINE_FUZZ needs clang (libFuzzer): configure with -DCMAKE_CXX_COMPILER=clang++")
+  endif()
+  # Coverage instrumentation everywhere; only the harnesses link libFuzzer's main.
+  add_compile_options(-fsanitize=fuzzer-no-link)
 endif()
 
 include(GNUInstallDirs)
@@ -52,6 +62,9 @@ if(SIGHTLINE_TESTS)
 endif()
 if(SIGHTLINE_BENCH)
   add_subdirectory(bench)
+endif()
+if(SIGHTLINE_FUZZ)
+  add_subdirectory(tests/fuzz)
 endif()
 
 # Package config for find_package(sightline).

@@ -9,9 +9,11 @@ packages=(
   libopencv-dev libeigen3-dev libembree-dev libtbb-dev libhwy-dev
   pybind11-dev python3-dev python3-numpy python3-opencv python3-pytest python3-scipy python3-matplotlib python3-yaml
   python3-skimage  # photographs (tests/python/test_tracking.py: astronaut, camera, coffee, brick, grass, gravel...)
+  python3-hypothesis
   pocl-opencl-icd ocl-icd-opencl-dev clinfo
   libgtest-dev libgmock-dev libbenchmark-dev libcli11-dev
   libtinyobjloader-dev libyaml-cpp-dev
+  clang libclang-rt-14-dev llvm-14  # scripts/sanitize.sh and scripts/fuzz.sh: ASan, UBSan, libFuzzer
 )
 
 install=1
