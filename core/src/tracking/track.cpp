@@ -97,7 +97,7 @@ Match match_from_surface(const float* surface, const correlation_kernel::Query& 
     refine_match(m, q, from, to, half, search_radius, o);
   } else if (m.status == TrackStatus::NotAMaximum || m.status == TrackStatus::SubpixelJump ||
              m.status == TrackStatus::BadFit) {
-    m.displacement = {q.search_x - q.template_x + m.peak.peak.x, q.search_y - q.template_y + m.peak.peak.y};
+    m.displacement = cv::Point2d(q.search_x - q.template_x + m.peak.peak.x, q.search_y - q.template_y + m.peak.peak.y);
     m.status = TrackStatus::Tracked;
   }
   return m;
