@@ -51,9 +51,23 @@ enum class TrackStatus : std::uint8_t {
 };
 std::string_view status_name(TrackStatus status) noexcept;
 
+// Measured on eight photographs from Debian packages (matplotlib's grace_hopper, python3-skimage's
+// astronaut, camera, coffee, chelsea, brick, grass, gravel) under band-limited shifts of up to 3.5 px,
+// Harris features, defaults (tests/python/test_tracking.py): Refined median 0.007-0.015 px, p95
+// 0.014-0.046, none over 0.5 px, 97.6-100% kept (the repetitive brick 91%: rivals as good after
+// refinement are Ambiguous); OpenCV's calcOpticalFlowPyrLK (11 x 11, 3
+// levels, 30 iterations, eps 0.001) from the same features: median 0.025-0.041, p95 0.046-0.125, all
+// kept. Biquadratic: median about 0.06 px (photo_like frames), pixel-locked. Cost of track() for 200
+// features (640 x 480, SIMD, AMD EPYC Zen 5, 1 thread, a loaded machine): biquadratic 0.45-0.5 ms,
+// Refined 1.5-1.7x that, calcOpticalFlowPyrLK on the same features 2.0-2.3x (bench/README.md).
 enum class SubpixelMethod {
   Biquadratic,  // the paper's: least-squares quadric over the 3x3 neighbourhood of the peak (eqs. 4-6)
-  Refined,      // the quadric's peak, then translation-only Lucas-Kanade on the template (beyond the paper)
+  // Beyond the paper: from the quadric's peak (the integer peak where the quadric is no maximum,
+  // jumps or fits badly; then kept when the refined windows' zero-mean correlation is >= 0.95),
+  // translation-only Lucas-Kanade of the whole template with Lanczos-3 interpolation of curr and the
+  // windows' mean difference removed; the ambiguity test then compares refined scores with refined
+  // scores. Identical bits on every backend, SIMD target and thread count.
+  Refined,
 };
 
 struct TrackOptions {
@@ -67,15 +81,20 @@ struct TrackOptions {
   // backend), and only on features that passed them.
   // Ambiguity: "second" is the best score anywhere in the surface outside the 5 x 5 neighbourhood of
   // the best (the main lobe); Ambiguous when (1 - best) / (1 - second) > max_ambiguity (1 - score is
-  // the windows' squared difference over their energy, so this is a ratio test on the SSDs).
+  // the windows' squared difference over their energy, so this is a ratio test on the SSDs). With
+  // Refined, where the integer scores flag a rival, the rival is refined too and the refined scores
+  // decide: on smooth texture the integer peak's misalignment alone made 2-9% of correct matches
+  // "ambiguous" (photographs).
   double max_ambiguity = 0.4;
   // Forward-backward consistency: the window at the new position (rounded) in curr is searched for in
   // prev around the rounded start (moved inwards where that search would not fit), with the same
-  // peak search and sub-pixel method (a refinement that jumps keeps the quadric's peak); Inconsistent
+  // peak search (Refined: the quadric's peak, or the integer peak where the quadric fails); Inconsistent
   // when the way back fails the paper's checks or lands more than max_forward_backward pixels from
-  // the start. One more batched surface call: it about doubles track()'s cost (0.41 -> 0.85 ms for
-  // 50 features of a 640 x 480 pair, SIMD, AMD EPYC).
-  // Measured (photo_like frames, 11 x 11, radius 8) with the defaults 0.4 / 1.0: of the wrong tracks
+  // the start. One more batched surface call (the way back is not refined: the quadric's or the
+  // integer peak answers within the pixel asked): it about doubles track()'s cost (0.41 -> 0.85 ms
+  // for 50 features of a 640 x 480 pair, SIMD, AMD EPYC).
+  // Measured (photo_like frames, 11 x 11, radius 8; before the Lanczos refinement, whose tests of
+  // these cases still hold) with the defaults 0.4 / 1.0: of the wrong tracks
   // the paper's checks let through, 23/23 are caught under a 1 deg yaw (60 deg fov, identity
   // prediction), 67/71 under 1.5 deg, 38/40 under 9-14 px shifts without prediction (95.5% in all;
   // the ambiguity test alone 95%, forward-backward alone 79%); of the correct tracks, 7/804 (0.9%) are
@@ -134,6 +153,13 @@ struct TrackerOptions {
 
 // Follows features frame to frame: tracks the live set, drops lost ones with their status, and tops
 // the set up with new features away from existing tracks when it falls under the target count.
+// Each tracked position is then corrected by the track's key template (Track::key_window): matched
+// against the new frame from the frame-to-frame position (Refined: Lucas-Kanade, taken when the
+// windows' zero-mean correlation is >= 0.98; Biquadratic: the reference correlation within radius 2
+// and the paper's fit) and taken when within 0.5 px of it; otherwise the track is re-keyed in the new
+// frame. Under steady sub-pixel motion (0.37, -0.23 px a frame, 30 frames, photographs) the median
+// error of surviving tracks stays at 0.006-0.012 px Refined, 0.05-0.09 px Biquadratic, where the
+// frame-to-frame matches alone drift to 0.3 px and 1.2-2.4 px (chained calcOpticalFlowPyrLK: 0.05-0.15).
 // Wall-clock milliseconds the last update spent in each stage (for reports; results never depend on it).
 struct TrackerTimings {
   double harris_ms = 0, select_ms = 0, track_ms = 0;

@@ -207,6 +207,8 @@ TemplatePatch template_patch(const GrayView& image, cv::Point centre, int w, cv:
 Refinement refine_translation(const TemplatePatch& patch, const GrayView& frame, cv::Point centre,
                               cv::Point2d& displacement) noexcept {
   static_assert(kMaxSize <= 32);
+  // 12 lanes are three SSE vectors for the default 11 x 11 template.
+  if (patch.size <= 12) return refine_lanes<12>(patch, frame, centre, displacement);
   return patch.size <= 16 ? refine_lanes<16>(patch, frame, centre, displacement)
                           : refine_lanes<32>(patch, frame, centre, displacement);
 }

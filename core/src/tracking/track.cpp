@@ -69,8 +69,11 @@ void refine_match(Match& m, const correlation_kernel::Query& q, const cv::Mat& f
   }
   if (quadric_failed && r.zncc < kMinRescuedZncc) return;
   m.displacement = d;
-  // The ambiguity test, like with like: where the integer scores find a rival, refine the rival too
-  // (a rival the refinement pulls into the best one's main lobe is that lobe's flank, not a rival).
+  // The ambiguity test, like with like: where the integer scores find a rival, the rival is refined
+  // too and the refined scores decide. A rival that the refinement pulls back into the best match
+  // stays a rival: its window matched nearly as well more than two pixels away, a basin too wide to
+  // localise the feature under any change of appearance (exempting those made the closed loop's
+  // near features worse: median error 0.84 m against 0.58 m at 50-100 m on the short flight).
   const int px = m.peak.peak.x + search_radius, py = m.peak.peak.y + search_radius;
   const cv::Point rival = detail::second_peak(m.surface, search_radius, px, py);
   const float second = rival.x < 0 ? 0.0f : std::max(0.0f, m.surface[rival.y * (2 * search_radius + 1) + rival.x]);
@@ -78,9 +81,7 @@ void refine_match(Match& m, const correlation_kernel::Query& q, const cv::Mat& f
   if (!detail::ambiguous(m.peak.score, second, o.max_ambiguity)) return;
   cv::Point2d d2(q.search_x - q.template_x + rival.x - search_radius, q.search_y - q.template_y + rival.y - search_radius);
   const Refinement r2 = refine_translation(patch, gray_view(to), centre, d2);
-  const bool main_lobe = r2.ok && std::max(std::abs(d2.x - d.x), std::abs(d2.y - d.y)) <= detail::kAmbiguityExclusion;
-  if (!r2.ok || (!main_lobe && detail::ambiguous(r.score, r2.score, o.max_ambiguity)))
-    m.status = TrackStatus::Ambiguous;
+  if (!r2.ok || detail::ambiguous(r.score, r2.score, o.max_ambiguity)) m.status = TrackStatus::Ambiguous;
 }
 
 // backward: the forward-backward check's way back, which only asks where the match returns to,
