@@ -58,8 +58,9 @@ std::string_view status_name(TrackStatus status) noexcept;
 // refinement are Ambiguous); OpenCV's calcOpticalFlowPyrLK (11 x 11, 3
 // levels, 30 iterations, eps 0.001) from the same features: median 0.025-0.041, p95 0.046-0.125, all
 // kept. Biquadratic: median about 0.06 px (photo_like frames), pixel-locked. Cost of track() for 200
-// features (640 x 480, SIMD, AMD EPYC Zen 5, 1 thread, a loaded machine): biquadratic 0.45-0.5 ms,
-// Refined 1.5-1.7x that, calcOpticalFlowPyrLK on the same features 2.0-2.3x (bench/README.md).
+// features (640 x 480, s = 8, SIMD, forward-backward check, AMD EPYC Zen 5): biquadratic 0.43-0.56 ms
+// on 1 thread, 0.29-0.30 on 2; Refined 1.3-1.65x that; calcOpticalFlowPyrLK on the same features
+// 1.0-1.4 ms (bench/README.md).
 enum class SubpixelMethod {
   Biquadratic,  // the paper's: least-squares quadric over the 3x3 neighbourhood of the peak (eqs. 4-6)
   // Beyond the paper: from the quadric's peak (the integer peak where the quadric is no maximum,
