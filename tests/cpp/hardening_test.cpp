@@ -14,7 +14,9 @@
 #include <gtest/gtest.h>
 #include <unistd.h>
 
+#include "sightline/features.hpp"
 #include "sightline/geometry.hpp"
+#include "sightline/harris.hpp"
 #include "sightline/guidance.hpp"
 #include "sightline/mapping.hpp"
 #include "sightline/terrain.hpp"
@@ -132,8 +134,13 @@ TEST(Hardening, SingleLinkageOnDuplicatesAndDenseClumpsIsFast) {
   // A generous bound (the quadratic version took minutes): this is a complexity check, not a timing.
   EXPECT_LT(std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count(), 60.0);
   // The grid's cell index must fit: coordinates a quadrillion thresholds out are an Error.
-  const std::vector<Eigen::Vector3d> far = {{0, 0, 0}, {1e300, 0, 0}};
-  expect_error([&] { (void)cluster(far, 1e-3); }, "too small for point 1");
+  const std::vector<Eigen::Vector3d> far = {{0, 0, 0}, {1e9, 0, 0}};
+  expect_error([&] { (void)cluster(far, 1e-7); }, "too small for point 1");
+  // Beyond the mapping domain every linkage refuses the point (complete and average linkage once
+  // indexed their distance matrix with -1 when every distance overflowed: a double free).
+  const std::vector<Eigen::Vector3d> huge = {{0, 0, 0}, {1e200, 0, 0}};
+  for (Linkage l : {Linkage::Single, Linkage::Complete, Linkage::Average})
+    expect_error([&] { (void)cluster(huge, 1.0, l); }, "point 1 is not finite or lies beyond +-1e9 m");
 }
 
 TEST(Hardening, PathCrossingOutsideItsDomainIsAnErrorNotACrossing) {
@@ -209,6 +216,73 @@ TEST(Hardening, CorrelationWindowsNearIntMaxAreOutsideTheFrame) {
       expect_error([&] { (void)correlation_surface(a, a, {30, 30}, p, o); }, "feature 0");
     }
   }
+}
+
+// Found by the Python property tests (tests/python/test_properties.py).
+TEST(Hardening, RaysFromExtremePixelsAndDirections) {
+  const Camera camera(500, 500, 32, 24, 64, 48);
+  // A far pixel's (x, y, 1) overflowed the norm: a zero direction came back.
+  expect_error([&] { (void)pixel_to_ray(camera, Pose{}, Gimbal{}, {1e300, 1e300}); }, "beyond +-1e9 px");
+  const Ray far = pixel_to_ray(camera, Pose{}, Gimbal{}, {1e8, 24});
+  EXPECT_NEAR(far.direction.norm(), 1.0, 1e-12);
+  // A lens whose model does not invert at a pixel is an Error, not a NaN ray.
+  const Camera wild(50, 50, 0, 57, 1, 115, {0, 0, 0, 0, 0, 0, 0, 0.03125});
+  try {
+    const Ray r = pixel_to_ray(wild, Pose{}, Gimbal{}, {0, 0});
+    EXPECT_TRUE(r.direction.allFinite());
+  } catch (const Error& e) {
+    EXPECT_NE(std::string(e.what()).find("cannot be undistorted"), std::string::npos) << e.what();
+  }
+  // Directions of length 1e300 are directions (the plain norm overflowed to "behind the camera").
+  const RayIntersection x = intersect_rays({0, 0, 0}, {1e300, 0, 0}, {0, 1, 0}, {1e300, -1e300, 0});
+  EXPECT_NEAR((x.point - Eigen::Vector3d(1, 0, 0)).norm(), 0, 1e-12);
+  // So are subnormal ones: only an exactly zero direction has no length.
+  const RayIntersection tiny = intersect_rays({0, 0, 0}, {5e-324, 0, 0}, {0, 1, 0}, {1, -1, 0});
+  EXPECT_NEAR((tiny.point - Eigen::Vector3d(1, 0, 0)).norm(), 0, 1e-12);
+  expect_error([] { (void)intersect_rays({0, 0, 0}, {0, 0, 0}, {0, 1, 0}, {1, -1, 0}); }, "v1 has zero length");
+  // sigma_angle at the extremes made the covariance NaN.
+  const std::vector<Ray> rays = {{Eigen::Vector3d(0, 0, 0), Eigen::Vector3d(1, 0, 0)},
+                                 {Eigen::Vector3d(0, 1, 0), Eigen::Vector3d(1, -1, 0)}};
+  for (double bad : {5e-324, 1e300}) expect_error([&] { (void)triangulate(rays, bad); }, "sigma_angle must be in [1e-12, 1]");
+  EXPECT_TRUE(triangulate(rays, 1e-12).covariance.allFinite());
+}
+
+TEST(Hardening, CirclesCylindersAndTerrainAtTheEdgeOfTheDomain) {
+  const std::vector<Eigen::Vector2d> wide = {{1e300, 0}, {-1e300, 0}, {0, 1e300}};
+  expect_error([&] { (void)minimum_enclosing_circle(wide); }, "beyond +-1e9 m");
+  const std::vector<Eigen::Vector2d> edge = {{1e9, 0}, {-1e9, 0}, {0, 1e9}};
+  EXPECT_NEAR(minimum_enclosing_circle(edge).radius, 1e9, 1);
+  const std::vector<Eigen::Vector3d> points = {{1e300, 0, 0}, {-1e300, 0, 1e300}};
+  const std::vector<int> labels = {0, 0};
+  expect_error([&] { (void)bounding_cylinders(points, labels); }, "bounding_cylinders: point 0");
+  // A cylinder as wide as the domain still gets its floor (samples past the edge are moved onto it).
+  const std::vector<Eigen::Vector3d> span = {{1e9, 0, -5}, {-1e9, 0, -5}};
+  const Terrain flat = Terrain::flat(0, 1e9);
+  const std::vector<Cylinder> c = bounding_cylinders(span, labels, &flat);
+  ASSERT_EQ(c.size(), 1u);
+  ASSERT_TRUE(c[0].floor.has_value());
+  EXPECT_NEAR(*c[0].floor, 0, 1e-6);
+  // A terrain whose top lies within a metre of the domain's edge answers its own height queries
+  // (they once started from a point beyond the edge and were refused).
+  EXPECT_NEAR(*Terrain::flat(1e9 - 1).height_at(0, 0), 1e9 - 1, 64);
+}
+
+TEST(Hardening, SelectionWithSpacingOrCountsNearIntMax) {
+  cv::Mat img(40, 40, CV_8UC1);
+  cv::randu(img, 0, 256);
+  const cv::Mat r = harris(img);
+  FeatureOptions o;
+  o.margin = 0;
+  o.min_relative_strength = 0;
+  // The suppression grid's size overflowed (SIGSEGV); a spacing wider than the image admits one pick.
+  o.min_distance = std::numeric_limits<int>::max();
+  EXPECT_EQ(select_features(r, o).size(), 1u);
+  // Room was reserved for max_features picks (std::bad_alloc); there are only so many candidates.
+  o.min_distance = 1;
+  o.max_features = std::numeric_limits<int>::max();
+  const std::vector<Feature> all = select_features(r, o);
+  EXPECT_GT(all.size(), 10u);
+  EXPECT_LT(all.size(), 40u * 40u);
 }
 
 }  // namespace

@@ -18,6 +18,7 @@
 #include "fallback/selection.hpp"
 #include "kernels/simd/selection_simd.hpp"
 #ifdef SIGHTLINE_HAVE_OPENCL
+#include "opencl/runtime.hpp"
 #include "opencl/selection_opencl.hpp"
 #endif
 #include "sightline/features.hpp"
@@ -376,6 +377,10 @@ TEST_P(SelectionKernel, NonFiniteValuesAreFoundAnywhereInTheRows) {
 // order after the host's sort.
 TEST(SelectionKernelOpenCL, CandidatesEqualTheReference) {
   if (!backend_available(Backend::OpenCL)) GTEST_SKIP() << opencl_unavailable_reason();
+  // The UMats below must live on the backend's device, as select_features' own on_device() makes
+  // sure: without OPENCV_OPENCL_DEVICE, OpenCV has no device of its own and would keep them in host
+  // memory.
+  const opencl::Activation active;
   const std::uint32_t seed = test::test_seed();
   std::mt19937 rng(seed);
   for (int i = 0; i < 60; ++i) {

@@ -54,6 +54,9 @@ struct Ray {
 };
 
 // The ray through pixel (u, v); the pixel is undistorted with OpenCV (iterated to 1e-12).
+// Pixels lie within +-kMaxPixelCoordinate (an Error beyond: the ray would be meaningless), and a
+// pixel the camera's distortion model cannot invert is an Error, never a NaN ray.
+inline constexpr double kMaxPixelCoordinate = 1e9;
 Ray pixel_to_ray(const Camera& camera, const Pose& pose, const Gimbal& gimbal, cv::Point2d pixel);
 std::vector<Ray> pixels_to_rays(const Camera& camera, const Pose& pose, const Gimbal& gimbal,
                                 std::span<const cv::Point2d> pixels);
@@ -92,7 +95,7 @@ RayIntersection intersect_rays(const Eigen::Vector3d& p1, const Eigen::Vector3d&
 //   C = (sum_i w_i (I - v_i v_i^T))^-1,   w_i = 1 / (range_i * sigma_angle)^2,
 // where sigma_angle = pixel_sigma / focal length. One reweighting pass uses the ranges of the
 // unweighted solution. Fails (status) for fewer than two rays, near-parallel sets, points behind.
-// sigma_angle must be finite and positive, min_angle in [0, pi/2] (an Error otherwise).
+// sigma_angle must be in [1e-12, 1] radians, min_angle in [0, pi/2] (an Error otherwise).
 struct Triangulation {
   RayStatus status = RayStatus::Ok;
   Eigen::Vector3d point = Eigen::Vector3d::Zero();

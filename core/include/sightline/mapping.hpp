@@ -13,6 +13,15 @@ namespace sightline {
 
 class Terrain;
 
+// The mapping functions' domain: every coordinate (points, centres, radii, path ends, metres NED)
+// lies within +-kMaxMapCoordinate; anything else (NaN and infinities included) is an Error naming
+// the argument. Far beyond any flight, and far from where squares and circumcircles overflow.
+inline constexpr double kMaxMapCoordinate = 1e9;
+template <class V>
+bool in_map_domain(const V& v) noexcept {
+  return (v.array().abs() <= kMaxMapCoordinate).all();  // false for NaN
+}
+
 enum class Linkage {
   Single,    // the paper's: merge the two closest groups (closest members) while within the threshold
   Complete,  // farthest members
@@ -62,8 +71,7 @@ std::vector<Cylinder> bounding_cylinders(std::span<const Eigen::Vector3d> points
 
 // Where a path segment from -> to (NED) enters a cylinder inflated by margin, counting only the part
 // of the segment within the cylinder's height range. Every coordinate, the radius and the margin
-// lie within kMaxPathCoordinate metres (radius and margin >= 0); anything else is an Error.
-inline constexpr double kMaxPathCoordinate = 1e9;
+// lie within kMaxMapCoordinate metres (radius and margin >= 0); anything else is an Error.
 struct PathCrossing {
   double entry = 0;     // fraction of the segment, 0..1
   double exit = 0;

@@ -14,6 +14,8 @@ namespace sightline {
 namespace {
 
 bool finite(const Eigen::Vector3d& v) { return v.allFinite(); }
+// Exactly zero (a subnormal direction is a direction: its squared norm would underflow to 0).
+bool is_zero(const Eigen::Vector3d& v) { return v.cwiseAbs().maxCoeff() == 0; }
 
 void check_pose(const Pose& pose, const char* who) {
   if (!pose.position.allFinite() || !std::isfinite(pose.yaw) || !std::isfinite(pose.pitch) || !std::isfinite(pose.roll))
@@ -92,8 +94,11 @@ std::vector<Ray> pixels_to_rays(const Camera& camera, const Pose& pose, const Gi
   camera.validate();
   check_pose(pose, "pixel_to_ray");
   check_gimbal(gimbal, "pixel_to_ray");
-  for (const cv::Point2d& p : pixels)
+  for (const cv::Point2d& p : pixels) {
     if (!std::isfinite(p.x) || !std::isfinite(p.y)) throw Error("pixel_to_ray: pixel has a NaN or infinite coordinate");
+    if (std::abs(p.x) > kMaxPixelCoordinate || std::abs(p.y) > kMaxPixelCoordinate)
+      throw Error("pixel_to_ray: pixel (" + std::to_string(p.x) + ", " + std::to_string(p.y) + ") lies beyond +-1e9 px");
+  }
   std::vector<Ray> rays;
   if (pixels.empty()) return rays;
   std::vector<cv::Point2d> normalised;
@@ -103,7 +108,16 @@ std::vector<Ray> pixels_to_rays(const Camera& camera, const Pose& pose, const Gi
   const Eigen::Matrix3d r = camera_to_ned(pose, gimbal);
   const Eigen::Vector3d origin = camera_centre(pose, gimbal);
   rays.reserve(pixels.size());
-  for (const cv::Point2d& n : normalised) rays.push_back({origin, (r * Eigen::Vector3d(n.x, n.y, 1.0)).normalized()});
+  for (std::size_t i = 0; i < normalised.size(); ++i) {
+    const cv::Point2d& n = normalised[i];
+    // OpenCV's iterative undistortion diverges where a lens model does not invert: say so rather
+    // than return a NaN ray.
+    if (!std::isfinite(n.x) || !std::isfinite(n.y))
+      throw Error("pixel_to_ray: pixel (" + std::to_string(pixels[i].x) + ", " + std::to_string(pixels[i].y) +
+                  ") cannot be undistorted: the camera's distortion model does not invert there");
+    // stableNormalized: a far pixel's (x, y, 1) would overflow the plain norm.
+    rays.push_back({origin, (r * Eigen::Vector3d(n.x, n.y, 1.0)).stableNormalized()});
+  }
   return rays;
 }
 
@@ -176,11 +190,12 @@ RayIntersection closest_points(const Ray& a, const Ray& b, double min_angle) {
   check_min_angle("closest_points", min_angle);
   RayIntersection r;
   if (!finite(a.origin) || !finite(a.direction) || !finite(b.origin) || !finite(b.direction) ||
-      a.direction.norm() == 0 || b.direction.norm() == 0) {
+      is_zero(a.direction) || is_zero(b.direction)) {
     r.status = RayStatus::NonFinite;
     return r;
   }
-  const Eigen::Vector3d v1 = a.direction.normalized(), v2 = b.direction.normalized();
+  // stableNormalized: directions of length 1e300 are as good as unit ones (the plain norm overflows).
+  const Eigen::Vector3d v1 = a.direction.stableNormalized(), v2 = b.direction.stableNormalized();
   // Eq. 7-12: d/dk1 and d/dk2 of |p1 + k1 v1 - p2 - k2 v2|^2 = 0 give
   //   [ v1.v1  -v1.v2 ] [k1]   [ (p2 - p1).v1 ]
   //   [ v1.v2  -v2.v2 ] [k2] = [ (p2 - p1).v2 ]
@@ -206,8 +221,8 @@ RayIntersection closest_points(const Ray& a, const Ray& b, double min_angle) {
 RayIntersection intersect_rays(const Eigen::Vector3d& p1, const Eigen::Vector3d& v1, const Eigen::Vector3d& p2,
                                const Eigen::Vector3d& v2, double min_angle) {
   check_min_angle("intersect_rays", min_angle);
-  if (v1.allFinite() && v1.norm() == 0) throw Error("intersect_rays: v1 has zero length");
-  if (v2.allFinite() && v2.norm() == 0) throw Error("intersect_rays: v2 has zero length");
+  if (v1.allFinite() && is_zero(v1)) throw Error("intersect_rays: v1 has zero length");
+  if (v2.allFinite() && is_zero(v2)) throw Error("intersect_rays: v2 has zero length");
   const RayIntersection r = closest_points({p1, v1}, {p2, v2}, min_angle);
   switch (r.status) {
     case RayStatus::Ok: return r;
@@ -219,8 +234,9 @@ RayIntersection intersect_rays(const Eigen::Vector3d& p1, const Eigen::Vector3d&
 }
 
 Triangulation triangulate(std::span<const Ray> rays, double sigma_angle, double min_angle) {
-  if (!(sigma_angle > 0 && std::isfinite(sigma_angle)))
-    throw Error("triangulate: sigma_angle must be finite and positive, got " + std::to_string(sigma_angle));
+  // Outside this range the weights 1 / (range sigma)^2 overflow or underflow to a NaN covariance.
+  if (!(sigma_angle >= 1e-12 && sigma_angle <= 1))
+    throw Error("triangulate: sigma_angle must be in [1e-12, 1] radians, got " + std::to_string(sigma_angle));
   check_min_angle("triangulate", min_angle);
   Triangulation t;
   if (rays.size() < 2) {
@@ -228,7 +244,7 @@ Triangulation triangulate(std::span<const Ray> rays, double sigma_angle, double 
     return t;
   }
   for (const Ray& r : rays)
-    if (!finite(r.origin) || !finite(r.direction) || r.direction.norm() == 0) {
+    if (!finite(r.origin) || !finite(r.direction) || is_zero(r.direction)) {
       t.status = RayStatus::NonFinite;
       return t;
     }
@@ -237,7 +253,7 @@ Triangulation triangulate(std::span<const Ray> rays, double sigma_angle, double 
     Eigen::Vector3d b = Eigen::Vector3d::Zero();
     double total = 0;
     for (std::size_t i = 0; i < rays.size(); ++i) {
-      const Eigen::Vector3d v = rays[i].direction.normalized();
+      const Eigen::Vector3d v = rays[i].direction.stableNormalized();
       const Eigen::Matrix3d p = Eigen::Matrix3d::Identity() - v * v.transpose();
       const double w = weight(i);
       a += w * p;
@@ -257,7 +273,7 @@ Triangulation triangulate(std::span<const Ray> rays, double sigma_angle, double 
   const Eigen::Vector3d x0 = a0.ldlt().solve(b0);
   std::vector<double> range(rays.size());
   for (std::size_t i = 0; i < rays.size(); ++i) {
-    range[i] = (x0 - rays[i].origin).dot(rays[i].direction.normalized());
+    range[i] = (x0 - rays[i].origin).dot(rays[i].direction.stableNormalized());
     if (range[i] <= 0) {
       t.status = RayStatus::BehindCamera;
       t.point = x0;

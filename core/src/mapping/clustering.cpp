@@ -159,7 +159,7 @@ void chain_linkage(std::span<const Eigen::Vector3d> points, double t, Linkage li
       for (std::size_t i = 0; i < n; ++i) {
         if (!active[i] || static_cast<int>(i) == x) continue;
         const double v = at(x, i);
-        if (v < best) {
+        if (v < best || y < 0) {  // y < 0: every distance may be +inf; any active cluster will do
           best = v;
           y = static_cast<int>(i);
         }
@@ -209,7 +209,7 @@ std::vector<int> cluster(std::span<const Eigen::Vector3d> points, double thresho
     throw Error("cluster: threshold must be finite and >= 0, got " + std::to_string(threshold));
   if (min_size < 1) throw Error("cluster: min_size must be >= 1, got " + std::to_string(min_size));
   for (std::size_t i = 0; i < points.size(); ++i)
-    if (!points[i].allFinite()) throw Error("cluster: point " + std::to_string(i) + " is not finite");
+    if (!in_map_domain(points[i])) throw Error("cluster: point " + std::to_string(i) + " is not finite or lies beyond +-1e9 m");
   if (linkage != Linkage::Single && points.size() > kMaxChainPoints) {
     throw Error("cluster: " + std::string(linkage_name(linkage)) + " linkage needs O(n^2) memory and takes at most " +
                 std::to_string(kMaxChainPoints) + " points, got " + std::to_string(points.size()) + " (single linkage has no such limit)");

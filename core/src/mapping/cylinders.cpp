@@ -41,7 +41,7 @@ Circle from_three(const Eigen::Vector2d& a, const Eigen::Vector2d& b, const Eige
 Circle minimum_enclosing_circle(std::span<const Eigen::Vector2d> input) {
   if (input.empty()) throw Error("minimum_enclosing_circle: no points");
   for (const auto& p : input)
-    if (!p.allFinite()) throw Error("minimum_enclosing_circle: a point is not finite");
+    if (!in_map_domain(p)) throw Error("minimum_enclosing_circle: a point is not finite or lies beyond +-1e9 m");
   std::vector<Eigen::Vector2d> p(input.begin(), input.end());
   std::shuffle(p.begin(), p.end(), std::mt19937(12345));  // expected O(n); fixed seed: deterministic
   Circle c{p[0], 0};
@@ -66,7 +66,8 @@ std::vector<Cylinder> bounding_cylinders(std::span<const Eigen::Vector3d> points
   }
   std::map<int, std::vector<std::size_t>> members;
   for (std::size_t i = 0; i < points.size(); ++i) {
-    if (!points[i].allFinite()) throw Error("bounding_cylinders: point " + std::to_string(i) + " is not finite");
+    if (!in_map_domain(points[i]))
+      throw Error("bounding_cylinders: point " + std::to_string(i) + " is not finite or lies beyond +-1e9 m");
     if (labels[i] >= 0) members[labels[i]].push_back(i);
   }
   std::vector<Cylinder> out;
@@ -93,7 +94,7 @@ std::optional<PathCrossing> path_crossing(const Cylinder& c, const Eigen::Vector
                                           double margin) {
   // Squares of coordinates within 1e9 m stay far from overflow (a cylinder 1e160 m away once
   // overflowed to NaN and was reported crossed).
-  const auto in_domain = [](double v) { return std::abs(v) <= kMaxPathCoordinate; };
+  const auto in_domain = [](double v) { return std::abs(v) <= kMaxMapCoordinate; };
   const auto point_in_domain = [&](const Eigen::Vector3d& p) { return in_domain(p.x()) && in_domain(p.y()) && in_domain(p.z()); };
   if (!point_in_domain(from) || !point_in_domain(to))
     throw Error("path_crossing: from and to must be finite and within +-1e9 m");

@@ -382,7 +382,8 @@ std::vector<double> Terrain::raycast(std::span<const Ray> rays) const {
 std::vector<std::optional<double>> Terrain::heights_at(std::span<const Eigen::Vector2d> ne) const {
   // Rays start a metre above the highest point: Embree's float32 hit distance then resolves heights
   // to the terrain's own precision (a start 1e7 m up would round them to whole metres).
-  const double kAbove = static_cast<double>(impl_->top_down) - 1.0;
+  // (Clamped to the domain: a terrain whose top lies within a metre of its edge still answers.)
+  const double kAbove = std::max(static_cast<double>(impl_->top_down) - 1.0, -kMaxTerrainCoordinate);
   std::vector<Ray> rays;
   rays.reserve(ne.size());
   for (std::size_t i = 0; i < ne.size(); ++i) {
@@ -404,14 +405,16 @@ std::optional<double> Terrain::height_at(double north, double east) const {
 }
 
 std::optional<double> Terrain::lowest_ground(const Eigen::Vector2d& centre, double radius) const {
-  if (!in_domain(centre.x()) || !in_domain(centre.y()) || !(radius >= 0) || !in_domain(radius))
-    throw Error("Terrain.lowest_ground: centre and radius must be finite and within +-1e9 m, radius >= 0");
+  if (!in_domain(centre.x()) || !in_domain(centre.y()) || !(radius >= 0) || !std::isfinite(radius))
+    throw Error("Terrain.lowest_ground: centre must be finite and within +-1e9 m, radius finite and >= 0");
+  // Samples beyond the domain are moved to its edge: no ground lies farther out.
+  const auto clamp = [](double v) { return std::clamp(v, -kMaxTerrainCoordinate, kMaxTerrainCoordinate); };
   std::vector<Eigen::Vector2d> samples = {centre};
   if (radius > 0)
     for (int ring = 1; ring <= 8; ++ring)
       for (int k = 0; k < 32; ++k) {
         const double a = 2 * CV_PI * k / 32, r = radius * ring / 8;
-        samples.emplace_back(centre.x() + r * std::cos(a), centre.y() + r * std::sin(a));
+        samples.emplace_back(clamp(centre.x() + r * std::cos(a)), clamp(centre.y() + r * std::sin(a)));
       }
   std::optional<double> lowest;
   for (const auto& h : heights_at(samples))

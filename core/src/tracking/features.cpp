@@ -179,16 +179,23 @@ std::uint64_t pick_key(float strength, std::size_t index) {
 // in the 3 x 3 cells around it. Cells hold linked lists of picks (head per cell, next per pick).
 class Suppression {
  public:
-  Suppression(int cols, int rows, int min_distance, int max_features) : distance_(min_distance) {
-    cell_ = min_distance;
-    // Cells need be no smaller than min_distance; bigger cells keep the grid small (min_distance 1).
+  // candidates: how many will be offered at most (the picks cannot outnumber them).
+  Suppression(int cols, int rows, int min_distance, int max_features, std::size_t candidates) : distance_(min_distance) {
+    // Cells need be no smaller than min_distance, and no larger than the image (a spacing wider than
+    // the image admits one pick whatever the cell); bigger cells keep the grid small
+    // (min_distance 1). 64-bit sizes: min_distance may be up to INT_MAX.
+    const long long side = std::max(cols, rows);
+    long long cell = std::min<long long>(min_distance, side);
     const long long limit = std::max<long long>(16384, 16LL * max_features);
-    while (static_cast<long long>((cols + cell_ - 1) / cell_) * ((rows + cell_ - 1) / cell_) > limit) cell_ *= 2;
-    grid_w_ = (cols + cell_ - 1) / cell_;
-    grid_h_ = (rows + cell_ - 1) / cell_;
+    const auto cells = [&](long long c) { return ((cols + c - 1) / c) * ((rows + c - 1) / c); };
+    while (cell < side && cells(cell) > limit) cell = std::min(2 * cell, side);
+    cell_ = static_cast<int>(cell);
+    grid_w_ = static_cast<int>((cols + cell - 1) / cell);
+    grid_h_ = static_cast<int>((rows + cell - 1) / cell);
     head_.assign(static_cast<std::size_t>(grid_w_) * grid_h_, -1);
-    picked_.reserve(static_cast<std::size_t>(max_features));
-    next_.reserve(static_cast<std::size_t>(max_features));
+    const std::size_t most = std::min(static_cast<std::size_t>(max_features), candidates);
+    picked_.reserve(most);
+    next_.reserve(most);
   }
 
   // Picks c unless it lies within min_distance of an earlier pick.
@@ -273,7 +280,7 @@ std::vector<Feature> finish(const Pass& pass, const FeatureOptions& o, int cols,
   kept.resize(n);
   keys.resize(n);
 
-  Suppression picks(cols, rows, o.min_distance, o.max_features);
+  Suppression picks(cols, rows, o.min_distance, o.max_features, kept.size());
   const std::size_t wanted = static_cast<std::size_t>(o.max_features);
   // The suppression skips some candidates (a quarter or so of the strongest, on natural frames); more
   // chunks, each twice the last, follow when the picks are not complete.
