@@ -98,9 +98,11 @@ TEST(SubpixelAccuracy, RefinedTracksAreTheSameBitsOnOneAndTwoThreads) {
   cv::Mat prev;
   base.convertTo(prev, CV_8UC1);
   const cv::Mat curr = test::shifted_8bit(base, 1.37, -2.71);
+  FeatureOptions f;
+  f.min_relative_strength = 0.001;  // the texture's corners too: enough features for several strips
   std::vector<cv::Point2d> points;
-  for (const Feature& p : select_features(harris(prev))) points.emplace_back(p.x + 0.25, p.y - 0.125);
-  ASSERT_GT(points.size(), 30u);
+  for (const Feature& p : select_features(harris(prev), f)) points.emplace_back(p.x + 0.25, p.y - 0.125);
+  ASSERT_GT(points.size(), 50u);
   set_num_threads(1);
   const auto one = track(prev, curr, points);
   set_num_threads(2);
