@@ -12,6 +12,7 @@
 #include <vector>
 
 #include <gtest/gtest.h>
+#include <opencv2/imgproc.hpp>
 #include <unistd.h>
 
 #include "sightline/features.hpp"
@@ -283,6 +284,39 @@ TEST(Hardening, SelectionWithSpacingOrCountsNearIntMax) {
   const std::vector<Feature> all = select_features(r, o);
   EXPECT_GT(all.size(), 10u);
   EXPECT_LT(all.size(), 40u * 40u);
+}
+
+// The top-up once scanned every track for every candidate (quadratic in a huge target count); the
+// grid that replaced it must keep the rule: no new track within min_distance of any other track.
+TEST(Hardening, TrackerTopUpKeepsItsSpacingWithManyTracks) {
+  cv::Mat frame(240, 320, CV_8UC1);
+  cv::randu(frame, 0, 256);
+  TrackerOptions o;
+  o.target_count = 1000000;
+  o.features.min_distance = 3;
+  o.features.margin = 13;
+  o.features.min_relative_strength = 0;
+  Tracker tracker(o);
+  tracker.update(frame);
+  cv::Mat next;
+  cv::warpAffine(frame, next, cv::Matx23d(1, 0, 0.4, 0, 1, -0.3), frame.size(), cv::INTER_LINEAR, cv::BORDER_REFLECT_101);
+  const std::vector<Track>& tracks = tracker.update(next);
+  ASSERT_GT(tracks.size(), 1000u);
+  int fresh = 0;
+  for (std::size_t i = 0; i < tracks.size(); ++i) {
+    if (tracks[i].age > 0) continue;  // found in this frame: it must keep its distance from all others
+    ++fresh;
+    for (std::size_t j = 0; j < tracks.size(); ++j) {
+      if (i == j) continue;
+      const cv::Point2d d = tracks[i].position() - tracks[j].position();
+      ASSERT_GT(std::max(std::abs(d.x), std::abs(d.y)), 3.0) << "tracks " << tracks[i].id << " and " << tracks[j].id;
+    }
+  }
+  EXPECT_GT(fresh, 0);
+  // A k whose response overflows to infinity is refused up front, naming k.
+  TrackerOptions huge;
+  huge.harris.k = 1e300;
+  expect_error([&] { Tracker{huge}; }, "k (the Harris constant)");
 }
 
 }  // namespace

@@ -1435,7 +1435,7 @@ FIXED = {
     "tracker_target_count_int_max", "cluster_complete_huge_coordinates", "cluster_average_huge_coordinates",
     "pixel_to_ray_huge_pixel", "intersect_rays_long_directions", "triangulate_extreme_sigma",
     "minimum_enclosing_circle_huge_coordinates", "terrain_near_its_altitude_limit", "pixel_to_ray_nan_inside_the_image",
-    "bounding_cylinders_huge_coordinates",
+    "bounding_cylinders_huge_coordinates", "tracker_huge_k",
 }
 
 

@@ -62,6 +62,10 @@ Tracker::Tracker(TrackerOptions options) : options_(std::move(options)) {
     throw Error("Tracker: target_count must be >= 0, got " + std::to_string(options_.target_count));
   if (options_.max_history < 1)
     throw Error("Tracker: max_history must be >= 1, got " + std::to_string(options_.max_history));
+  // |R| <= 1 + 4 |k| (the scale divides out the window sums), so below 1e30 the response the
+  // selection needs is finite; harris() itself takes any finite k and rounds to +-inf.
+  if (!(std::abs(options_.harris.k) <= 1e30))
+    throw Error("Tracker: k (the Harris constant) must be within +-1e30, got " + std::to_string(options_.harris.k));
 }
 
 void Tracker::reset() {
@@ -158,17 +162,37 @@ void Tracker::top_up(const cv::Mat& frame) {
   start = Clock::now();
   f.backend = options_.tracking.backend;  // the candidate pass runs where tracking does, like harris
   const std::vector<Feature> candidates = select_features(response, f);
+  // The tracks' positions in cells at least min_distance wide (and at most the frame's side): a
+  // candidate can only be beside tracks in the 3 x 3 cells around its own, so the top-up is linear in
+  // candidates plus tracks (a scan of every track per candidate was quadratic).
+  const long long side = std::max(frame.cols, frame.rows);
+  const int cell = static_cast<int>(std::min<long long>(std::max(f.min_distance, 1), side));
+  const int grid_w = frame.cols / cell + 1, grid_h = frame.rows / cell + 1;
+  const auto cell_of = [&](double v, int n) {
+    return static_cast<int>(std::clamp(std::floor(v / cell), 0.0, static_cast<double>(n - 1)));
+  };
+  std::vector<std::vector<cv::Point2d>> grid(static_cast<std::size_t>(grid_w) * grid_h);
+  const auto insert = [&](cv::Point2d p) {
+    grid[static_cast<std::size_t>(cell_of(p.y, grid_h)) * grid_w + cell_of(p.x, grid_w)].push_back(p);
+  };
+  for (const Track& t : tracks_) insert(t.position());
+  const auto beside = [&](const Feature& c) {
+    const int gx = cell_of(c.x, grid_w), gy = cell_of(c.y, grid_h);
+    for (int y = std::max(0, gy - 1); y <= std::min(grid_h - 1, gy + 1); ++y)
+      for (int x = std::max(0, gx - 1); x <= std::min(grid_w - 1, gx + 1); ++x)
+        for (const cv::Point2d& p : grid[static_cast<std::size_t>(y) * grid_w + x])
+          if (std::max(std::abs(p.x - c.x), std::abs(p.y - c.y)) <= f.min_distance) return true;
+    return false;
+  };
   int added = 0;
   for (const Feature& c : candidates) {
     if (added == wanted) break;
-    const bool beside = std::any_of(tracks_.begin(), tracks_.end(), [&](const Track& t) {
-      return std::max(std::abs(t.position().x - c.x), std::abs(t.position().y - c.y)) <= f.min_distance;
-    });
-    if (beside) continue;
+    if (beside(c)) continue;
     Track t;
     t.id = next_id_++;
     t.first_frame = frame_index_;
     t.history.emplace_back(c.x, c.y);
+    insert(t.position());
     tracks_.push_back(std::move(t));
     ++added;
   }
