@@ -221,13 +221,13 @@ TEST(Hardening, CorrelationWindowsNearIntMaxAreOutsideTheFrame) {
 
 // Found by the Python property tests (tests/python/test_properties.py).
 TEST(Hardening, RaysFromExtremePixelsAndDirections) {
-  const Camera camera(500, 500, 32, 24, 64, 48);
+  const Camera camera{500, 500, 32, 24, 64, 48, {}};
   // A far pixel's (x, y, 1) overflowed the norm: a zero direction came back.
   expect_error([&] { (void)pixel_to_ray(camera, Pose{}, Gimbal{}, {1e300, 1e300}); }, "beyond +-1e9 px");
   const Ray far = pixel_to_ray(camera, Pose{}, Gimbal{}, {1e8, 24});
   EXPECT_NEAR(far.direction.norm(), 1.0, 1e-12);
   // A lens whose model does not invert at a pixel is an Error, not a NaN ray.
-  const Camera wild(50, 50, 0, 57, 1, 115, {0, 0, 0, 0, 0, 0, 0, 0.03125});
+  const Camera wild{50, 50, 0, 57, 1, 115, {0, 0, 0, 0, 0, 0, 0, 0.03125}};
   try {
     const Ray r = pixel_to_ray(wild, Pose{}, Gimbal{}, {0, 0});
     EXPECT_TRUE(r.direction.allFinite());
