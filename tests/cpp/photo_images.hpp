@@ -22,13 +22,21 @@ inline cv::Mat photo_like(int width, int height, std::uint32_t seed) {
     f += up(cv::Rect(0, 0, width, height));
   }
   f += 110;
+  // Every draw is its own statement: the order of a call's arguments is unspecified, and GCC and
+  // clang differ, so two draws in one call gave each compiler a different image. The order is the
+  // one GCC used (right to left), which the tests' figures were measured on.
   for (int i = 0; i < 40; ++i) {
-    const cv::Point c(rng.uniform(0, width), rng.uniform(0, height));
+    const int cy = rng.uniform(0, height);
+    const int cx = rng.uniform(0, width);
+    const cv::Point c(cx, cy);
     const cv::Scalar grey(rng.uniform(20, 235));
-    if (i % 4 == 0)
+    if (i % 4 == 0) {
       cv::circle(f, c, rng.uniform(4, 30), grey, cv::FILLED, cv::LINE_AA);
-    else
-      cv::rectangle(f, cv::Rect(c.x, c.y, rng.uniform(5, 60), rng.uniform(5, 60)), grey, cv::FILLED, cv::LINE_AA);
+    } else {
+      const int h = rng.uniform(5, 60);
+      const int w = rng.uniform(5, 60);
+      cv::rectangle(f, cv::Rect(c.x, c.y, w, h), grey, cv::FILLED, cv::LINE_AA);
+    }
   }
   cv::GaussianBlur(f, f, cv::Size(0, 0), 1.0);
   return f;
