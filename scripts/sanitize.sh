@@ -32,7 +32,9 @@ export LSAN_OPTIONS="suppressions=$root/tests/sanitizers/lsan.supp:print_suppres
 export UBSAN_OPTIONS="print_stacktrace=1:halt_on_error=1"
 # Reports name their source lines when a symbolizer is found (Debian puts it under /usr/lib/llvm-N).
 for s in /usr/lib/llvm-*/bin/llvm-symbolizer; do [[ -x $s ]] && export ASAN_SYMBOLIZER_PATH=$s; done
-ctest --test-dir "$build_dir" --output-on-failure -j "$jobs" -E '^(python|install|bench_loop|cli|fly)$' "$@"
+# The full-HD Harris comparisons repeat, per SIMD target, what the random sizes already cover for
+# memory errors, at a tenth of CI's sanitizer time: left to the main run.
+ctest --test-dir "$build_dir" --output-on-failure -j "$jobs" -E '^(python|install|bench_loop|cli|fly)$|EqualsReferenceAtFullHd' "$@"
 
 # The closed loop under the sanitizers: the short scenario's first 12 simulated seconds (the
 # approach and the start of the avoidance) on the SIMD backend.
