@@ -341,8 +341,12 @@ cv::UMat on_device(cv::InputArray response) {
 
 }  // namespace
 
-std::vector<Feature> select_features(const cv::Mat& response, const FeatureOptions& o) {
-  check_options(o, response.type(), response.empty() ? 0 : response.cols, response.rows);
+namespace {
+
+// Both overloads: the OpenCL backend takes the response to (or keeps it on) the device; a CPU
+// backend reads it as a Mat (a UMat is mapped to the host, a Mat is used as it is).
+std::vector<Feature> select_any(cv::InputArray response, const FeatureOptions& o) {
+  check_options(o, response.type(), response.empty() ? 0 : response.cols(), response.rows());
   const Backend backend = resolve_backend(o.backend);
   try {
 #ifdef SIGHTLINE_HAVE_OPENCL
@@ -351,27 +355,19 @@ std::vector<Feature> select_features(const cv::Mat& response, const FeatureOptio
       return select_opencl(on_device(response), o);
     }
 #endif
-    return select_cpu(backend, response, o);
+    if (response.isUMat()) {
+      const cv::Mat host = response.getUMat().getMat(cv::ACCESS_READ);
+      return select_cpu(backend, host, o);
+    }
+    return select_cpu(backend, response.getMat(), o);
   } catch (const cv::Exception& e) {
     throw Error(kWho + "OpenCV error: " + e.what());
   }
 }
 
-std::vector<Feature> select_features(const cv::UMat& response, const FeatureOptions& o) {
-  check_options(o, response.type(), response.empty() ? 0 : response.cols, response.rows);
-  const Backend backend = resolve_backend(o.backend);
-  try {
-#ifdef SIGHTLINE_HAVE_OPENCL
-    if (backend == Backend::OpenCL) {
-      const opencl::Activation active;
-      return select_opencl(on_device(response), o);
-    }
-#endif
-    const cv::Mat host = response.getMat(cv::ACCESS_READ);
-    return select_cpu(backend, host, o);
-  } catch (const cv::Exception& e) {
-    throw Error(kWho + "OpenCV error: " + e.what());
-  }
-}
+}  // namespace
+
+std::vector<Feature> select_features(const cv::Mat& response, const FeatureOptions& o) { return select_any(response, o); }
+std::vector<Feature> select_features(const cv::UMat& response, const FeatureOptions& o) { return select_any(response, o); }
 
 }  // namespace sightline
