@@ -10,6 +10,7 @@ packages=(
   pybind11-dev python3-dev python3-numpy python3-opencv python3-pytest python3-scipy python3-matplotlib python3-yaml
   python3-skimage  # photographs (tests/python/test_tracking.py: astronaut, camera, coffee, brick, grass, gravel...)
   python3-hypothesis
+  python3-distributed  # sightline campaign: Monte-Carlo flights on Dask (LocalCluster or a scheduler)
   pocl-opencl-icd ocl-icd-opencl-dev clinfo
   libgtest-dev libgmock-dev libbenchmark-dev libcli11-dev
   libtinyobjloader-dev libyaml-cpp-dev
