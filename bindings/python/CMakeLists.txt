@@ -15,6 +15,7 @@ set(SIGHTLINE_PYTHON_PACKAGE_DIR ${CMAKE_BINARY_DIR}/python/sightline)
 
 pybind11_add_module(sightline_python MODULE
   src/module.cpp
+  src/convert.cpp
   src/bind_backend.cpp
   src/bind_harris.cpp
   src/bind_tracking.cpp
