@@ -2,6 +2,7 @@
 
 #include "fly_command.hpp"
 #include "harris_command.hpp"
+#include "replay_command.hpp"
 
 namespace sightline::cli {
 
@@ -9,6 +10,7 @@ std::vector<std::unique_ptr<Command>> all_commands() {
   std::vector<std::unique_ptr<Command>> commands;
   commands.push_back(std::make_unique<FlyCommand>());
   commands.push_back(std::make_unique<HarrisCommand>());
+  commands.push_back(std::make_unique<ReplayCommand>());
   return commands;
 }
 

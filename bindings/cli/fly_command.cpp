@@ -10,6 +10,7 @@
 #include <filesystem>
 
 #include "common.hpp"
+#include "progress.hpp"
 #include "sightline/sim/flight.hpp"
 #include "sightline/sim/scenario.hpp"
 
@@ -62,39 +63,6 @@ void draw_figures(const fs::path& out, bool quiet) {
   if (status != 0) std::printf("figures: not drawn (is python3-matplotlib installed?); %s\n", later.c_str());
 }
 
-// A progress line: rewritten in place on a terminal, plain lines (at events and every 5 simulated
-// seconds) otherwise.
-class Progress {
- public:
-  explicit Progress(bool quiet) : quiet_(quiet), terminal_(isatty(fileno(stderr)) != 0) {}
-  void operator()(const sim::FlightProgress& p) {
-    if (quiet_) return;
-    const double now = seconds();
-    const double fps = p.frame > 0 && now > 0 ? p.frame / now : 0;
-    char line[512];
-    std::snprintf(line, sizeof line, "frame %5d  t %6.2f s  %5.1f fps  %s", p.frame, p.time, fps, p.message.c_str());
-    if (terminal_) {
-      if (p.event || now - last_ > 0.1) {
-        std::fprintf(stderr, "\r\033[K%s", line);
-        if (p.event) std::fprintf(stderr, "\n");
-        last_ = now;
-      }
-    } else if (p.event || p.frame == 0 || p.time >= next_time_) {
-      std::fprintf(stderr, "%s\n", line);
-      if (p.time >= next_time_) next_time_ = std::floor(p.time / 5 + 1) * 5;
-    }
-  }
-  void finish() const {
-    if (!quiet_ && terminal_) std::fprintf(stderr, "\n");
-  }
-
- private:
-  double seconds() const { return std::chrono::duration<double>(Clock::now() - start_).count(); }
-  bool quiet_, terminal_;
-  Clock::time_point start_ = Clock::now();
-  double last_ = -1, next_time_ = 0;
-};
-
 std::string paragraph(const sim::FlightSummary& s, const std::string& backend) {
   char buffer[1024];
   std::string text;
@@ -143,6 +111,8 @@ void FlyCommand::add_options(CLI::App& app) {
   app.add_option("--threads", threads_, "threads for the CPU backends and the renderer (0: all cores)")
       ->check(CLI::Range(0, 1024))
       ->capture_default_str();
+  app.add_option("--record", record_, "also write the flight as a recording that `sightline replay` reads: "
+                                      "video.mkv (lossless), telemetry.csv, calibration.yaml, mount.yaml, waypoints.csv, settings.json");
   app.add_flag("--no-video", no_video_, "do not write the overlay video");
   app.add_flag("--no-figures", no_figures_, "do not draw the figures");
   app.add_flag("--quiet", quiet_, "no progress lines");
@@ -173,6 +143,7 @@ int FlyCommand::run() {
   options.backend = backend;
   options.threads = threads_;
   options.out_dir = out;
+  options.record_dir = record_;
   options.video = !no_video_;
   options.progress = [&](const sim::FlightProgress& p) { progress(p); };
   const sim::FlightSummary summary = sim::fly(scenario, options);
@@ -181,6 +152,10 @@ int FlyCommand::run() {
   std::printf("\n%s\n\nResults in %s/ (summary.json, trajectory.csv, features.csv, cylinders.csv%s%s)\n",
               paragraph(summary, std::string(backend_name(backend))).c_str(), out.string().c_str(),
               no_video_ ? "" : ", overlay.mp4", no_figures_ ? "" : ", figures/*.png");
+  if (!record_.empty())
+    std::printf("Recording in %s/ (replay it: sightline replay %s/video.mkv %s/telemetry.csv --calibration %s/calibration.yaml "
+                "--mount %s/mount.yaml --waypoints %s/waypoints.csv --settings %s/settings.json)\n",
+                record_.c_str(), record_.c_str(), record_.c_str(), record_.c_str(), record_.c_str(), record_.c_str(), record_.c_str());
   return 0;
 }
 

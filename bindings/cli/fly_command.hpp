@@ -23,6 +23,7 @@ class FlyCommand final : public Command {
   std::string scenario_;            // empty: the built-in default (the reference paper's experiment)
   std::string out_;                 // empty: runs/<scenario>-<time>/
   std::vector<std::string> set_;    // key.path=value overrides
+  std::string record_;              // non-empty: write the flight as a recording there
   std::string backend_ = "auto";
   int threads_ = 0;
   bool no_video_ = false;

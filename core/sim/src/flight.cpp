@@ -11,6 +11,8 @@
 #include <system_error>
 
 #include "outputs.hpp"
+#include "pipeline.hpp"
+#include "recording.hpp"
 #include "scoring.hpp"
 #include "sightline/geometry.hpp"
 #include "sightline/guidance.hpp"
@@ -39,20 +41,6 @@ struct ThreadScope {
   ~ThreadScope() { set_num_threads(previous); }
 };
 
-// Fails before the flight when the folder cannot be made or written (nothing is left behind).
-void check_output_folder(const std::filesystem::path& dir) {
-  std::error_code error;
-  std::filesystem::create_directories(dir, error);
-  if (error) throw Error("output folder " + dir.string() + " cannot be created: " + error.message());
-  const std::filesystem::path probe = dir / ".sightline-write-check";
-  try {
-    write_file_atomically(probe, std::string_view("ok"));
-  } catch (const Error&) {
-    throw Error("output folder " + dir.string() + " is not writable");
-  }
-  std::filesystem::remove(probe, error);
-}
-
 class Flight {
  public:
   Flight(const Scenario& scenario, const FlightOptions& options);
@@ -62,7 +50,7 @@ class Flight {
   bool step(int frame);
   Pose reported_pose(const Pose& truth);
   VehicleState reported_state(const VehicleState& truth) const;
-  void record_new_tracks(const Pose& truth);
+  void record_new_tracks(const Tracker& tracker, const Pose& truth);
   void record_trajectory(int frame, const VehicleState& truth, const VehicleCommand& command, double clearance);
   void write_outputs(const FlightSummary& summary) const;
 
@@ -71,26 +59,31 @@ class Flight {
   Backend backend_;
   Terrain terrain_;
   Renderer renderer_;
-  Tracker tracker_;
-  FeatureLocalizer localizer_;
+  detail::FramePipeline pipeline_;
   VehicleModel model_;
-  AvoidanceManager manager_;
   std::mt19937_64 telemetry_rng_;
   VehicleState state_;
-  Pose reported_ = {}, previous_reported_ = {};
+  Pose reported_ = {};
   VehicleState reported_state_ = {};
   detail::Scorer scorer_;
   std::unique_ptr<detail::OverlayVideo> video_;
-  detail::CsvTable trajectory_, cylinders_csv_;
+  std::unique_ptr<detail::FlightRecorder> recorder_;
+  detail::CsvTable trajectory_, cylinders_csv_, decisions_csv_;
   double stage_ms_[kStageCount] = {};
   bool was_avoiding_ = false;
   RenderedFrame rendered_;
 };
 
-TrackerOptions tracker_options(const Scenario& s, Backend backend) {
-  TrackerOptions o = s.pipeline.tracker;
-  o.tracking.backend = backend;
-  return o;
+detail::PipelineSetup pipeline_setup(const Scenario& s, Backend backend) {
+  detail::PipelineSetup p;
+  p.camera = s.camera.camera;
+  p.gimbal = s.camera.gimbal;
+  p.pipeline = s.pipeline;
+  p.backend = backend;
+  p.waypoints = s.waypoints;
+  p.vehicle = s.vehicle.model;
+  p.airspeed = s.vehicle.airspeed;
+  return p;
 }
 
 Flight::Flight(const Scenario& s, const FlightOptions& o)
@@ -99,22 +92,22 @@ Flight::Flight(const Scenario& s, const FlightOptions& o)
       backend_(resolve_backend(o.backend)),
       terrain_(make_terrain(s)),
       renderer_(s),
-      tracker_(tracker_options(s, backend_)),
-      localizer_(s.camera.camera, s.camera.gimbal, s.pipeline.localization),
+      pipeline_(pipeline_setup(s, backend_), &terrain_),
       model_(s.vehicle.model),
-      manager_(s.waypoints, model_, s.pipeline.avoidance),
       telemetry_rng_(s.seed ^ 0x7e1e3e7a9ULL),
       scorer_(s, terrain_),
       trajectory_({"frame", "time", "north", "east", "altitude", "course", "heading", "roll", "pitch", "airspeed",
                    "ground_speed", "reported_north", "reported_east", "reported_altitude", "reported_yaw",
                    "reported_pitch", "reported_roll", "command_course", "command_altitude", "command_airspeed",
                    "mode", "clearance"}),
-      cylinders_csv_({"frame", "time", "label", "count", "center_n", "center_e", "radius", "top", "bottom", "avoided"}) {
+      cylinders_csv_(detail::FramePipeline::cylinder_columns()),
+      decisions_csv_(detail::FramePipeline::decision_columns()) {
   VehicleCommand hold{s.vehicle.start.course, s.vehicle.start.altitude, s.vehicle.airspeed};
   state_ = model_.derive(s.vehicle.start, hold);
   if (!o.out_dir.empty() && o.video)
     video_ = std::make_unique<detail::OverlayVideo>(o.out_dir / "overlay.mp4", cv::Size(s.camera.camera.width, s.camera.camera.height),
                                                     s.camera.frame_rate);
+  if (!o.record_dir.empty()) recorder_ = std::make_unique<detail::FlightRecorder>(o.record_dir, s);
 }
 
 Pose Flight::reported_pose(const Pose& truth) {
@@ -143,9 +136,9 @@ VehicleState Flight::reported_state(const VehicleState& truth) const {
   return s;
 }
 
-void Flight::record_new_tracks(const Pose& truth) {
-  for (const Track& t : tracker_.tracks())
-    if (t.first_frame == tracker_.frame_index() && t.history.size() == 1) scorer_.add_truth(t.id, renderer_.trace(truth, t.history.front()));
+void Flight::record_new_tracks(const Tracker& tracker, const Pose& truth) {
+  for (const Track& t : tracker.tracks())
+    if (t.first_frame == tracker.frame_index() && t.history.size() == 1) scorer_.add_truth(t.id, renderer_.trace(truth, t.history.front()));
 }
 
 void Flight::record_trajectory(int frame, const VehicleState& s, const VehicleCommand& c, double clearance) {
@@ -155,7 +148,7 @@ void Flight::record_trajectory(int frame, const VehicleState& s, const VehicleCo
                    number(s.pitch * kDeg), number(s.airspeed), number(s.ground_speed), number(reported_.position.x()),
                    number(reported_.position.y()), number(-reported_.position.z()), number(reported_.yaw * kDeg),
                    number(reported_.pitch * kDeg), number(reported_.roll * kDeg), number(c.course * kDeg),
-                   number(c.altitude), number(c.airspeed), manager_.status().avoiding ? "avoiding" : "following",
+                   number(c.altitude), number(c.airspeed), pipeline_.manager().status().avoiding ? "avoiding" : "following",
                    std::isfinite(clearance) ? number(clearance) : ""});
 }
 
@@ -167,72 +160,31 @@ bool Flight::step(int frame) {
   renderer_.render(truth, static_cast<std::uint64_t>(frame), rendered_);
   stage_ms_[kRender] += ms_since(start);
 
-  previous_reported_ = reported_;
   reported_ = reported_pose(truth);
   reported_state_ = reported_state(state_);
-  std::optional<cv::Matx33d> homography;
-  if (frame > 0) homography = rotation_homography(scenario_.camera.camera, previous_reported_, reported_, scenario_.camera.gimbal);
-  tracker_.update(rendered_.image, homography);
-  stage_ms_[kHarris] += tracker_.timings().harris_ms;
-  stage_ms_[kSelect] += tracker_.timings().select_ms;
-  stage_ms_[kTrack] += tracker_.timings().track_ms;
-  scorer_.count_lost(tracker_.lost());
-  record_new_tracks(truth);
+  if (recorder_) recorder_->frame(time, rendered_.image, reported_, reported_state_);
+  pipeline_.process(rendered_.image, time, reported_, reported_state_, [&](const Tracker& tracker) {
+    scorer_.count_lost(tracker.lost());
+    record_new_tracks(tracker, truth);
+  });
+  const FeatureLocalizer& localizer = pipeline_.localizer();
+  scorer_.count_localizer(localizer.counts());
+  for (const LocatedFeature& f : localizer.located()) scorer_.located(f, frame, truth.position);
+  const VehicleCommand command = *pipeline_.command();
 
-  start = Clock::now();
-  localizer_.update(tracker_.frame_index(), time, reported_, tracker_.tracks());
-  tracker_.drop(localizer_.rejected());
-  stage_ms_[kLocate] += ms_since(start);
-  scorer_.count_localizer(localizer_.counts());
-  for (const LocatedFeature& f : localizer_.located()) scorer_.located(f, frame, truth.position);
-
-  start = Clock::now();
-  const std::vector<MapPoint> points = localizer_.map().points();
-  std::vector<Eigen::Vector3d> positions;
-  positions.reserve(points.size());
-  for (const MapPoint& p : points) positions.push_back(p.position);
-  const PipelineSpec& pipe = scenario_.pipeline;
-  const std::vector<int> labels = cluster(positions, pipe.cluster_threshold, pipe.linkage, pipe.min_cluster_size);
-  const std::vector<Cylinder> cylinders = bounding_cylinders(positions, labels, pipe.terrain_floors ? &terrain_ : nullptr);
-  stage_ms_[kCluster] += ms_since(start);
-
-  start = Clock::now();
-  const VehicleCommand command = manager_.update(reported_state_, cylinders, scenario_.vehicle.airspeed);
-  stage_ms_[kGuidance] += ms_since(start);
-
-  const AvoidanceStatus& status = manager_.status();
+  const AvoidanceStatus& status = pipeline_.manager().status();
   const bool event = status.avoiding != was_avoiding_;
   if (event && status.avoiding) scorer_.avoidance_began(time, status);
   if (event && !status.avoiding) scorer_.avoidance_ended(time);
   was_avoiding_ = status.avoiding;
-  std::optional<int> avoided_label;
-  if (status.avoiding && status.obstacle) {
-    avoided_label = status.obstacle->label;
-    scorer_.avoided_cylinder(*status.obstacle, points, labels, status.orbit_radius);
-  }
-  for (const Cylinder& c : cylinders) {
-    using detail::number;
-    const bool avoided = avoided_label && c.label == *avoided_label;
-    cylinders_csv_.row({std::to_string(frame), number(time), std::to_string(c.label), std::to_string(c.count),
-                        number(c.centre.x()), number(c.centre.y()), number(c.radius), number(-c.top),
-                        c.floor ? number(-*c.floor) : "", avoided ? "1" : "0"});
-  }
+  if (status.avoiding && status.obstacle)
+    scorer_.avoided_cylinder(*status.obstacle, pipeline_.points(), pipeline_.labels(), status.orbit_radius);
+  pipeline_.cylinder_rows(cylinders_csv_, time);
+  pipeline_.decision_row(decisions_csv_, time);
   const double clearance = scorer_.clearance(state_);
   record_trajectory(frame, state_, command, clearance);
 
-  if (video_ && video_->available()) {
-    std::vector<int> located_ids;
-    for (const MapPoint& p : points) located_ids.push_back(p.id);
-    detail::OverlayContent content;
-    content.tracks = &tracker_.tracks();
-    content.located_ids = &located_ids;
-    if (status.avoiding) content.cylinder = status.obstacle;
-    char caption[160];
-    std::snprintf(caption, sizeof caption, "t %.2f s  %s  tracks %zu  map %zu", time, status.avoiding ? "AVOIDING" : "following",
-                  tracker_.tracks().size(), points.size());
-    content.caption = caption;
-    video_->write(detail::draw_overlay(rendered_.image, content, scenario_.camera.camera, reported_, scenario_.camera.gimbal));
-  }
+  if (video_ && video_->available()) video_->write(pipeline_.overlay(rendered_.image, time));
   if (options_.progress) {
     FlightProgress p;
     p.frame = frame;
@@ -242,7 +194,7 @@ bool Flight::step(int frame) {
     p.message = status.avoiding ? status.message : frame > 0 && event ? "path clear: resumed waypoint following" : "following the waypoint path";
     options_.progress(p);
   }
-  if (scorer_.collided() || manager_.finished()) return false;
+  if (scorer_.collided() || pipeline_.manager().finished()) return false;
   state_ = model_.step(state_, command, 1.0 / scenario_.camera.frame_rate);
   return true;
 }
@@ -257,14 +209,22 @@ FlightSummary Flight::run() {
     if (!go_on) break;
   }
   const double wall_s = ms_since(start) / 1000;
-  FlightSummary summary = scorer_.summary(frames, frames / scenario_.camera.frame_rate, manager_.finished());
+  FlightSummary summary = scorer_.summary(frames, frames / scenario_.camera.frame_rate, pipeline_.manager().finished());
   summary.fps = wall_s > 0 ? frames / wall_s : 0;
+  const detail::StageTimes& t = pipeline_.times();
+  stage_ms_[kHarris] = t.harris;
+  stage_ms_[kSelect] = t.select;
+  stage_ms_[kTrack] = t.track;
+  stage_ms_[kLocate] = t.locate;
+  stage_ms_[kCluster] = t.cluster;
+  stage_ms_[kGuidance] = t.guidance;
   for (int i = 0; i < kStageCount; ++i) summary.stages_ms.emplace_back(kStageNames[i], stage_ms_[i] / frames);
   detail::JsonObject meta;
   meta.add_string("backend", backend_name(backend_));
   meta.add("threads", num_threads());
   meta.add_string("video", !video_ ? "off" : video_->available() ? "overlay.mp4" : video_->reason());
   summary.json = detail::summary_json(summary, scenario_, meta, SIGHTLINE_VERSION);
+  if (recorder_) recorder_->finish();
   if (!options_.out_dir.empty()) write_outputs(summary);
   return summary;
 }
@@ -273,6 +233,7 @@ void Flight::write_outputs(const FlightSummary& summary) const {
   const std::filesystem::path& dir = options_.out_dir;
   write_file_atomically(dir / "trajectory.csv", trajectory_.text());
   write_file_atomically(dir / "cylinders.csv", cylinders_csv_.text());
+  write_file_atomically(dir / "decisions.csv", decisions_csv_.text());
   write_file_atomically(dir / "features.csv", scorer_.features_csv());
   write_file_atomically(dir / "obstacles.csv", scorer_.obstacles_csv());
   if (video_) video_->finish();
@@ -283,7 +244,9 @@ void Flight::write_outputs(const FlightSummary& summary) const {
 
 FlightSummary fly(const Scenario& scenario, const FlightOptions& options) {
   const bool existed = options.out_dir.empty() || std::filesystem::exists(options.out_dir);
-  if (!options.out_dir.empty()) check_output_folder(options.out_dir);
+  const bool record_existed = options.record_dir.empty() || std::filesystem::exists(options.record_dir);
+  if (!options.out_dir.empty()) detail::check_output_folder(options.out_dir);
+  if (!options.record_dir.empty()) detail::check_output_folder(options.record_dir);
   try {
     const ThreadScope threads(options.threads);
     Flight flight(scenario, options);
@@ -293,6 +256,7 @@ FlightSummary fly(const Scenario& scenario, const FlightOptions& options) {
     // file is removed by its owner, and a folder this run made goes too (if still empty).
     std::error_code ignored;
     if (!existed) std::filesystem::remove(options.out_dir, ignored);
+    if (!record_existed) std::filesystem::remove(options.record_dir, ignored);
     throw;
   }
 }

@@ -8,6 +8,7 @@
 #include <opencv2/imgproc.hpp>
 #include <opencv2/videoio.hpp>
 
+#include "sightline/io.hpp"
 #include "sightline/types.hpp"
 
 namespace sightline::sim::detail {
@@ -71,6 +72,19 @@ std::string array(const std::vector<std::string>& items, bool one_per_line, int 
   return out + "]";
 }
 
+void check_output_folder(const std::filesystem::path& dir) {
+  std::error_code error;
+  std::filesystem::create_directories(dir, error);
+  if (error) throw Error("output folder " + dir.string() + " cannot be created: " + error.message());
+  const std::filesystem::path probe = dir / ".sightline-write-check";
+  try {
+    write_file_atomically(probe, std::string_view("ok"));
+  } catch (const Error&) {
+    throw Error("output folder " + dir.string() + " is not writable");
+  }
+  std::filesystem::remove(probe, error);
+}
+
 CsvTable::CsvTable(std::vector<std::string> columns) : columns_(columns.size()) { row(columns); }
 
 void CsvTable::row(const std::vector<std::string>& cells) {
@@ -92,14 +106,17 @@ std::filesystem::path partial_path(const std::filesystem::path& path) {
 
 }  // namespace
 
-OverlayVideo::OverlayVideo(const std::filesystem::path& path, cv::Size size, double fps)
+VideoFormat mpeg4_colour() { return {cv::VideoWriter::fourcc('m', 'p', '4', 'v'), true, "an MPEG-4"}; }
+VideoFormat ffv1_gray() { return {cv::VideoWriter::fourcc('F', 'F', 'V', '1'), false, "an FFV1"}; }
+
+OverlayVideo::OverlayVideo(const std::filesystem::path& path, cv::Size size, double fps, VideoFormat format)
     : path_(path), temporary_(partial_path(path)) {
   auto writer = std::make_unique<cv::VideoWriter>();
-  const bool opened = writer->open(temporary_.string(), cv::CAP_FFMPEG, cv::VideoWriter::fourcc('m', 'p', '4', 'v'), fps, size, true);
+  const bool opened = writer->open(temporary_.string(), cv::CAP_FFMPEG, format.fourcc, fps, size, format.color);
   if (opened && writer->isOpened()) {
     writer_ = std::move(writer);
   } else {
-    reason_ = "OpenCV cannot write an MPEG-4 video here (no FFmpeg backend or codec)";
+    reason_ = std::string("OpenCV cannot write ") + format.name + " video here (no FFmpeg backend or codec)";
     std::error_code ignored;
     std::filesystem::remove(temporary_, ignored);
   }

@@ -41,6 +41,10 @@ class JsonObject {
 };
 std::string array(const std::vector<std::string>& raw_items, bool one_per_line = false, int indent = 0);
 
+// Makes the folder and checks it can be written, before a run starts (an Error naming it otherwise;
+// nothing is left behind).
+void check_output_folder(const std::filesystem::path& dir);
+
 // A CSV table: a header, then rows of already formatted cells.
 class CsvTable {
  public:
@@ -53,12 +57,21 @@ class CsvTable {
   std::string text_;
 };
 
-// The overlay video: written to a hidden temporary file in the output folder and renamed into place
-// by finish(), so a failed run leaves no partial video. Without a usable codec it stays closed and
-// says why (available() false, reason()).
+// The overlay video (MPEG-4, colour) or a recorded flight's camera (FFV1, gray, lossless): written to
+// a hidden temporary file in the output folder and renamed into place by finish(), so a failed run
+// leaves no partial video. Without a usable codec it stays closed and says why (available() false,
+// reason()).
+struct VideoFormat {
+  int fourcc;
+  bool color;
+  const char* name;  // for the reason it cannot be written
+};
+VideoFormat mpeg4_colour();
+VideoFormat ffv1_gray();
+
 class OverlayVideo {
  public:
-  OverlayVideo(const std::filesystem::path& path, cv::Size size, double fps);
+  OverlayVideo(const std::filesystem::path& path, cv::Size size, double fps, VideoFormat format = mpeg4_colour());
   ~OverlayVideo();  // removes the temporary file unless finish() ran
   bool available() const noexcept { return writer_ != nullptr; }
   const std::string& reason() const noexcept { return reason_; }

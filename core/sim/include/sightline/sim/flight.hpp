@@ -19,9 +19,19 @@
 //                    track_length,observations,frame: each localised track's latest estimate
 //   cylinders.csv    frame,time,label,count,center_n,center_e,radius,top,bottom,avoided
 //                    (top and bottom as altitudes, up positive; bottom empty when open)
+//   decisions.csv    frame,time,mode,command_course,command_altitude,command_airspeed,target_waypoint,
+//                    obstacle_label,obstacle_n,obstacle_e,obstacle_radius,direction,orbit_radius,
+//                    cannot_avoid: the avoidance manager's decision each frame (course in degrees;
+//                    the obstacle columns empty while following)
 //   obstacles.csv    index,shape,north,east,size_north,size_east,radius,yaw_deg,base,top: the truth
 //   overlay.mp4      the camera's frames with tracks (crosses), located features and the avoided
 //                    cylinder drawn in (unless video is off)
+//
+// With a record folder the flight is also written as a recorded flight that `replay` reads (see
+// sightline/sim/replay.hpp and docs/telemetry.md): video.mkv (the rendered frames, FFV1, lossless),
+// telemetry.csv (the noisy telemetry the pipeline saw, every number exact), calibration.yaml
+// (OpenCV's format), mount.yaml, waypoints.csv and settings.json (the scenario, for the pipeline's
+// parameters).
 #pragma once
 
 #include <filesystem>
@@ -84,6 +94,7 @@ struct FlightOptions {
   Backend backend = Backend::Auto;
   int threads = 0;                           // 0: all hardware threads
   std::filesystem::path out_dir;             // empty: write nothing
+  std::filesystem::path record_dir;          // non-empty: also write the flight as a recording there
   bool video = true;
   std::function<void(const FlightProgress&)> progress;  // called every frame
 };
