@@ -34,7 +34,7 @@ export UBSAN_OPTIONS="print_stacktrace=1:halt_on_error=1"
 for s in /usr/lib/llvm-*/bin/llvm-symbolizer; do [[ -x $s ]] && export ASAN_SYMBOLIZER_PATH=$s; done
 # The full-HD Harris comparisons repeat, per SIMD target, what the random sizes already cover for
 # memory errors, at a tenth of CI's sanitizer time: left to the main run.
-ctest --test-dir "$build_dir" --output-on-failure -j "$jobs" -E '^(python|install|bench_loop|cli|fly)$|EqualsReferenceAtFullHd' "$@"
+ctest --test-dir "$build_dir" --output-on-failure -j "$jobs" -E '^(python|python_campaign|install|bench_loop|cli|fly)$|EqualsReferenceAtFullHd' "$@"
 
 # The closed loop under the sanitizers: the short scenario's first 12 simulated seconds (the
 # approach and the start of the avoidance) on the SIMD backend.

@@ -45,9 +45,13 @@ gtest_discover_tests(sightline_tests TEST_FILTER "OpenCLRuntime.*" TEST_SUFFIX "
   DISCOVERY_TIMEOUT 60)
 
 if(SIGHTLINE_PYTHON)
+  # The Dask campaigns run as their own test, beside the rest of pytest (ctest -j).
   add_test(NAME python
-    COMMAND ${Python3_EXECUTABLE} -m pytest -q -p no:cacheprovider ${CMAKE_CURRENT_SOURCE_DIR}/python)
-  set_tests_properties(python PROPERTIES ENVIRONMENT
+    COMMAND ${Python3_EXECUTABLE} -m pytest -q -p no:cacheprovider ${CMAKE_CURRENT_SOURCE_DIR}/python
+            --ignore=${CMAKE_CURRENT_SOURCE_DIR}/python/test_campaign.py)
+  add_test(NAME python_campaign
+    COMMAND ${Python3_EXECUTABLE} -m pytest -q -p no:cacheprovider ${CMAKE_CURRENT_SOURCE_DIR}/python/test_campaign.py)
+  set_tests_properties(python python_campaign PROPERTIES ENVIRONMENT
     "${SIGHTLINE_TEST_ENV};PYTHONPATH=${CMAKE_BINARY_DIR}/python;PYTHONDONTWRITEBYTECODE=1")
 endif()
 

@@ -1,6 +1,6 @@
 # The `sightline` command-line program.
 find_package(CLI11 CONFIG REQUIRED)
-add_executable(sightline_cli main.cpp command.cpp common.cpp fly_command.cpp harris_command.cpp demo_image.cpp
+add_executable(sightline_cli main.cpp command.cpp common.cpp campaign_command.cpp fly_command.cpp harris_command.cpp demo_image.cpp
   progress.cpp replay_command.cpp)
 set_target_properties(sightline_cli PROPERTIES OUTPUT_NAME sightline)
 target_link_libraries(sightline_cli PRIVATE sightline sightline_sim CLI11::CLI11)

@@ -10,6 +10,19 @@
 
 namespace sightline::cli {
 
+std::filesystem::path python_package_folder() {
+  namespace fs = std::filesystem;
+  const fs::path build_tree = SIGHTLINE_BUILD_PYTHON_DIR;
+  if (fs::exists(build_tree / "sightline" / "figures.py")) return build_tree;
+  std::error_code error;
+  const fs::path exe = fs::read_symlink("/proc/self/exe", error);
+  if (!error) {
+    const fs::path installed = (exe.parent_path() / SIGHTLINE_INSTALLED_PYTHON_DIR).lexically_normal();
+    if (fs::exists(installed / "sightline" / "figures.py")) return installed;
+  }
+  return {};
+}
+
 double median_ms(int repeat, const std::function<void()>& fn) {
   fn();
   std::vector<double> times;

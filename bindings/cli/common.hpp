@@ -2,6 +2,7 @@
 #pragma once
 
 #include <chrono>
+#include <filesystem>
 #include <functional>
 #include <string>
 #include <vector>
@@ -30,6 +31,10 @@ std::vector<Backend> chosen_backends(const std::string& list);
 // The lines that say what this machine runs: threads, backends (and what auto picks), SIMD targets,
 // the OpenCL device. Each line starts with two spaces.
 std::string environment_report();
+
+// The folder holding the `sightline` Python package (the build tree's, else the one installed beside
+// this program), or empty when there is none.
+std::filesystem::path python_package_folder();
 
 std::string join(const std::vector<std::string>& items, const std::string& separator = " ");
 

@@ -35,19 +35,6 @@ fs::path default_run_folder(const std::string& scenario_name) {
   return dir;
 }
 
-// The folder holding the `sightline` Python package, or empty when there is none.
-fs::path python_package_folder() {
-  const fs::path build_tree = SIGHTLINE_BUILD_PYTHON_DIR;
-  if (fs::exists(build_tree / "sightline" / "figures.py")) return build_tree;
-  std::error_code error;
-  const fs::path exe = fs::read_symlink("/proc/self/exe", error);
-  if (!error) {
-    const fs::path installed = (exe.parent_path() / SIGHTLINE_INSTALLED_PYTHON_DIR).lexically_normal();
-    if (fs::exists(installed / "sightline" / "figures.py")) return installed;
-  }
-  return {};
-}
-
 // Draws the figures with the Python package (matplotlib); says how to do it later when it cannot.
 void draw_figures(const fs::path& out, bool quiet) {
   const fs::path package = python_package_folder();

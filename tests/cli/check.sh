@@ -24,5 +24,14 @@ expect_failure "no image writer" harris -o "$scratch/none.txt"
 echo "not an image" > "$scratch/bad.png"
 expect_failure "cannot be read" harris "$scratch/bad.png" -o "$scratch/none.png"
 test ! -e "$scratch/none.png" && test ! -e "$scratch/none.txt"
+
+# `sightline campaign` hands its arguments to the Python package: its help and its errors come back.
+"$cli" campaign --help > "$scratch/campaign_help.txt"
+grep -q -- "--scheduler" "$scratch/campaign_help.txt"
+printf 'runs: 3\nvariables:\n  x: {uniform: [2, 1]}\n' > "$scratch/bad_campaign.yaml"
+expect_failure "bad_campaign.yaml:3: variables.x.uniform: low must be below high" campaign "$scratch/bad_campaign.yaml" --out "$scratch/campaign"
+set +e; "$cli" campaign "$scratch/bad_campaign.yaml" --out "$scratch/campaign" > /dev/null 2>&1; status=$?; set -e
+test "$status" -eq 2 || { echo "campaign: bad file exit code $status, expected 2"; exit 1; }
+test ! -e "$scratch/campaign"
 ls "$scratch" | grep -q '\.tmp$' && { echo "a temporary file was left behind"; exit 1; }
 echo "cli check passed"

@@ -12,7 +12,9 @@ follows points into the next frame with sub-pixel peaks and the paper's checks (
 
 Simulation (sightline/sim): ``simulate`` flies a scenario in closed loop and returns its summary,
 ``scenario`` shows a scenario as it would run, ``figures`` draws a run folder's figures (matplotlib).
-``python3 -m sightline fly`` is the ``sightline fly`` command.
+``python3 -m sightline fly`` is the ``sightline fly`` command. ``campaign`` flies a Monte-Carlo
+campaign of sampled scenarios on Dask (``load_campaign`` reads and checks its file,
+``campaign_figures`` draws its figures); ``python3 -m sightline campaign`` is ``sightline campaign``.
 
 ``sightline.cv2compat`` holds drop-in replacements for OpenCV functions; it imports ``cv2`` and is
 loaded on first use (``import sightline.cv2compat`` or ``sightline.cv2compat``).
@@ -88,6 +90,9 @@ from ._sightline import (
 # The closed-loop simulator (sightline/sim); figures are loaded on first use (they need matplotlib).
 from .simulate import scenario, simulate
 
+# Monte-Carlo campaigns on Dask (Dask itself is imported only when a campaign runs).
+from .campaign import campaign, campaign_figures, load_campaign
+
 __all__ = [
     "BackendUnavailableError",
     "Error",
@@ -148,7 +153,10 @@ __all__ = [
     "min_turn_radius",
     "wrap_angle",
     # Simulation.
+    "campaign",
+    "campaign_figures",
     "figures",
+    "load_campaign",
     "scenario",
     "simulate",
 ]

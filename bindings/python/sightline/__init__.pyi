@@ -682,3 +682,28 @@ def scenario(
 def figures(run_dir: _Union[str, _os.PathLike[str]]) -> list[_pathlib.Path]:
     """Draws overhead.png, features_face.png and error_range.png into <run_dir>/figures/ (matplotlib)
     and returns their paths."""
+
+# Monte-Carlo campaigns (sightline/campaign.py; Dask).
+def campaign(
+    campaign_file: _Union[str, _os.PathLike[str]],
+    out_dir: Optional[_Union[str, _os.PathLike[str]]] = None,
+    *,
+    runs: Optional[int] = None,
+    scheduler: Optional[str] = None,
+    workers: Optional[int] = None,
+    keep_runs: bool = False,
+    progress: _Union[None, bool, _Callable[[dict[str, _Any]], None]] = None,
+    figures: bool = True,
+    quiet: bool = True,
+) -> dict[str, _Any]:
+    """Flies the campaign's runs on Dask (a LocalCluster of `workers`, or the cluster at `scheduler`)
+    and returns campaign.json as a dict; out_dir (default campaigns/<name>/) gets runs.jsonl, runs.csv,
+    campaign.json and figures/. Runs already in its journal are skipped. A bad campaign file raises
+    ValueError naming the file, line and key, before any run."""
+
+def load_campaign(path_or_text: _Union[str, _os.PathLike[str]]) -> _Any:
+    """Reads and checks a campaign file (or YAML text); .run(i) gives run i's seed, values and overrides."""
+
+def campaign_figures(out_dir: _Union[str, _os.PathLike[str]], records: Optional[Sequence[dict[str, _Any]]] = None,
+                     spec: _Any = None) -> list[_pathlib.Path]:
+    """Draws success.png, clearance.png, cylinder_error.png and paths.png into <out_dir>/figures/."""

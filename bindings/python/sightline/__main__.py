@@ -1,8 +1,11 @@
-"""``python3 -m sightline fly [scenario] [--out DIR] [--set key=value ...] ...``: the ``sightline fly`` command.
+"""``python3 -m sightline fly|campaign ...``: the ``sightline fly`` and ``sightline campaign`` commands.
 
-Same options, defaults and exit codes as the C++ CLI (bindings/cli/fly_command.cpp): 0 for a
-completed flight (a collision is a result), 2 for bad input (the error on stderr, nothing written),
-1 for an internal error.
+``fly`` has the same options, defaults and exit codes as the C++ CLI (bindings/cli/fly_command.cpp):
+0 for a completed flight (a collision is a result), 2 for bad input (the error on stderr, nothing
+written), 1 for an internal error. ``campaign`` is where the C++ program's ``sightline campaign``
+lands (Dask lives on the Python side): 0 when every run completed (collisions are results), 2 for a
+bad campaign file or option (before any run), 1 when a run or the engine failed, 130 on Ctrl-C
+(what finished is kept; rerun the same command to finish).
 """
 
 import argparse
@@ -160,13 +163,46 @@ def _parser():
     fly.add_argument("--no-video", action="store_true", help="do not write the overlay video")
     fly.add_argument("--no-figures", action="store_true", help="do not draw the figures")
     fly.add_argument("--quiet", action="store_true", help="no progress lines")
+
+    campaign = commands.add_parser("campaign", help="fly a Monte-Carlo campaign of sampled scenarios on Dask")
+    campaign.add_argument("campaign", help="campaign file (YAML, see scenarios/README.md), e.g. scenarios/encounters.yaml")
+    campaign.add_argument("--runs", type=_positive, metavar="N", help="fly the first N runs (default: the file's runs)")
+    campaign.add_argument("--out", help="output folder (default: campaigns/<name>/); a rerun skips the runs done there")
+    campaign.add_argument("--scheduler", metavar="ADDRESS", help="a running Dask scheduler, e.g. tcp://10.0.0.5:8786 "
+                          "(default: a LocalCluster on this machine)")
+    campaign.add_argument("--workers", type=_positive, metavar="N", help="LocalCluster worker processes (default: cores)")
+    campaign.add_argument("--keep-runs", action="store_true", help="keep each run's folder under <out>/runs/")
+    campaign.add_argument("--no-figures", action="store_true", help="do not draw the figures")
+    campaign.add_argument("--quiet", action="store_true", help="no progress bar")
     return parser
+
+
+def _positive(text):
+    """--runs, --workers: an integer >= 1."""
+    try:
+        value = int(text)
+    except ValueError:
+        value = 0
+    if value < 1:
+        raise argparse.ArgumentTypeError(f"must be a positive integer, got {text!r}")
+    return value
+
+
+def _campaign(args):
+    from .campaign import campaign, report
+
+    if not args.quiet:
+        print(f"Sightline campaign: {args.campaign}", flush=True)
+    result = campaign(args.campaign, args.out, runs=args.runs, scheduler=args.scheduler, workers=args.workers,
+                      keep_runs=args.keep_runs, figures=not args.no_figures, quiet=args.quiet)
+    print(report(result))
+    return 1 if result["errors"] else 0
 
 
 def main(argv=None):
     args = _parser().parse_args(argv)
     try:
-        return _fly(args)
+        return _campaign(args) if args.command == "campaign" else _fly(args)
     except (sightline.Error, ValueError) as e:
         print(f"sightline {args.command}: error: {e}", file=sys.stderr)
         return 2

@@ -50,7 +50,7 @@ void Scorer::located(const LocatedFeature& f, int frame, const Eigen::Vector3d& 
 }
 
 void Scorer::avoidance_began(double time, const AvoidanceStatus& s) {
-  avoidances_.push_back({time, -1, s.direction, s.orbit_radius});
+  avoidances_.push_back({time, -1, s.direction, s.orbit_radius, s.cannot_avoid});
 }
 
 void Scorer::avoidance_ended(double time) {

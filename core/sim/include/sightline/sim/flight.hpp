@@ -82,6 +82,7 @@ struct FlightSummary {
     double began = 0, resumed = -1;  // seconds (resumed -1: never)
     int direction = 0;               // +1 clockwise, -1 counter-clockwise
     double orbit_radius = 0;
+    bool cannot_avoid = false;       // when it began: too close to turn away in time (AvoidanceStatus)
   };
   std::vector<Avoidance> avoidances;
   struct Rejections {
