@@ -22,7 +22,8 @@ pybind11_add_module(sightline_python MODULE
   src/bind_geometry.cpp
   src/bind_mapping.cpp
   src/bind_guidance.cpp
-  src/bind_sim.cpp)
+  src/bind_sim.cpp
+  src/bind_replay.cpp)
 target_link_libraries(sightline_python PRIVATE sightline::sightline sightline_sim)
 target_include_directories(sightline_python PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src)
 target_compile_definitions(sightline_python PRIVATE SIGHTLINE_VERSION="${PROJECT_VERSION}")
@@ -41,7 +42,7 @@ set_target_properties(sightline_python PROPERTIES
   INSTALL_RPATH "$ORIGIN/${_sightline_py_to_lib}")
 
 # The pure-Python part, copied on every build so that edits are picked up.
-set(SIGHTLINE_PYTHON_FILES __init__.py __main__.py campaign.py cv2compat.py figures.py simulate.py __init__.pyi py.typed)
+set(SIGHTLINE_PYTHON_FILES __init__.py __main__.py campaign.py cv2compat.py figures.py replay.py simulate.py __init__.pyi py.typed)
 set(_sightline_py_copies)
 foreach(file IN LISTS SIGHTLINE_PYTHON_FILES)
   add_custom_command(

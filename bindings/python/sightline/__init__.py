@@ -90,6 +90,9 @@ from ._sightline import (
 # The closed-loop simulator (sightline/sim); figures are loaded on first use (they need matplotlib).
 from .simulate import scenario, simulate
 
+# Recorded flights: replay one through the pipeline, or record a simulated one (docs/telemetry.md).
+from .replay import record, replay
+
 # Monte-Carlo campaigns on Dask (Dask itself is imported only when a campaign runs).
 from .campaign import campaign, campaign_figures, load_campaign
 
@@ -157,6 +160,8 @@ __all__ = [
     "campaign_figures",
     "figures",
     "load_campaign",
+    "record",
+    "replay",
     "scenario",
     "simulate",
 ]

@@ -683,6 +683,46 @@ def figures(run_dir: _Union[str, _os.PathLike[str]]) -> list[_pathlib.Path]:
     """Draws overhead.png, features_face.png and error_range.png into <run_dir>/figures/ (matplotlib)
     and returns their paths."""
 
+# Recorded flights (sightline/replay.py; docs/telemetry.md).
+PathLike = _Union[str, _os.PathLike[str]]
+
+def replay(
+    video: PathLike,
+    telemetry: PathLike,
+    calibration: PathLike,
+    *,
+    mount: Optional[PathLike] = None,
+    terrain: Optional[_Union[float, PathLike]] = None,
+    waypoints: Optional[PathLike] = None,
+    settings: Optional[PathLike] = None,
+    fps: Optional[float] = None,
+    time_offset: float = 0.0,
+    origin: Optional[tuple[float, float, float]] = None,
+    out_dir: Optional[PathLike] = None,
+    backend: BackendName = "auto",
+    threads: int = 0,
+    video_out: bool = False,
+    overrides: Optional[_Union[_Mapping[str, _Any], Sequence[str]]] = None,
+    **keyword_overrides: _Any,
+) -> dict[str, _Any]:
+    """Replays a recorded flight (video, telemetry CSV or PX4 ulog2csv folder, OpenCV calibration)
+    and returns {"features", "cylinders", "decisions", "trajectory": dicts of 1-D arrays named and in
+    the units of the CSV columns, "summary": dict}. Bad inputs raise ValueError before any frame."""
+
+def record(
+    scenario: ScenarioSource,
+    record_dir: PathLike,
+    out_dir: Optional[PathLike] = None,
+    *,
+    backend: BackendName = "auto",
+    threads: int = 0,
+    video: bool = False,
+    overrides: Optional[_Union[_Mapping[str, _Any], Sequence[str]]] = None,
+    **keyword_overrides: _Any,
+) -> dict[str, _Any]:
+    """Flies the scenario and writes it into record_dir as a recorded flight replay() reads; returns
+    the summary as a dict."""
+
 # Monte-Carlo campaigns (sightline/campaign.py; Dask).
 def campaign(
     campaign_file: _Union[str, _os.PathLike[str]],

@@ -41,4 +41,5 @@ PYBIND11_MODULE(_sightline, m) {
   sightline::python::bind_mapping(m);
   sightline::python::bind_guidance(m);
   sightline::python::bind_sim(m);
+  sightline::python::bind_replay(m);
 }

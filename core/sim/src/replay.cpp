@@ -88,7 +88,7 @@ VideoTimes scan_video(const fs::path& path, const std::optional<double>& fps) {
     for (std::size_t i = 0; i < n; ++i) v.times.push_back(static_cast<double>(i) / *fps);
     return v;
   }
-  if (capture.getBackendName() == "CV_IMAGES")
+  if (is_pattern(path) || capture.getBackendName() == "CV_IMAGES")
     throw Error("video " + path.string() + " is an image sequence, which has no timestamps: give the frame rate (--fps)");
   const double rate = capture.get(cv::CAP_PROP_FPS);
   bool constant = rate > 0 && std::isfinite(rate);
