@@ -87,3 +87,13 @@ target_link_libraries(sightline_sim_scenario_tests PRIVATE sightline_sim_world s
   GTest::gtest GTest::gtest_main)
 target_compile_definitions(sightline_sim_scenario_tests PRIVATE SIGHTLINE_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 gtest_discover_tests(sightline_sim_scenario_tests PROPERTIES ENVIRONMENT "${SIGHTLINE_TEST_ENV}")
+
+# Recorded flights (issue 12): the inputs' readers in C++; the round trip fly --record -> replay end
+# to end through the CLI (tests/cli/replay_check.sh) and Python (tests/python/test_replay.py).
+add_executable(sightline_replay_tests cpp/replay/replay_test.cpp)
+target_include_directories(sightline_replay_tests PRIVATE ${PROJECT_SOURCE_DIR}/core/sim/src)
+target_link_libraries(sightline_replay_tests PRIVATE sightline_sim GTest::gtest GTest::gtest_main)
+gtest_discover_tests(sightline_replay_tests PROPERTIES ENVIRONMENT "${SIGHTLINE_TEST_ENV}" DISCOVERY_TIMEOUT 60)
+add_test(NAME replay COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/cli/replay_check.sh $<TARGET_FILE:sightline_cli> ${PROJECT_SOURCE_DIR}
+         ${CMAKE_BINARY_DIR}/replay-check ${Python3_EXECUTABLE})
+set_tests_properties(replay PROPERTIES ENVIRONMENT "${SIGHTLINE_TEST_ENV}")
