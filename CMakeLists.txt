@@ -9,6 +9,9 @@ set(SIGHTLINE_TEST_OPENCL_DEVICE ":CPU:" CACHE STRING "OPENCV_OPENCL_DEVICE for 
 option(SIGHTLINE_REQUIRE_OPENCL "Tests fail (not skip) when the OpenCL backend is unavailable" ON)
 option(SIGHTLINE_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
 option(SIGHTLINE_FUZZ "Build the libFuzzer harnesses of tests/fuzz (clang)" OFF)
+# Just the kernel layer (fallback/, kernels/simd/) and its bit-exactness tests, on Highway and
+# GoogleTest alone: the cross build for ARM (scripts/test-arm64.sh) uses it.
+option(SIGHTLINE_KERNELS_ONLY "Build only the kernels and their tests (no OpenCV, Embree, core)" OFF)
 
 if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
   set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
@@ -36,6 +39,20 @@ if(SIGHTLINE_FUZZ)
   add_compile_options(-fsanitize=fuzzer-no-link)
 endif()
 
+# Bit-exactness across backends (DESIGN.md): no floating-point contraction anywhere a kernel lives.
+# GCC fuses by default on AArch64 as on x86 with FMA: the flag matters on every architecture.
+set(SIGHTLINE_EXACT_FLAGS -ffp-contract=off -fno-fast-math)
+
+if(SIGHTLINE_KERNELS_ONLY)
+  find_package(HWY 1.0 REQUIRED)
+  find_package(GTest REQUIRED)
+  add_subdirectory(fallback)
+  add_subdirectory(kernels)
+  enable_testing()
+  add_subdirectory(tests/kernels)
+  return()
+endif()
+
 include(GNUInstallDirs)
 # Installed programs and modules find libsightline beside them.
 set(CMAKE_INSTALL_RPATH "$ORIGIN/../${CMAKE_INSTALL_LIBDIR}")
@@ -47,9 +64,6 @@ find_package(TBB REQUIRED)
 find_package(embree 3 REQUIRED)
 find_package(tinyobjloader REQUIRED)
 find_package(Threads REQUIRED)
-
-# Bit-exactness across backends (DESIGN.md): no floating-point contraction anywhere a kernel lives.
-set(SIGHTLINE_EXACT_FLAGS -ffp-contract=off -fno-fast-math)
 
 add_subdirectory(fallback)
 add_subdirectory(kernels)

@@ -14,8 +14,11 @@ add_library(sightline::sightline ALIAS sightline)
 set_source_files_properties(src/tracking/refine.cpp PROPERTIES COMPILE_OPTIONS "${SIGHTLINE_EXACT_FLAGS}")
 # The public headers use C++20 (defaulted comparisons, std::span): consumers need it too.
 target_compile_features(sightline PUBLIC cxx_std_20)
+# sightline/types.hpp re-exports fallback/kernel_types.hpp: the project root finds it in the build
+# tree, the copy installed beside types.hpp in an installed one (fallback/CMakeLists.txt).
 target_include_directories(sightline
-  PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include> $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>
+  PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include> $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}>
+         $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>
   PRIVATE ${PROJECT_SOURCE_DIR} ${CMAKE_CURRENT_SOURCE_DIR}/src)
 # OpenCV's headers warn under C++20 (deprecated enum arithmetic); treat them as system headers.
 target_include_directories(sightline SYSTEM PUBLIC ${OpenCV_INCLUDE_DIRS})

@@ -18,7 +18,7 @@
 #include <cstdint>
 #include <span>
 
-#include "sightline/types.hpp"
+#include "fallback/kernel_types.hpp"
 
 namespace sightline::correlation_kernel {
 

@@ -14,7 +14,7 @@
 
 #include <cstdint>
 
-#include "sightline/types.hpp"
+#include "fallback/kernel_types.hpp"
 
 namespace sightline::harris_kernel {
 

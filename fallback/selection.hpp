@@ -38,7 +38,7 @@
 #include <cstdint>
 #include <limits>
 
-#include "sightline/types.hpp"
+#include "fallback/kernel_types.hpp"
 
 namespace sightline::selection_kernel {
 

@@ -75,6 +75,9 @@ add_test(NAME fly COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/cli/fly_check.sh $<TARGET_
          ${CMAKE_BINARY_DIR}/fly-check ${Python3_EXECUTABLE})
 set_tests_properties(fly PROPERTIES ENVIRONMENT "${SIGHTLINE_TEST_ENV}")
 
+# The kernel layer alone (no OpenCV, no core) on every SIMD target: the tests the ARM cross build runs.
+add_subdirectory(kernels)
+
 # The simulator's synthetic camera (Embree): geometry against the camera model, texture, determinism.
 add_executable(sightline_sim_renderer_tests cpp/sim/renderer_test.cpp)
 target_link_libraries(sightline_sim_renderer_tests PRIVATE sightline_sim_world sightline_sim_renderer embree TBB::tbb

@@ -12,13 +12,22 @@
 namespace sightline {
 namespace {
 
+// The kernel layer reports an unknown target by its result; the error is the core's.
+void force_simd_target(std::string_view name) {
+  if (simd::try_force_target(name)) return;
+  std::string valid;
+  for (const std::string& t : simd::supported_targets()) valid += (valid.empty() ? "" : ", ") + t;
+  throw Error("SIMD target '" + std::string(name) + "' is not supported here; supported: " + valid +
+              " (or auto)");
+}
+
 // SIGHTLINE_SIMD_TARGET is applied once, before the first SIMD use.
 void apply_simd_environment() {
   static std::once_flag once;
   std::call_once(once, [] {
     if (const char* env = std::getenv("SIGHTLINE_SIMD_TARGET"); env && *env) {
       try {
-        simd::force_target(env);
+        force_simd_target(env);
       } catch (const Error& e) {
         throw Error(std::string("environment variable SIGHTLINE_SIMD_TARGET: ") + e.what());
       }
@@ -112,7 +121,7 @@ std::string simd_target() {
 
 void set_simd_target(std::string_view name) {
   apply_simd_environment();
-  simd::force_target(name);
+  force_simd_target(name);
 }
 
 std::string opencl_unavailable_reason() {

@@ -25,6 +25,8 @@
 #include <algorithm>
 #include <cstring>
 
+#include "kernels/simd/widest_vector.hpp"
+
 #undef HWY_TARGET_INCLUDE
 #define HWY_TARGET_INCLUDE "kernels/simd/correlation_simd.cpp"
 #include <hwy/foreach_target.h>  // IWYU pragma: keep
@@ -35,10 +37,11 @@
 namespace sightline::correlation_kernel::simd {
 namespace {
 
-// Spare int32 elements after every array, so that whole vectors may run past its end.
-constexpr std::size_t kSlack = 64;
+// Spare int32 elements after every array, so that whole vectors may run past its end: four of the
+// widest vectors (64 on x86).
+constexpr std::size_t kSlack = 4 * sightline::simd::kWidestVectorBytes / sizeof(std::int32_t);
 // A zero-padded copy of one region row, for rows whose vector loads would run past the image.
-constexpr std::size_t kRowBytes = 256;
+constexpr std::size_t kRowBytes = 4 * sightline::simd::kWidestVectorBytes;
 // The fewest pixels any target packs into a lane: it decides how many planes the workspace holds.
 constexpr int kMinPack = 2;
 
@@ -345,6 +348,33 @@ constexpr int kBlock = HWY_TARGET <= HWY_AVX3 ? 8 : 4;
 
 // sum TW (before correction) of kB vectors of offsets from k: every template piece is broadcast
 // once and meets the kB vectors of its plane.
+#include "kernels/simd/sizeless-inl.hpp"
+#if SIGHTLINE_SIZELESS_VECTORS
+// Sizeless vectors form no arrays: the same block with named accumulators (kBlock is 4 here).
+template <int kB>
+HWY_INLINE void CorrelateBlock(const Work& work, std::size_t k) {
+  static_assert(kB >= 1 && kB <= 4);
+  const DI d;
+  const std::size_t lanes = hn::Lanes(d);
+  VI a0 = hn::Zero(d), a1 = hn::Zero(d), a2 = hn::Zero(d), a3 = hn::Zero(d);
+  for (int v = 0; v < work.w; ++v) {
+    const std::int32_t* row = work.planes + k + static_cast<std::size_t>(v) * work.side;
+    const std::int32_t* piece = work.pieces + v * work.groups;
+    for (int g = 0; g < work.groups; ++g) {
+      const VI t = hn::Set(d, piece[g]);
+      const std::int32_t* p = row + g * work.plane;
+      a0 = PackedDot(a0, t, hn::LoadU(d, p));
+      if constexpr (kB > 1) a1 = PackedDot(a1, t, hn::LoadU(d, p + lanes));
+      if constexpr (kB > 2) a2 = PackedDot(a2, t, hn::LoadU(d, p + 2 * lanes));
+      if constexpr (kB > 3) a3 = PackedDot(a3, t, hn::LoadU(d, p + 3 * lanes));
+    }
+  }
+  hn::StoreU(a0, d, work.sums + k);
+  if constexpr (kB > 1) hn::StoreU(a1, d, work.sums + k + lanes);
+  if constexpr (kB > 2) hn::StoreU(a2, d, work.sums + k + 2 * lanes);
+  if constexpr (kB > 3) hn::StoreU(a3, d, work.sums + k + 3 * lanes);
+}
+#else
 template <int kB>
 HWY_INLINE void CorrelateBlock(const Work& work, std::size_t k) {
   const DI d;
@@ -362,6 +392,7 @@ HWY_INLINE void CorrelateBlock(const Work& work, std::size_t k) {
   }
   for (int b = 0; b < kB; ++b) hn::StoreU(acc[b], d, work.sums + k + b * lanes);
 }
+#endif
 
 template <int kB = kBlock>
 HWY_INLINE void CorrelateVectors(const Work& work, int count, std::size_t k) {

@@ -16,6 +16,8 @@
 #include <cmath>
 #include <cstring>
 
+#include "kernels/simd/widest_vector.hpp"
+
 #undef HWY_TARGET_INCLUDE
 #define HWY_TARGET_INCLUDE "kernels/simd/harris_simd.cpp"
 #include <hwy/foreach_target.h>  // IWYU pragma: keep
@@ -27,8 +29,9 @@
 namespace sightline::harris_kernel::simd {
 namespace {
 
-// Spare elements after every scratch row, so that whole vectors may run past a row's end.
-constexpr std::size_t kSlack = 64;
+// Spare elements after every scratch row, so that whole vectors may run past a row's end: four of
+// the widest vectors (64 on x86).
+constexpr std::size_t kSlack = 4 * sightline::simd::kWidestVectorBytes / sizeof(std::int32_t);
 
 // Outputs at least this large bypass the caches (streaming stores).
 constexpr std::size_t kStreamBytes = std::size_t{1} << 20;

@@ -39,10 +39,18 @@ constexpr std::int32_t kAbsMask = 0x7fffffff;
 constexpr std::int32_t kPositiveInfinity = 0x7f800000;    // bits of +inf
 constexpr std::uint32_t kNegativeInfinity = 0xff800000u;  // bits of -inf
 
+#include "kernels/simd/sizeless-inl.hpp"
+// Sizeless vectors cannot be members: there the accumulators refer to locals of Candidates().
+#if SIGHTLINE_SIZELESS_VECTORS
+template <class V> using Accumulator = V&;
+#else
+template <class V> using Accumulator = V;
+#endif
+
 struct Accumulators {
-  hn::Vec<hn::ScalableTag<std::int32_t>> peak;   // signed max of the passing lanes' bits, from +0
-  hn::Vec<hn::ScalableTag<std::uint32_t>> high;  // unsigned max of the area's bits
-  hn::Vec<hn::ScalableTag<std::int32_t>> other;  // signed max of |bits| outside the area
+  Accumulator<hn::Vec<hn::ScalableTag<std::int32_t>>> peak;   // signed max of the passing lanes' bits, from +0
+  Accumulator<hn::Vec<hn::ScalableTag<std::uint32_t>>> high;  // unsigned max of the area's bits
+  Accumulator<hn::Vec<hn::ScalableTag<std::int32_t>>> other;  // signed max of |bits| outside the area
 };
 
 // Every value of row[begin, end) (outside the area) into the finiteness accumulator.
@@ -149,7 +157,9 @@ StripResult Candidates(FloatView response, Rect area, int y_begin, int y_end, co
   const hn::RebindToUnsigned<decltype(d)> du;
   const int lanes = static_cast<int>(hn::Lanes(d));
   const int width = response.width, height = response.height;
-  Accumulators acc{hn::Zero(di), hn::Zero(du), hn::Zero(di)};
+  auto peak = hn::Zero(di), other = hn::Zero(di);
+  auto high = hn::Zero(du);
+  Accumulators acc{peak, high, other};
   StripResult r;
   bool finite = true;
   const int x0 = area.x, x1 = area.x + area.width;

@@ -1,13 +1,28 @@
-// Compiled with the same Highway target policy as the kernels, so HWY_TARGETS here is theirs.
+// Compiled with the same Highway target policy as the kernels, so HWY_TARGETS here is theirs; the
+// dispatch probe is compiled once per target, as the kernels are.
 #include "kernels/simd/targets.hpp"
 
 #include <cctype>
 #include <mutex>
 
+#undef HWY_TARGET_INCLUDE
+#define HWY_TARGET_INCLUDE "kernels/simd/targets.cpp"
+#include <hwy/foreach_target.h>  // IWYU pragma: keep
 #include <hwy/highway.h>
 #include <hwy/targets.h>
 
-#include "sightline/types.hpp"
+HWY_BEFORE_NAMESPACE();
+namespace sightline::simd {
+namespace HWY_NAMESPACE {
+
+std::int64_t ProbeTarget() { return HWY_TARGET; }
+std::size_t ProbeVectorBytes() { return hwy::HWY_NAMESPACE::Lanes(hwy::HWY_NAMESPACE::ScalableTag<std::uint8_t>()); }
+
+}  // namespace HWY_NAMESPACE
+}  // namespace sightline::simd
+HWY_AFTER_NAMESPACE();
+
+#if HWY_ONCE
 
 namespace sightline::simd {
 namespace {
@@ -28,6 +43,11 @@ const std::vector<std::int64_t>& natural_targets() {
   static const std::vector<std::int64_t> targets = [] {
     hwy::SetSupportedTargetsForTest(0);
     std::vector<std::int64_t> t = hwy::SupportedAndGeneratedTargets();  // bit order: best first
+    // Highway 1.0.3's SupportedTargets() initialises the dispatcher with the targets found before
+    // it adds the vector-size ones (SVE_256 at 256 bits, SVE2_128 at 128): called directly, as
+    // here, it would leave every later call on SVE2 or SVE while SVE_256 or SVE2_128 is reported
+    // best. Resetting makes the next dispatch choose again, from the complete set.
+    hwy::GetChosenTarget().DeInit();
     return t;
   }();
   return targets;
@@ -50,26 +70,30 @@ std::string current_target() {
   return lowercase(hwy::TargetName(t));
 }
 
-void force_target(std::string_view name) {
+bool try_force_target(std::string_view name) {
   std::lock_guard lock(target_mutex());
   const std::string wanted = lowercase(name);
   if (wanted.empty() || wanted == "auto") {
     forced = 0;
     hwy::SetSupportedTargetsForTest(0);
-    return;
+    return true;
   }
-  std::string valid;
   for (std::int64_t t : natural_targets()) {
-    const std::string n = lowercase(hwy::TargetName(t));
-    if (n == wanted) {
+    if (lowercase(hwy::TargetName(t)) == wanted) {
       forced = t;
       hwy::SetSupportedTargetsForTest(t);
-      return;
+      return true;
     }
-    valid += (valid.empty() ? "" : ", ") + n;
   }
-  throw Error("SIMD target '" + std::string(name) + "' is not supported here; supported: " + valid +
-              " (or auto)");
+  return false;
 }
 
+HWY_EXPORT(ProbeTarget);
+HWY_EXPORT(ProbeVectorBytes);
+
+std::string dispatched_target() { return lowercase(hwy::TargetName(HWY_DYNAMIC_DISPATCH(ProbeTarget)())); }
+
+std::size_t dispatched_vector_bytes() { return HWY_DYNAMIC_DISPATCH(ProbeVectorBytes)(); }
+
 }  // namespace sightline::simd
+#endif  // HWY_ONCE
