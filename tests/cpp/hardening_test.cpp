@@ -213,8 +213,8 @@ TEST(Hardening, CorrelationWindowsNearIntMaxAreOutsideTheFrame) {
     for (Backend b : {Backend::Scalar, Backend::Simd}) {
       CorrelationOptions o;
       o.backend = b;
-      expect_error([&] { (void)correlation_surface(a, a, p, {30, 30}, o); }, "feature 0");
-      expect_error([&] { (void)correlation_surface(a, a, {30, 30}, p, o); }, "feature 0");
+      expect_error([&] { (void)correlation_surface(a, a, p, {30, 30}, o); }, "correlation_surface: the 11x11 template");
+      expect_error([&] { (void)correlation_surface(a, a, {30, 30}, p, o); }, "correlation_surface: the search area");
     }
   }
 }

@@ -34,11 +34,13 @@ struct Camera {
 struct Gimbal {
   double azimuth = 0, elevation = 0;           // radians
   Eigen::Vector3d offset = Eigen::Vector3d::Zero();  // camera centre in the body frame, metres
+  void validate() const;  // throws Error naming the non-finite field ("Gimbal: offset ...")
 };
 
 struct Pose {
-  Eigen::Vector3d position = Eigen::Vector3d::Zero();  // NED, metres
+  Eigen::Vector3d position = Eigen::Vector3d::Zero();  // NED, metres (down = -altitude)
   double yaw = 0, pitch = 0, roll = 0;                  // radians
+  void validate() const;  // throws Error naming the non-finite field ("Pose: position ...")
 };
 
 Eigen::Matrix3d body_to_ned(const Pose& pose);
@@ -71,8 +73,9 @@ std::vector<std::optional<cv::Point2d>> project(const Camera& camera, const Pose
 // for points at infinity (distortion ignored): the tracker's search prediction while the vehicle turns.
 cv::Matx33d rotation_homography(const Camera& camera, const Pose& from, const Pose& to, const Gimbal& gimbal);
 
-// Why a feature could not be localised.
-enum class RayStatus : std::uint8_t { Ok, Parallel, BehindCamera, NonFinite };
+// Why a feature could not be localised. NoBaseline: every ray starts at the same origin, so there is
+// no parallax whatever the directions (reported before Parallel and BehindCamera).
+enum class RayStatus : std::uint8_t { Ok, Parallel, BehindCamera, NonFinite, NoBaseline };
 std::string_view ray_status_name(RayStatus status) noexcept;
 
 // The closest points of two rays (eqs. 7-12): k1, k2 minimise |p1 + k1 v1 - (p2 + k2 v2)|^2, the

@@ -40,10 +40,12 @@ struct VehicleState {
   double heading = 0, ground_speed = 13, roll = 0, pitch = 0, course_rate = 0, climb_rate = 0;
   Eigen::Vector3d position() const { return {north, east, -altitude}; }
   Pose pose() const;  // for the camera: position, yaw = heading, pitch, roll
+  void validate() const;  // throws Error naming a non-finite field or a non-positive airspeed
 };
 
 struct VehicleCommand {
-  double course = 0, altitude = 0, airspeed = 13;
+  double course = 0, altitude = 0, airspeed = 13;  // altitude up positive
+  void validate() const;  // throws Error naming a non-finite field or a non-positive airspeed
 };
 
 struct VehicleParams {
@@ -69,8 +71,9 @@ class VehicleModel {
 };
 
 struct Waypoint {
-  double north = 0, east = 0, altitude = 0;
-  Eigen::Vector3d position() const { return {north, east, -altitude}; }
+  double north = 0, east = 0, altitude = 0;  // altitude up positive
+  Eigen::Vector3d position() const { return {north, east, -altitude}; }  // NED
+  void validate() const;  // throws Error naming the non-finite field ("Waypoint: altitude ...")
 };
 
 // Straight-line path following (Beard & McLain ch. 10):

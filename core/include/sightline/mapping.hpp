@@ -63,6 +63,12 @@ struct Cylinder {
   std::optional<double> floor;             // NED down of the ground, or open
   // Whether a point at NED down `d` lies within the cylinder's height range.
   bool spans(double d) const noexcept { return d >= top && (!floor || d <= *floor); }
+  // The same heights as altitudes (up positive): a 40 m wall on flat ground at 0 has top = -40,
+  // top_altitude() = 40.
+  double top_altitude() const noexcept { return -top; }
+  std::optional<double> floor_altitude() const { return floor ? std::optional<double>(-*floor) : std::nullopt; }
+  // Throws Error naming the bad field: a non-finite value, a negative radius or count.
+  void validate() const;
 };
 
 // One cylinder per label >= 0, in label order. terrain may be null (open cylinders).
@@ -89,6 +95,7 @@ struct MapPoint {
   Eigen::Vector3d position = Eigen::Vector3d::Zero();
   Eigen::Matrix3d covariance = Eigen::Matrix3d::Zero();
   double last_seen = 0;  // seconds
+  void validate() const;  // throws Error naming the non-finite field ("MapPoint: position ...")
 };
 
 class FeatureMap {

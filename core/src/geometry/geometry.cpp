@@ -1,5 +1,6 @@
 #include "sightline/geometry.hpp"
 
+#include <algorithm>
 #include <array>
 #include <cmath>
 #include <numbers>
@@ -58,6 +59,31 @@ void Camera::validate() const {
     throw Error("Camera: distortion must have 0, 4, 5 or 8 coefficients, got " + std::to_string(n));
   for (double d : distortion)
     if (!std::isfinite(d)) throw Error("Camera: distortion coefficients must be finite");
+}
+
+namespace {
+
+std::string text(const Eigen::Vector3d& v) {
+  return "(" + std::to_string(v.x()) + ", " + std::to_string(v.y()) + ", " + std::to_string(v.z()) + ")";
+}
+
+void require_finite(double v, const char* name) {
+  if (!std::isfinite(v)) throw Error(std::string(name) + " must be finite, got " + std::to_string(v));
+}
+
+}  // namespace
+
+void Gimbal::validate() const {
+  require_finite(azimuth, "Gimbal: azimuth");
+  require_finite(elevation, "Gimbal: elevation");
+  if (!offset.allFinite()) throw Error("Gimbal: offset must be finite, got " + text(offset));
+}
+
+void Pose::validate() const {
+  if (!position.allFinite()) throw Error("Pose: position must be finite, got " + text(position));
+  require_finite(yaw, "Pose: yaw");
+  require_finite(pitch, "Pose: pitch");
+  require_finite(roll, "Pose: roll");
 }
 
 Eigen::Matrix3d body_to_ned(const Pose& p) {
@@ -181,7 +207,8 @@ void check_min_angle(const char* who, double min_angle) {
 }  // namespace
 
 std::string_view ray_status_name(RayStatus status) noexcept {
-  static constexpr std::array<std::string_view, 4> names = {"ok", "parallel", "behind_camera", "non_finite"};
+  static constexpr std::array<std::string_view, 5> names = {"ok", "parallel", "behind_camera", "non_finite",
+                                                            "no_baseline"};
   const auto i = static_cast<std::size_t>(status);
   return i < names.size() ? names[i] : "unknown";
 }
@@ -192,6 +219,10 @@ RayIntersection closest_points(const Ray& a, const Ray& b, double min_angle) {
   if (!finite(a.origin) || !finite(a.direction) || !finite(b.origin) || !finite(b.direction) ||
       is_zero(a.direction) || is_zero(b.direction)) {
     r.status = RayStatus::NonFinite;
+    return r;
+  }
+  if (a.origin == b.origin) {  // one viewpoint: the rays meet there, but nothing is located
+    r.status = RayStatus::NoBaseline;
     return r;
   }
   // stableNormalized: directions of length 1e300 are as good as unit ones (the plain norm overflows).
@@ -229,6 +260,7 @@ RayIntersection intersect_rays(const Eigen::Vector3d& p1, const Eigen::Vector3d&
     case RayStatus::Parallel: throw Error("intersect_rays: the rays are parallel (less than min_angle apart)");
     case RayStatus::BehindCamera: throw Error("intersect_rays: the closest points lie behind a ray's origin");
     case RayStatus::NonFinite: throw Error("intersect_rays: p1, v1, p2 or v2 is not finite");
+    case RayStatus::NoBaseline: throw Error("intersect_rays: p1 and p2 coincide (no baseline, so no parallax)");
   }
   return r;
 }
@@ -248,6 +280,10 @@ Triangulation triangulate(std::span<const Ray> rays, double sigma_angle, double 
       t.status = RayStatus::NonFinite;
       return t;
     }
+  if (std::all_of(rays.begin(), rays.end(), [&](const Ray& r) { return r.origin == rays[0].origin; })) {
+    t.status = RayStatus::NoBaseline;
+    return t;
+  }
   const auto solve = [&](auto weight) {
     Eigen::Matrix3d a = Eigen::Matrix3d::Zero();
     Eigen::Vector3d b = Eigen::Vector3d::Zero();

@@ -17,14 +17,27 @@ using guidance_detail::finite_state;
 using guidance_detail::kPi;
 using guidance_detail::require;
 
+namespace {
+// The path, checked in the manager's name before it makes its follower.
+std::vector<Waypoint> checked_path(std::vector<Waypoint> waypoints, const PathParams& params) {
+  guidance_detail::check_path(waypoints, params, "AvoidanceManager");
+  return waypoints;
+}
+}  // namespace
+
 AvoidanceManager::AvoidanceManager(std::vector<Waypoint> waypoints, VehicleModel model, AvoidanceParams params)
-    : model_(std::move(model)), params_(params), follower_(std::move(waypoints), params.path), orbit_([&] {
+    : model_(std::move(model)),
+      params_(params),
+      follower_(checked_path(std::move(waypoints), params.path), params.path),
+      orbit_([&] {
         OrbitParams o = params.orbit;
         o.alpha = model_.params().alpha_course;  // the law inverts the vehicle's own course model
         return o;
       }()) {
   require(params.safety_margin >= 0 && std::isfinite(params.safety_margin), "AvoidanceManager: safety_margin must be >= 0");
-  require(params.association_distance > 0, "AvoidanceManager: association_distance must be positive");
+  require(params.association_distance > 0 && std::isfinite(params.association_distance),
+          "AvoidanceManager: association_distance must be positive and finite, got " +
+              std::to_string(params.association_distance));
   require(params.horizon >= 0 && std::isfinite(params.horizon), "AvoidanceManager: horizon must be >= 0 and finite");
 }
 

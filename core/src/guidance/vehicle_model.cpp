@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <string>
+#include <utility>
 
 #include "guidance/guidance_common.hpp"
 
@@ -29,6 +30,31 @@ Pose VehicleState::pose() const {
   p.pitch = pitch;
   p.roll = roll;
   return p;
+}
+
+namespace {
+void require_finite(double v, const char* name) {
+  require(std::isfinite(v), std::string(name) + " must be finite, got " + std::to_string(v));
+}
+}  // namespace
+
+void VehicleState::validate() const {
+  const std::pair<const char*, double> fields[] = {
+      {"VehicleState: north", north},     {"VehicleState: east", east},
+      {"VehicleState: altitude", altitude}, {"VehicleState: course", course},
+      {"VehicleState: heading", heading}, {"VehicleState: ground_speed", ground_speed},
+      {"VehicleState: roll", roll},       {"VehicleState: pitch", pitch},
+      {"VehicleState: course_rate", course_rate}, {"VehicleState: climb_rate", climb_rate}};
+  for (const auto& [name, value] : fields) require_finite(value, name);
+  require(airspeed > 0 && std::isfinite(airspeed),
+          "VehicleState: airspeed must be positive and finite, got " + std::to_string(airspeed));
+}
+
+void VehicleCommand::validate() const {
+  require_finite(course, "VehicleCommand: course");
+  require_finite(altitude, "VehicleCommand: altitude");
+  require(airspeed > 0 && std::isfinite(airspeed),
+          "VehicleCommand: airspeed must be positive and finite, got " + std::to_string(airspeed));
 }
 
 VehicleModel::VehicleModel(VehicleParams p) : params_(p) {

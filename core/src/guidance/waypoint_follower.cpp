@@ -13,21 +13,31 @@ using guidance_detail::finite_state;
 using guidance_detail::kPi;
 using guidance_detail::require;
 
-WaypointFollower::WaypointFollower(std::vector<Waypoint> waypoints, PathParams params)
-    : waypoints_(std::move(waypoints)), params_(params) {
-  require(waypoints_.size() >= 2, "WaypointFollower: needs at least two waypoints, got " + std::to_string(waypoints_.size()));
-  for (std::size_t i = 0; i < waypoints_.size(); ++i) {
-    const Waypoint& w = waypoints_[i];
+void Waypoint::validate() const {
+  for (const auto& [name, value] : {std::pair{"north", north}, std::pair{"east", east}, std::pair{"altitude", altitude}})
+    require(std::isfinite(value), std::string("Waypoint: ") + name + " must be finite, got " + std::to_string(value));
+}
+
+void guidance_detail::check_path(const std::vector<Waypoint>& waypoints, const PathParams& params,
+                                  const std::string& who) {
+  require(waypoints.size() >= 2, who + ": needs at least two waypoints, got " + std::to_string(waypoints.size()));
+  for (std::size_t i = 0; i < waypoints.size(); ++i) {
+    const Waypoint& w = waypoints[i];
     require(std::isfinite(w.north) && std::isfinite(w.east) && std::isfinite(w.altitude),
-            "WaypointFollower: waypoint " + std::to_string(i) + " is not finite");
+            who + ": waypoint " + std::to_string(i) + " is not finite");
     if (i > 0) {
-      const Waypoint& v = waypoints_[i - 1];
+      const Waypoint& v = waypoints[i - 1];
       require(std::hypot(w.north - v.north, w.east - v.east) > 0,
-              "WaypointFollower: waypoints " + std::to_string(i - 1) + " and " + std::to_string(i) + " coincide");
+              who + ": waypoints " + std::to_string(i - 1) + " and " + std::to_string(i) + " coincide");
     }
   }
-  require(params.chi_inf > 0 && params.chi_inf <= kPi / 2, "WaypointFollower: chi_inf must be in (0, pi/2]");
-  require(params.k_path > 0 && std::isfinite(params.k_path), "WaypointFollower: k_path must be positive");
+  require(params.chi_inf > 0 && params.chi_inf <= kPi / 2, who + ": chi_inf must be in (0, pi/2]");
+  require(params.k_path > 0 && std::isfinite(params.k_path), who + ": k_path must be positive");
+}
+
+WaypointFollower::WaypointFollower(std::vector<Waypoint> waypoints, PathParams params)
+    : waypoints_(std::move(waypoints)), params_(params) {
+  guidance_detail::check_path(waypoints_, params, "WaypointFollower");
   start_ = {waypoints_[0].north, waypoints_[0].east};
 }
 

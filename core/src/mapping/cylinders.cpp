@@ -58,6 +58,24 @@ Circle minimum_enclosing_circle(std::span<const Eigen::Vector2d> input) {
   return c;
 }
 
+void Cylinder::validate() const {
+  if (!centre.allFinite())
+    throw Error("Cylinder: centre must be finite, got (" + std::to_string(centre.x()) + ", " + std::to_string(centre.y()) + ")");
+  if (!(radius >= 0) || !std::isfinite(radius))
+    throw Error("Cylinder: radius must be finite and >= 0, got " + std::to_string(radius));
+  if (!std::isfinite(top)) throw Error("Cylinder: top must be finite, got " + std::to_string(top));
+  if (floor && !std::isfinite(*floor)) throw Error("Cylinder: floor must be finite or None, got " + std::to_string(*floor));
+  if (count < 0) throw Error("Cylinder: count must be >= 0, got " + std::to_string(count));
+}
+
+void MapPoint::validate() const {
+  if (!position.allFinite())
+    throw Error("MapPoint: position must be finite, got (" + std::to_string(position.x()) + ", " +
+                std::to_string(position.y()) + ", " + std::to_string(position.z()) + ")");
+  if (!covariance.allFinite()) throw Error("MapPoint: covariance must be finite");
+  if (!std::isfinite(last_seen)) throw Error("MapPoint: last_seen must be finite, got " + std::to_string(last_seen));
+}
+
 std::vector<Cylinder> bounding_cylinders(std::span<const Eigen::Vector3d> points, std::span<const int> labels,
                                          const Terrain* terrain) {
   if (points.size() != labels.size()) {

@@ -388,7 +388,7 @@ std::vector<std::optional<double>> Terrain::heights_at(std::span<const Eigen::Ve
   rays.reserve(ne.size());
   for (std::size_t i = 0; i < ne.size(); ++i) {
     if (!in_domain(ne[i].x()) || !in_domain(ne[i].y()))
-      throw Error("Terrain.height_at: position " + std::to_string(i) + " (" + std::to_string(ne[i].x()) + ", " +
+      throw Error("Terrain.heights_at: north_east row " + std::to_string(i) + " (" + std::to_string(ne[i].x()) + ", " +
                   std::to_string(ne[i].y()) + ") is not finite or lies beyond +-1e9 m");
     rays.push_back({Eigen::Vector3d(ne[i].x(), ne[i].y(), kAbove), Eigen::Vector3d(0, 0, 1)});
   }
@@ -400,6 +400,9 @@ std::vector<std::optional<double>> Terrain::heights_at(std::span<const Eigen::Ve
 }
 
 std::optional<double> Terrain::height_at(double north, double east) const {
+  if (!in_domain(north) || !in_domain(east))
+    throw Error("Terrain.height_at: (north, east) = (" + std::to_string(north) + ", " + std::to_string(east) +
+                ") is not finite or lies beyond +-1e9 m");
   const Eigen::Vector2d one[1] = {{north, east}};
   return heights_at(one).front();
 }

@@ -114,10 +114,12 @@ void run_surfaces(Backend backend, cv::InputArray prev, cv::InputArray curr,
 
 }  // namespace detail
 
-void correlation_surfaces(cv::InputArray prev, cv::InputArray curr, std::span<const cv::Point> templates,
-                          std::span<const cv::Point> searches, cv::OutputArray surfaces,
-                          const CorrelationOptions& options) {
-  const char* who = "correlation_surfaces";
+namespace {
+
+// The batch, its errors naming `who`; `single`: one feature, so its errors say no "feature 0".
+void surfaces_for(cv::InputArray prev, cv::InputArray curr, std::span<const cv::Point> templates,
+                  std::span<const cv::Point> searches, cv::OutputArray surfaces,
+                  const CorrelationOptions& options, const char* who, bool single) {
   const correlation_kernel::Params params =
       detail::checked_correlation_params(options.template_size, options.search_radius, who);
   detail::check_frames(prev.size(), prev.type(), curr.size(), curr.type(), who);
@@ -130,14 +132,15 @@ void correlation_surfaces(cv::InputArray prev, cv::InputArray curr, std::span<co
   std::vector<correlation_kernel::Query> queries(templates.size());
   for (std::size_t i = 0; i < templates.size(); ++i) {
     const cv::Point t = templates[i], s = searches[i];
+    const std::string feature = single ? "" : "feature " + std::to_string(i) + ": ";
     if (!detail::template_fits(t, half, size)) {
-      throw Error(std::string(who) + ": feature " + std::to_string(i) + ": the " +
+      throw Error(std::string(who) + ": " + feature + "the " +
                   std::to_string(params.template_size) + "x" + std::to_string(params.template_size) +
                   " template at (" + std::to_string(t.x) + ", " + std::to_string(t.y) +
                   ") does not fit in prev");
     }
     if (!detail::search_fits(s, half, params.search_radius, size)) {
-      throw Error(std::string(who) + ": feature " + std::to_string(i) + ": the search area of radius " +
+      throw Error(std::string(who) + ": " + feature + "the search area of radius " +
                   std::to_string(params.search_radius) + " at (" + std::to_string(s.x) + ", " +
                   std::to_string(s.y) + ") does not fit in curr");
     }
@@ -151,11 +154,19 @@ void correlation_surfaces(cv::InputArray prev, cv::InputArray curr, std::span<co
   }
 }
 
+}  // namespace
+
+void correlation_surfaces(cv::InputArray prev, cv::InputArray curr, std::span<const cv::Point> templates,
+                          std::span<const cv::Point> searches, cv::OutputArray surfaces,
+                          const CorrelationOptions& options) {
+  surfaces_for(prev, curr, templates, searches, surfaces, options, "correlation_surfaces", false);
+}
+
 cv::Mat correlation_surface(const cv::Mat& prev, const cv::Mat& curr, cv::Point at, cv::Point predicted,
                             const CorrelationOptions& options) {
   cv::Mat rows;
   const cv::Point t[1] = {at}, s[1] = {predicted};
-  correlation_surfaces(prev, curr, t, s, rows, options);
+  surfaces_for(prev, curr, t, s, rows, options, "correlation_surface", true);
   const int side = 2 * options.search_radius + 1;
   return rows.reshape(1, side).clone();
 }

@@ -7,12 +7,18 @@
 
 #include "fallback/correlation.hpp"
 #include "sightline/backend.hpp"
+#include "sightline/features.hpp"
+#include "sightline/tracking.hpp"
 #include "sightline/types.hpp"
 
 namespace sightline::detail {
 
 correlation_kernel::Params checked_correlation_params(int template_size, int search_radius, const char* caller);
 void check_frames(cv::Size prev, int prev_type, cv::Size curr, int curr_type, const char* caller);
+// The option checks of track() and select_features() (those that need no frame), naming `caller`,
+// so that the Tracker checks its options where it is made.
+void check_track_options(const TrackOptions& o, const char* caller);
+void check_feature_options(const FeatureOptions& o, const char* caller);
 bool template_fits(cv::Point p, int half, cv::Size size) noexcept;
 bool search_fits(cv::Point p, int half, int radius, cv::Size size) noexcept;
 GrayView gray_view(const cv::Mat& m) noexcept;

@@ -16,6 +16,7 @@
 #include "kernels/simd/selection_simd.hpp"
 #include "parallel.hpp"
 #include "sightline/backend.hpp"
+#include "tracking/correlation_dispatch.hpp"
 #ifdef SIGHTLINE_HAVE_OPENCL
 #include "opencl/runtime.hpp"
 #include "opencl/selection_opencl.hpp"
@@ -28,10 +29,8 @@ namespace kernel = selection_kernel;
 
 const std::string kWho = "select_features: ";
 
-void check_options(const FeatureOptions& o, int type, int cols, int rows) {
-  const std::string& who = kWho;
-  if (cols <= 0 || rows <= 0) throw Error(who + "response is empty");
-  if (type != CV_32FC1) throw Error(who + "response must be CV_32FC1, got " + cv::typeToString(type));
+// The checks of the options alone; `who` ends in ": ".
+void check_values(const FeatureOptions& o, const std::string& who) {
   if (o.max_features < 0) throw Error(who + "max_features must be >= 0, got " + std::to_string(o.max_features));
   if (o.min_distance < 1) throw Error(who + "min_distance must be >= 1, got " + std::to_string(o.min_distance));
   if (o.margin < 0) throw Error(who + "margin must be >= 0, got " + std::to_string(o.margin));
@@ -43,6 +42,13 @@ void check_options(const FeatureOptions& o, int type, int cols, int rows) {
   if (o.epipole && !(std::isfinite(o.epipole->x) && std::isfinite(o.epipole->y)))
     throw Error(who + "epipole must be finite, got (" + std::to_string(o.epipole->x) + ", " +
                 std::to_string(o.epipole->y) + ")");
+}
+
+void check_options(const FeatureOptions& o, int type, int cols, int rows) {
+  const std::string& who = kWho;
+  if (cols <= 0 || rows <= 0) throw Error(who + "response is empty");
+  if (type != CV_32FC1) throw Error(who + "response must be CV_32FC1, got " + cv::typeToString(type));
+  check_values(o, who);
   if (o.roi && (o.roi->empty() || o.roi->x < 0 || o.roi->y < 0 || o.roi->x > cols - o.roi->width ||
                 o.roi->y > rows - o.roi->height)) {
     throw Error(who + "roi (x=" + std::to_string(o.roi->x) + ", y=" + std::to_string(o.roi->y) +
@@ -340,6 +346,11 @@ cv::UMat on_device(cv::InputArray response) {
 #endif
 
 }  // namespace
+
+void detail::check_feature_options(const FeatureOptions& o, const char* caller) {
+  check_values(o, std::string(caller) + ": ");
+  if (o.roi && o.roi->empty()) throw Error(std::string(caller) + ": roi is empty");
+}
 
 namespace {
 

@@ -168,15 +168,8 @@ std::string_view status_name(TrackStatus status) noexcept {
   return i < kStatusNames.size() ? kStatusNames[i] : "unknown";
 }
 
-std::vector<TrackResult> track(const cv::Mat& prev, const cv::Mat& curr, std::span<const cv::Point2d> points,
-                               std::span<const cv::Point2d> predicted, const TrackOptions& o) {
-  const char* who = "track";
-  const correlation_kernel::Params params = detail::checked_correlation_params(o.template_size, o.search_radius, who);
-  detail::check_frames(prev.size(), prev.type(), curr.size(), curr.type(), who);
-  if (!predicted.empty() && predicted.size() != points.size()) {
-    throw Error(std::string(who) + ": predicted must be empty or as long as points (" +
-                std::to_string(predicted.size()) + " and " + std::to_string(points.size()) + ")");
-  }
+void detail::check_track_options(const TrackOptions& o, const char* who) {
+  (void)detail::checked_correlation_params(o.template_size, o.search_radius, who);
   if (!std::isfinite(o.min_score)) throw Error(std::string(who) + ": min_score must be finite");
   if (!(o.max_residual >= 0)) throw Error(std::string(who) + ": max_residual must be >= 0");
   if (!(o.max_ambiguity >= 0) || !std::isfinite(o.max_ambiguity))
@@ -185,6 +178,18 @@ std::vector<TrackResult> track(const cv::Mat& prev, const cv::Mat& curr, std::sp
   if (!(o.max_forward_backward >= 0) || !std::isfinite(o.max_forward_backward))
     throw Error(std::string(who) + ": max_forward_backward must be finite and >= 0 (0 turns the check off), got " +
                 std::to_string(o.max_forward_backward));
+}
+
+std::vector<TrackResult> track(const cv::Mat& prev, const cv::Mat& curr, std::span<const cv::Point2d> points,
+                               std::span<const cv::Point2d> predicted, const TrackOptions& o) {
+  const char* who = "track";
+  detail::check_track_options(o, who);
+  const correlation_kernel::Params params = detail::checked_correlation_params(o.template_size, o.search_radius, who);
+  detail::check_frames(prev.size(), prev.type(), curr.size(), curr.type(), who);
+  if (!predicted.empty() && predicted.size() != points.size()) {
+    throw Error(std::string(who) + ": predicted must be empty or as long as points (" +
+                std::to_string(predicted.size()) + " and " + std::to_string(points.size()) + ")");
+  }
   const Backend backend = resolve_backend(o.backend);
 
   const int half = params.template_size / 2;

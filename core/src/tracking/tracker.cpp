@@ -4,6 +4,7 @@
 #include <string>
 
 #include "fallback/correlation.hpp"
+#include "fallback/harris.hpp"
 #include "parallel.hpp"
 #include "sightline/tracking.hpp"
 #include "sightline/types.hpp"
@@ -58,12 +59,21 @@ bool key_match(const Track& t, const cv::Mat& frame, const TrackOptions& o, cv::
 }  // namespace
 
 Tracker::Tracker(TrackerOptions options) : options_(std::move(options)) {
+  // Every option is checked here, so that a bad one fails where the Tracker is made and names it
+  // (track() and select_features() would find some only at the second frame).
+  detail::check_track_options(options_.tracking, "Tracker");
+  detail::check_feature_options(options_.features, "Tracker");
+  if (options_.harris.block_size < harris_kernel::kMinBlockSize || options_.harris.block_size > harris_kernel::kMaxBlockSize ||
+      options_.harris.block_size % 2 == 0)
+    throw Error("Tracker: block_size must be odd and in 3..15, got " + std::to_string(options_.harris.block_size));
   if (options_.target_count < 0)
     throw Error("Tracker: target_count must be >= 0, got " + std::to_string(options_.target_count));
   if (options_.max_history < 1)
     throw Error("Tracker: max_history must be >= 1, got " + std::to_string(options_.max_history));
   // |R| <= 1 + 4 |k| (the scale divides out the window sums), so below 1e30 the response the
   // selection needs is finite; harris() itself takes any finite k and rounds to +-inf.
+  if (!std::isfinite(options_.harris.k))
+    throw Error("Tracker: k must be finite, got " + std::to_string(options_.harris.k));
   if (!(std::abs(options_.harris.k) <= 1e30))
     throw Error("Tracker: k (the Harris constant) must be within +-1e30, got " + std::to_string(options_.harris.k));
 }
@@ -80,7 +90,7 @@ const std::vector<Track>& Tracker::update(const cv::Mat& frame, const std::optio
   if (homography) {
     const cv::Matx33d& h = *homography;
     for (int i = 0; i < 9; ++i)
-      if (!std::isfinite(h.val[i])) throw Error("Tracker::update: homography has a non-finite element");
+      if (!std::isfinite(h.val[i])) throw Error("Tracker.update: homography has a non-finite element");
     predicted.reserve(tracks_.size());
     for (const Track& t : tracks_) {
       const cv::Vec3d p = h * cv::Vec3d(t.position().x, t.position().y, 1.0);
@@ -94,18 +104,18 @@ const std::vector<Track>& Tracker::update(const cv::Mat& frame, const std::optio
 
 const std::vector<Track>& Tracker::update(const cv::Mat& frame, std::span<const cv::Point2d> predicted) {
   if (predicted.size() != tracks_.size()) {
-    throw Error("Tracker::update: predicted has " + std::to_string(predicted.size()) + " positions for " +
+    throw Error("Tracker.update: predicted has " + std::to_string(predicted.size()) + " positions for " +
                 std::to_string(tracks_.size()) + " tracks");
   }
   return advance(frame, predicted);
 }
 
 const std::vector<Track>& Tracker::advance(const cv::Mat& frame, std::span<const cv::Point2d> predicted) {
-  if (frame.empty()) throw Error("Tracker::update: frame is empty");
+  if (frame.empty()) throw Error("Tracker.update: frame is empty");
   if (frame.type() != CV_8UC1)
-    throw Error("Tracker::update: frame must be CV_8UC1, got " + cv::typeToString(frame.type()));
+    throw Error("Tracker.update: frame must be CV_8UC1, got " + cv::typeToString(frame.type()));
   if (!previous_.empty() && frame.size() != previous_.size()) {
-    throw Error("Tracker::update: frame is " + std::to_string(frame.cols) + "x" + std::to_string(frame.rows) +
+    throw Error("Tracker.update: frame is " + std::to_string(frame.cols) + "x" + std::to_string(frame.rows) +
                 ", the earlier frames " + std::to_string(previous_.cols) + "x" + std::to_string(previous_.rows));
   }
   lost_.clear();
