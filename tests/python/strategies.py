@@ -84,12 +84,19 @@ def images(draw, dtype=np.uint8, min_side=1, max_side=48, layouts=LAYOUTS):
     return big[:, ::2], layout
 
 
-def viewable(array):
+def row_view(array):
     """Whether (pointer, positive row stride, unit column stride) describes `array`: the layouts the
-    library views in place; the others are a ValueError that names the argument."""
+    library views in place."""
     height, width = array.shape
     item = array.itemsize
     return (width <= 1 or array.strides[1] == item) and (height <= 1 or array.strides[0] >= width * item)
+
+
+def viewable(array):
+    """Whether the library takes `array` as an input frame: always, since the conventions (README):
+    layouts without a row view (row_view() false) are copied once rather than refused. Outputs
+    (harris's out) must still have a row view."""
+    return True
 
 
 @st.composite
@@ -102,6 +109,14 @@ def wrong_arrays(draw, good_dtype=np.uint8, good_ndim=2):
     if dtype is object:
         return np.full(shape, 1, dtype=object)
     return np.zeros(shape, dtype=dtype)
+
+
+def points_like(array):
+    """Whether `array` is pixel points by the conventions (README): numbers of shape (N, 2), OpenCV's
+    (N, 1, 2), or select_features' (N, 3)."""
+    if array.dtype.kind not in "iuf":
+        return False
+    return (array.ndim == 2 and array.shape[1] in (2, 3)) or (array.ndim == 3 and array.shape[1:] == (1, 2))
 
 
 def pair_of_ints():

@@ -247,8 +247,8 @@ def test_rotation_homography_maps_points_at_infinity(rng):
 def test_pixel_and_point_arguments_are_checked():
     camera = sightline.Camera.from_fov(640, 480, 1.0)
     pose = sightline.Pose()
-    with pytest.raises(ValueError, match="pixels"):
-        sightline.pixel_to_ray(camera, pose, [[1, 2, 3]])
+    with pytest.raises(ValueError, match="pixels"):  # (N, 3) rows are select_features' x, y, strength
+        sightline.pixel_to_ray(camera, pose, [[1, 2, 3, 4]])
     with pytest.raises(ValueError, match="pixel"):
         sightline.pixel_to_ray(camera, pose, [[1, math.nan]])
     with pytest.raises(TypeError, match="pixels"):

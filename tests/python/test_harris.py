@@ -176,7 +176,7 @@ def test_input_is_viewed_not_copied(rng):
         "overlapping rows",
     ],
 )
-def test_layouts_without_a_row_view_are_value_errors_not_copies(layout, rng):
+def test_layouts_without_a_row_view_are_copied_and_give_the_same_bits(layout, rng):
     base = random_image(rng, 40, 60)
     img = {
         "column step 2": lambda: base[:, ::2],
@@ -186,10 +186,10 @@ def test_layouts_without_a_row_view_are_value_errors_not_copies(layout, rng):
         "broadcast rows": lambda: np.broadcast_to(base[0], (40, 60)),
         "overlapping rows": lambda: np.lib.stride_tricks.as_strided(base, (30, 60), (10, 1)),
     }[layout]()
-    with pytest.raises(ValueError, match=r"\bimg\b") as info:
-        sightline.harris(img)
-    assert isinstance(info.value, sightline.Error)
-    assert "stride" in str(info.value)
+    # The conventions (README): an input frame no row view describes is copied once, not refused.
+    for backend in sightline.backends():
+        assert_same_bits(sightline.harris(img, backend=backend),
+                         sightline.harris(np.ascontiguousarray(img), backend="scalar"), f"{layout} {backend}")
 
 
 def test_out_is_written_in_place_even_when_strided(rng):
@@ -260,7 +260,8 @@ ERRORS = {
     "roi empty": (lambda: sightline.harris(IMG, roi=(0, 0, 0, 1)), ValueError, ["roi", "empty"]),
     "roi huge": (lambda: sightline.harris(IMG, roi=(0, 0, 2**31 - 1, 2**31 - 1)), ValueError, ["roi"]),
     "roi 3 values": (lambda: sightline.harris(IMG, roi=(0, 0, 1)), TypeError, ["roi", "(0, 0, 1)"]),
-    "roi floats": (lambda: sightline.harris(IMG, roi=(0, 0, 1.5, 1)), TypeError, ["roi", "1.5"]),
+    # Integral floats are pixels since the conventions (README); a fraction is a bad value.
+    "roi fraction": (lambda: sightline.harris(IMG, roi=(0, 0, 1.5, 1)), ValueError, ["roi", "1.5"]),
     "roi string": (lambda: sightline.harris(IMG, roi="abcd"), TypeError, ["roi"]),
     "roi overflow": (lambda: sightline.harris(IMG, roi=(0, 0, 2**40, 1)), ValueError, ["roi"]),
     "out dtype": (lambda: sightline.harris(IMG, out=np.zeros((8, 9))), TypeError, ["out", "float64"]),

@@ -31,6 +31,7 @@ from strategies import (
     opencl,
     outcome,
     pair_of_ints,
+    points_like,
     viewable,
     wrong_arrays,
 )
@@ -498,9 +499,9 @@ def test_correlation_surfaces_equal_one_call_each(frames, features, template_siz
                 assert f"feature {first}" in str(result), str(result)
 
 
-# Positions that are not integer arrays (track: not numbers) are a TypeError naming them; (N, 1, 2),
-# 0-d, 1-d and 3-d arrays a ValueError naming them; frames that are not 2-D uint8 a TypeError naming
-# prev or curr.
+# Positions that are not integer arrays (track: not numbers) are a TypeError naming them; 0-d, 1-d
+# and 3-d arrays other than OpenCV's (N, 1, 2) a ValueError naming them (points_like(): the
+# conventions, README); frames that are not 2-D uint8 a TypeError naming prev or curr.
 @examples(40)
 @given(bad=wrong_arrays(good_dtype=np.int64), frame=wrong_arrays())
 def test_correlation_surfaces_reject_wrong_arrays(bad, frame):
@@ -512,10 +513,10 @@ def test_correlation_surfaces_reject_wrong_arrays(bad, frame):
     status, error = outcome(lambda: sightline.correlation_surfaces(img, img, good, bad, 5, 2), "searches")
     assert status == "error" or bad.size == 0
     status, error = outcome(lambda: sightline.track(img, img, bad), "points")
-    assert status == "error" or bad.size == 0
+    assert status == "error" or bad.size == 0 or points_like(bad)
     points = np.full((len(bad) if bad.ndim else 1, 2), 15.0)
     status, error = outcome(lambda: sightline.track(img, img, points, predicted=bad), "predicted")
-    assert status == "error"
+    assert status == "error" or points_like(bad)
     with pytest.raises(TypeError, match="prev"):
         sightline.correlation_surface(frame, img, 15, 15)
     with pytest.raises(TypeError, match="curr"):
@@ -762,7 +763,8 @@ def test_pixel_to_ray_and_project_round_trip(camera, pose, gimbal, data):
     bad = data.draw(st.sampled_from([math.nan, math.inf, -math.inf]))
     with pytest.raises(ValueError, match="pixels"):
         sightline.pixel_to_ray(camera, pose, [[1.0, bad]], gimbal)
-    shaped = data.draw(st.sampled_from([np.zeros((3, 1, 2)), np.zeros(3), np.zeros((2, 3)), np.zeros((1, 2, 2))]))
+    # (N, 1, 2), (N, 3) and one (3,) row are pixels too (the conventions, README).
+    shaped = data.draw(st.sampled_from([np.zeros((3, 1, 3)), np.zeros(4), np.zeros((2, 4)), np.zeros((1, 2, 2))]))
     with pytest.raises(ValueError, match="pixels"):
         sightline.pixel_to_ray(camera, pose, shaped, gimbal)
     with pytest.raises(TypeError, match="pixels"):
@@ -807,7 +809,7 @@ def test_intersect_rays_meet_at_the_common_point(target, o1, o2, scale1, scale2,
     if not np.isfinite(v1).all():
         failing.append("v1")
     status, result = outcome(lambda: sightline.intersect_rays(a, v1, b, v2, min_angle), *(failing or ["(none)"]),
-                             "v1", "v2", "parallel", "behind")
+                             "v1", "v2", "parallel", "behind", "baseline")
     if failing:
         assert status == "error", result
         return
@@ -1197,6 +1199,8 @@ def test_point_arguments_reject_wrong_arrays(bad):
         "Terrain.heights_at: north_east": lambda: terrain.heights_at(bad),
     }
     for name, call in calls.items():
+        if name == "pixel_to_ray: pixels" and points_like(bad):
+            continue  # OpenCV's (N, 1, 2) points are pixels (the conventions, README)
         status, error = outcome(call, name)
         assert status == "error", f"{name} accepted {bad.dtype} {bad.shape}: {error!r}"
         if bad.dtype in (np.bool_, object):

@@ -215,8 +215,9 @@ def test_select_features_views_equal_copies(rng):
     view = big[20:180, 30:230]
     assert not view.flags.c_contiguous
     assert np.array_equal(sightline.select_features(view), sightline.select_features(response))
-    with pytest.raises(ValueError, match=r"response.*stride"):
-        sightline.select_features(np.ascontiguousarray(np.repeat(response, 2, axis=1))[:, ::2])
+    # A layout no row view describes is copied once (the conventions, README), with the same picks.
+    strided = np.ascontiguousarray(np.repeat(response, 2, axis=1))[:, ::2]
+    assert np.array_equal(sightline.select_features(strided), sightline.select_features(response))
 
 
 # ---- correlation surfaces --------------------------------------------------------------------------
@@ -744,7 +745,7 @@ def test_tracker_follows_a_pan_with_unique_ids_and_reports_lost_tracks(rng):
         for l in lost:
             assert isinstance(l.status, sightline.TrackStatus) and l.status != sightline.TrackStatus.tracked
             assert l.status_name == l.status.name
-            assert l.track.position == previous[l.track.id].position
+            assert (l.track.position == previous[l.track.id].position).all()
         lost_total += len(lost)
         steps = []
         for t in live:
@@ -754,7 +755,7 @@ def test_tracker_follows_a_pan_with_unique_ids_and_reports_lost_tracks(rng):
                 steps.append(t.history[-1] - t.history[-2])
             else:
                 assert t.age == 0 and len(t.history) == 1
-            assert t.position == tuple(t.history[-1])
+            assert (t.position == t.history[-1]).all()
             cx, cy = int(np.rint(t.position[0])), int(np.rint(t.position[1]))
             assert t.window.dtype == np.uint8 and t.window.shape == (11, 11)
             assert np.array_equal(t.window, frame[cy - 5 : cy + 6, cx - 5 : cx + 6])
@@ -829,7 +830,7 @@ def test_tracker_options_reach_the_library(rng):
     expected = sightline.select_features(
         sightline.harris(frames[0], 5, 0.05), max_features=500, min_distance=3, roi=roi, margin=0
     )
-    assert [t.position for t in live] == [(float(x), float(y)) for x, y, _ in expected]
+    assert [tuple(t.position) for t in live] == [(float(x), float(y)) for x, y, _ in expected]
     few = sightline.Tracker(target_count=5).update(frames[0])
     assert len(few) == 5
     assert sightline.Tracker(target_count=0).update(frames[0]) == []
@@ -842,7 +843,7 @@ def test_separate_trackers_in_python_threads_equal_serial_runs(rng):
         tracker = sightline.Tracker(target_count=40)
         for frame in frames:
             tracker.update(frame)
-        return [(t.id, t.position, t.age) for t in tracker.tracks]
+        return [(t.id, tuple(t.position), t.age) for t in tracker.tracks]
 
     expected = [run(frames) for frames in sequences]
     with concurrent.futures.ThreadPoolExecutor(max_workers=4) as pool:
@@ -894,12 +895,6 @@ ERRORS = {
         ["prev", "curr", "differ", "50x40", "49x40"],
     ),
     "track empty prev": (lambda: sightline.track(A[:0], B, PTS), ValueError, ["prev", "empty"]),
-    "track prev stride": (
-        lambda: sightline.track(np.repeat(A, 2, axis=1)[:, ::2], B, PTS),
-        ValueError,
-        ["prev", "stride"],
-    ),
-    "track curr reversed": (lambda: sightline.track(A, B[::-1], PTS), ValueError, ["curr", "stride"]),
     "track even template": (
         lambda: sightline.track(A, B, PTS, template_size=10),
         ValueError,
@@ -943,10 +938,11 @@ ERRORS = {
         ["max_residual"],
     ),
     "track points 1-D": (lambda: sightline.track(A, B, [1.0, 2.0]), ValueError, ["points", "(N, 2)", "(2,)"]),
-    "track points 3 columns": (
-        lambda: sightline.track(A, B, np.zeros((2, 3))),
+    # (N, 3) is select_features' x, y, strength since the conventions (README); 4 columns are not.
+    "track points 4 columns": (
+        lambda: sightline.track(A, B, np.zeros((2, 4))),
         ValueError,
-        ["points", "(2, 3)"],
+        ["points", "(2, 4)"],
     ),
     "track points strings": (lambda: sightline.track(A, B, [("a", "b")]), TypeError, ["points"]),
     "track points None": (lambda: sightline.track(A, B, None), TypeError, ["points", "NoneType"]),
@@ -972,12 +968,13 @@ ERRORS = {
         ValueError,
         ["search area", "(40, 20)", "curr"],
     ),
-    "surface predicted floats": (
+    # Integral floats are pixels since the conventions (README); fractions are bad values.
+    "surface predicted fraction": (
         lambda: sightline.correlation_surface(A, B, 20, 20, predicted=(20.5, 20)),
-        TypeError,
+        ValueError,
         ["predicted", "20.5"],
     ),
-    "surface x float": (lambda: sightline.correlation_surface(A, B, 20.5, 20), TypeError, ["x"]),
+    "surface x fraction": (lambda: sightline.correlation_surface(A, B, 20.5, 20), ValueError, ["x"]),
     "surface even template": (
         lambda: sightline.correlation_surface(A, B, 20, 20, 4),
         ValueError,
@@ -998,10 +995,10 @@ ERRORS = {
         TypeError,
         ["curr", "bool"],
     ),
-    "surfaces float templates": (
-        lambda: sightline.correlation_surfaces(A, B, [(20.0, 20.0)], [(20, 20)]),
-        TypeError,
-        ["templates", "float64"],
+    "surfaces fractional templates": (
+        lambda: sightline.correlation_surfaces(A, B, [(20.5, 20.0)], [(20, 20)]),
+        ValueError,
+        ["templates", "20.5"],
     ),
     "surfaces lengths": (
         lambda: sightline.correlation_surfaces(A, B, [(20, 20)], [(20, 20), (21, 20)]),
@@ -1035,11 +1032,6 @@ ERRORS = {
         lambda: sightline.select_features(np.where(R > 0, np.nan, R).astype(np.float32)),
         ValueError,
         ["response", "NaN"],
-    ),
-    "features stride": (
-        lambda: sightline.select_features(np.ones((30, 60), np.float32)[:, ::2]),
-        ValueError,
-        ["response", "stride"],
     ),
     "features min_distance": (
         lambda: sightline.select_features(R, min_distance=0),
@@ -1119,11 +1111,6 @@ ERRORS = {
         lambda: sightline.Tracker().update(A.astype(float)),
         TypeError,
         ["frame", "float64"],
-    ),
-    "update frame stride": (
-        lambda: sightline.Tracker().update(np.repeat(A, 2, axis=1)[:, ::2]),
-        ValueError,
-        ["frame", "stride"],
     ),
     "update homography shape": (
         lambda: sightline.Tracker().update(A, homography=np.eye(2)),

@@ -1,8 +1,9 @@
 // sightline.Camera, Pose and Gimbal; rays through pixels, projection, the rotation homography and
 // the localisation of features from their rays (geometry.hpp; reference paper, II.E).
 //
-// Inputs are small, so they are copied into Eigen and OpenCV types (numeric_args.hpp); results
-// come back as new float64 numpy arrays. Rays are (origin, direction) arrays in Python.
+// Inputs are small, so they are copied into Eigen and OpenCV types (convert.hpp); results come
+// back as new float64 numpy arrays, values read from a Pose or Gimbal as read-only ones. Rays are
+// (origin, direction) arrays in Python. Pose, Gimbal and Camera validate themselves (core).
 #include <cmath>
 #include <limits>
 #include <optional>
@@ -16,7 +17,7 @@
 #include <pybind11/stl.h>
 
 #include "bindings.hpp"
-#include "numeric_args.hpp"
+#include "convert.hpp"
 #include "sightline/geometry.hpp"
 #include "sightline/types.hpp"
 
@@ -25,19 +26,19 @@ namespace py = pybind11;
 namespace sightline::python {
 namespace {
 
-using args::number;
-using args::rows_of;
-using args::vector3_of;
-using args::vector_text;
+using convert::number;
+using convert::rows_of;
+using convert::vector3_of;
+using convert::vector_text;
 
 constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
 
 std::vector<double> distortion_of(const py::object& obj, const std::string& name) {
-  const auto a = args::reals_of(obj, name, "a sequence of 0, 4, 5 or 8 numbers");
+  const auto a = convert::reals_of(obj, name, "a sequence of 0, 4, 5 or 8 numbers");
   if (a.size() == 0) return {};
   if (a.ndim() != 1) {
     throw Error(name + " must be a flat sequence of 0, 4, 5 or 8 numbers, got " +
-                args::describe_array(a));
+                convert::describe_array(a));
   }
   return {a.data(), a.data() + a.size()};
 }
@@ -80,13 +81,11 @@ std::string camera_repr(const Camera& c) {
 
 Pose make_pose(const py::object& position, double yaw, double pitch, double roll) {
   Pose p;
-  p.position = vector3_of(position, "Pose: position");
-  args::require_finite(yaw, "Pose: yaw");
-  args::require_finite(pitch, "Pose: pitch");
-  args::require_finite(roll, "Pose: roll");
+  p.position = vector3_of(position, "Pose: position", false);
   p.yaw = yaw;
   p.pitch = pitch;
   p.roll = roll;
+  p.validate();
   return p;
 }
 
@@ -97,11 +96,10 @@ std::string pose_repr(const Pose& p) {
 
 Gimbal make_gimbal(double azimuth, double elevation, const py::object& offset) {
   Gimbal g;
-  args::require_finite(azimuth, "Gimbal: azimuth");
-  args::require_finite(elevation, "Gimbal: elevation");
   g.azimuth = azimuth;
   g.elevation = elevation;
-  g.offset = vector3_of(offset, "Gimbal: offset");
+  g.offset = vector3_of(offset, "Gimbal: offset", false);
+  g.validate();
   return g;
 }
 
@@ -113,14 +111,13 @@ std::string gimbal_repr(const Gimbal& g) {
 py::tuple pixel_to_ray_py(const Camera& camera, const Pose& pose, const py::object& pixels,
                           const std::optional<Gimbal>& gimbal) {
   bool single = false;
-  const auto rows = rows_of<2>(pixels, "pixel_to_ray: pixels", &single);
-  std::vector<cv::Point2d> points;
-  points.reserve(rows.size());
-  for (const auto& r : rows) points.emplace_back(r.x(), r.y());
-  const std::vector<Ray> rays = pixels_to_rays(camera, pose, gimbal.value_or(Gimbal{}), points);
+  const std::vector<cv::Point2d> points =
+      convert::points_of(pixels, "pixel_to_ray: pixels", &single, true);
+  const std::vector<Ray> rays = convert::calling(
+      "pixel_to_ray", [&] { return pixels_to_rays(camera, pose, gimbal.value_or(Gimbal{}), points); });
   if (single)
-    return py::make_tuple(args::vector_array<3>(rays[0].origin),
-                          args::vector_array<3>(rays[0].direction));
+    return py::make_tuple(convert::vector_array<3>(rays[0].origin),
+                          convert::vector_array<3>(rays[0].direction));
   std::vector<Eigen::Vector3d> origins, directions;
   origins.reserve(rays.size());
   directions.reserve(rays.size());
@@ -128,7 +125,7 @@ py::tuple pixel_to_ray_py(const Camera& camera, const Pose& pose, const py::obje
     origins.push_back(r.origin);
     directions.push_back(r.direction);
   }
-  return py::make_tuple(args::rows_array<3>(origins), args::rows_array<3>(directions));
+  return py::make_tuple(convert::rows_array<3>(origins), convert::rows_array<3>(directions));
 }
 
 py::array_t<double> project_py(const Camera& camera, const Pose& pose, const py::object& points,
@@ -141,7 +138,7 @@ py::array_t<double> project_py(const Camera& camera, const Pose& pose, const py:
   for (const auto& p : pixels)
     out.push_back(p ? Eigen::Vector2d(p->x, p->y) : Eigen::Vector2d(kNaN, kNaN));
   if (single) return py::array_t<double>(py::ssize_t{2}, out[0].data());
-  return args::rows_array<2>(out);
+  return convert::rows_array<2>(out);
 }
 
 void require_min_angle(double min_angle, const std::string& who) {
@@ -166,7 +163,7 @@ py::tuple intersect_rays_py(const py::object& p1, const py::object& v1, const py
   const RayIntersection r = intersect_rays(
       vector3_of(p1, "intersect_rays: p1"), vector3_of(v1, "intersect_rays: v1"),
       vector3_of(p2, "intersect_rays: p2"), vector3_of(v2, "intersect_rays: v2"), min_angle);
-  return py::make_tuple(args::vector_array<3>(r.point), r.gap);
+  return py::make_tuple(convert::vector_array<3>(r.point), r.gap);
 }
 
 std::string failure_reason(RayStatus status) {
@@ -177,6 +174,8 @@ std::string failure_reason(RayStatus status) {
       return "the point lies behind a ray's origin";
     case RayStatus::NonFinite:
       return "a ray has a NaN or infinite origin or a zero, NaN or infinite direction";
+    case RayStatus::NoBaseline:
+      return "every ray starts at the same origin (no baseline, so no parallax)";
     case RayStatus::Ok:
       break;
   }
@@ -206,7 +205,7 @@ py::tuple triangulate_py(const py::object& origins, const py::object& directions
     throw Error("triangulate: cannot locate the point (status '" +
                 std::string(ray_status_name(t.status)) + "'): " + failure_reason(t.status));
   }
-  return py::make_tuple(args::vector_array<3>(t.point), py::cast(Eigen::Matrix3d(t.covariance)));
+  return py::make_tuple(convert::vector_array<3>(t.point), convert::matrix_array(t.covariance));
 }
 
 }  // namespace
@@ -235,7 +234,7 @@ and leaves it unchanged. The camera frame has x right, y down and z along the op
 A distortion-free camera with the horizontal field of view `fov` (radians, in (0, pi)), square
 pixels and the principal point at the image centre ((width - 1) / 2, (height - 1) / 2).)doc")
       .def(
-          "matrix", [](const Camera& c) { return args::matx_array(c.matrix()); },
+          "matrix", [](const Camera& c) { return convert::matx_array(c.matrix()); },
           "matrix() -> numpy.ndarray\n\nThe 3x3 float64 intrinsic matrix K = [[fx, 0, cx], [0, "
           "fy, cy], [0, 0, 1]].")
       .def_property(
@@ -259,8 +258,8 @@ pixels and the principal point at the image centre ((width - 1) / 2, (height - 1
       .def_property(
           "distortion",
           [](const Camera& c) {
-            return py::array_t<double>(static_cast<py::ssize_t>(c.distortion.size()),
-                                       c.distortion.data());
+            return convert::read_only(py::array_t<double>(
+                static_cast<py::ssize_t>(c.distortion.size()), c.distortion.data()));
           },
           [](Camera& c, const py::object& value) {
             Camera changed = c;
@@ -268,8 +267,8 @@ pixels and the principal point at the image centre ((width - 1) / 2, (height - 1
             changed.validate();
             c = std::move(changed);
           },
-          "OpenCV's distortion coefficients (k1 k2 p1 p2 [k3 [k4 k5 k6]]) as a float64 array (a "
-          "copy); empty for none.")
+          "OpenCV's distortion coefficients (k1 k2 p1 p2 [k3 [k4 k5 k6]]) as a read-only float64 "
+          "array (assign the whole sequence to change them); empty for none.")
       .def("__repr__", &camera_repr, "Camera(fx=..., fy=..., cx=..., cy=..., width=..., ...).");
 
   py::class_<Pose> pose(m, "Pose", R"doc(The vehicle's position and attitude.
@@ -279,16 +278,25 @@ Pose(position=(0, 0, 0), yaw=0, pitch=0, roll=0)
 position  (north, east, down) in metres (NED: altitude h is down = -h)
 yaw, pitch, roll  Z-Y-X Euler angles in radians: body-to-NED rotation Rz(yaw) Ry(pitch) Rx(roll)
 
-NaN or infinite values raise ValueError, at construction and on assignment.)doc");
+NaN or infinite values raise ValueError, at construction and on assignment. position reads as a
+read-only array: assign the whole vector (pose.position = (n, e, d)) to change it.)doc");
   pose.def(py::init(&make_pose), py::arg("position") = py::make_tuple(0.0, 0.0, 0.0),
            py::arg("yaw") = 0.0, py::arg("pitch") = 0.0, py::arg("roll") = 0.0,
            "A pose from a NED position (3 numbers) and Z-Y-X angles in radians.");
-  args::def_vector<Pose, 3>(pose, "position", &Pose::position, "Pose",
-                            "(north, east, down) in metres, as a float64 array (a copy: assign the "
-                            "whole vector to change it).");
-  args::def_finite(pose, "yaw", &Pose::yaw, "Pose", "Yaw (heading) in radians, about down.");
-  args::def_finite(pose, "pitch", &Pose::pitch, "Pose", "Pitch in radians, nose up positive.");
-  args::def_finite(pose, "roll", &Pose::roll, "Pose", "Roll in radians, right wing down positive.");
+  convert::def_vector<Pose, 3>(pose, "position", &Pose::position, "Pose",
+                               "(north, east, down) in metres, a read-only float64 array (assign "
+                               "the whole vector to change it).");
+  pose.def_property(
+      "altitude", [](const Pose& p) { return -p.position.z(); },
+      [](Pose& p, double altitude) {
+        Eigen::Vector3d position = p.position;
+        position.z() = -altitude;
+        convert::assign_validated(p, &Pose::position, position);
+      },
+      "Altitude in metres, up positive: -position[2].");
+  convert::def_number(pose, "yaw", &Pose::yaw, "Yaw (heading) in radians, about down.");
+  convert::def_number(pose, "pitch", &Pose::pitch, "Pitch in radians, nose up positive.");
+  convert::def_number(pose, "roll", &Pose::roll, "Roll in radians, right wing down positive.");
   pose.def("__repr__", &pose_repr, "Pose(position=(n, e, d), yaw=..., pitch=..., roll=...).");
 
   py::class_<Gimbal> gimbal(m, "Gimbal", R"doc(Where the camera points relative to the body.
@@ -303,13 +311,12 @@ The default looks straight ahead along the body's x axis. NaN or infinite values
   gimbal.def(py::init(&make_gimbal), py::arg("azimuth") = 0.0, py::arg("elevation") = 0.0,
              py::arg("offset") = py::make_tuple(0.0, 0.0, 0.0),
              "A gimbal from azimuth and elevation (radians) and the camera's body-frame offset.");
-  args::def_finite(gimbal, "azimuth", &Gimbal::azimuth, "Gimbal",
-                   "Azimuth in radians, positive to the right.");
-  args::def_finite(gimbal, "elevation", &Gimbal::elevation, "Gimbal",
-                   "Elevation in radians, positive up.");
-  args::def_vector<Gimbal, 3>(gimbal, "offset", &Gimbal::offset, "Gimbal",
-                              "The camera centre in the body frame (forward, right, down), metres, "
-                              "as a float64 array (a copy).");
+  convert::def_number(gimbal, "azimuth", &Gimbal::azimuth,
+                      "Azimuth in radians, positive to the right.");
+  convert::def_number(gimbal, "elevation", &Gimbal::elevation, "Elevation in radians, positive up.");
+  convert::def_vector<Gimbal, 3>(gimbal, "offset", &Gimbal::offset, "Gimbal",
+                                 "The camera centre in the body frame (forward, right, down), "
+                                 "metres, a read-only float64 array (assign the whole vector).");
   gimbal.def("__repr__", &gimbal_repr, "Gimbal(azimuth=..., elevation=..., offset=(x, y, z)).");
 
   m.def("body_to_ned", &body_to_ned, py::arg("pose"),
@@ -339,7 +346,8 @@ The default looks straight ahead along the body's x axis. NaN or infinite values
 The rays through pixels: each pixel (x, y) is undistorted with OpenCV (iterated to 1e-14), then
 rotated into NED through the gimbal (default: looking straight ahead) and the pose.
 
-pixels  one pixel (x, y), or an (N, 2) array-like of them
+pixels  one pixel (x, y), or N of them: (N, 2), OpenCV's (N, 1, 2), or select_features' (N, 3)
+        (x, y, strength: the third column ignored); (3,) is one such row
 
 Returns float64 arrays: origin (3,) and unit direction (3,) for one pixel, (N, 3) and (N, 3) for
 N pixels. The origin is the camera centre (camera_centre(pose, gimbal)). Raises ValueError for
@@ -360,7 +368,7 @@ image plane gives (nan, nan). Raises ValueError for points of the wrong shape or
   m.def(
       "rotation_homography",
       [](const Camera& camera, const Pose& from, const Pose& to, const std::optional<Gimbal>& g) {
-        return args::matx_array(rotation_homography(camera, from, to, g.value_or(Gimbal{})));
+        return convert::matx_array(rotation_homography(camera, from, to, g.value_or(Gimbal{})));
       },
       py::arg("camera"), py::arg("pose_from"), py::arg("pose_to"), py::arg("gimbal") = py::none(),
       R"doc(rotation_homography(camera, pose_from, pose_to, gimbal=None) -> numpy.ndarray
@@ -371,7 +379,7 @@ search prediction while the vehicle turns (Tracker.update(frame, homography=...)
 
   // An enum.IntEnum, like sightline.TrackStatus: members are ints, named by ray_status_name().
   py::list members;
-  for (int code = 0; code <= static_cast<int>(RayStatus::NonFinite); ++code) {
+  for (int code = 0; code <= static_cast<int>(RayStatus::NoBaseline); ++code) {
     members.append(
         py::make_tuple(std::string(ray_status_name(static_cast<RayStatus>(code))), code));
   }
@@ -383,7 +391,8 @@ search prediction while the vehicle turns (Tracker.update(frame, homography=...)
 ok             localised
 parallel       fewer than two rays, or rays within min_angle of parallel (no parallax)
 behind_camera  the closest points lie behind a ray's origin
-non_finite     a NaN or infinite input, or a zero-length direction)doc";
+non_finite     a NaN or infinite input, or a zero-length direction
+no_baseline    every ray starts at the same origin: no parallax, whatever the directions)doc";
   m.attr("RayStatus") = status_enum;
   // Kept for the process's lifetime (the module holds it too), so no destructor runs after Python.
   const py::handle status_type = status_enum.release();
@@ -391,7 +400,8 @@ non_finite     a NaN or infinite input, or a zero-length direction)doc";
   py::class_<RayIntersection>(m, "RayIntersection",
                               R"doc(The closest points of two rays (closest_points()).
 
-status  a sightline.RayStatus (only "ok" and "behind_camera" set the other fields)
+status  a sightline.RayStatus (only "ok" and "behind_camera" set the other fields; two rays from
+        one origin are "no_baseline")
 point   the midpoint of the two closest points, NED (3,)
 gap     the distance between the two closest points, metres
 k1, k2  the distances along the (unit) directions from each origin to its closest point)doc")
@@ -434,9 +444,9 @@ not be unit. Rays closer than min_angle (radians) to parallel give RayStatus.par
 A feature's position from two rays p1 + k1 v1 and p2 + k2 v2 (NED; reference paper, eqs. 7-12):
 the midpoint of their closest points (float64 (3,)) and the distance between them (metres).
 
-Raises ValueError (sightline.Error) when the rays are closer than min_angle (radians) to parallel,
-when the closest points lie behind an origin, for a zero-length or non-finite vector, and for
-arguments that are not 3 numbers.)doc");
+Raises ValueError (sightline.Error) when p1 and p2 coincide (no baseline), when the rays are closer
+than min_angle (radians) to parallel, when the closest points lie behind an origin, for a
+zero-length or non-finite vector, and for arguments that are not 3 numbers.)doc");
 
   m.def(
       "triangulate", &triangulate_py, py::arg("origins"), py::arg("directions"),
@@ -449,7 +459,8 @@ each ray's range, and its 3x3 covariance (sum_i w_i (I - v_i v_i^T))^-1, w_i = 1
 sigma_angle)^2.
 
 Raises ValueError (sightline.Error) naming the failure's RayStatus ("parallel": fewer than two rays
-or no parallax; "behind_camera"; "non_finite") and for malformed arrays.)doc");
+or no parallax; "no_baseline": every origin the same; "behind_camera"; "non_finite") and for
+malformed arrays.)doc");
 }
 
 }  // namespace sightline::python

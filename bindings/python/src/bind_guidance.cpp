@@ -1,8 +1,8 @@
 // sightline.VehicleModel, VehicleState, VehicleCommand, Waypoint, WaypointFollower,
 // OrbitController and AvoidanceManager (guidance.hpp; reference paper, IV; DESIGN.md "Guidance").
 //
-// Plain value classes with checked fields; waypoints are Waypoint objects or (north, east,
-// altitude) triples. Everything here is cheap, so the GIL is kept.
+// Plain value classes whose fields validate themselves (core); waypoints are Waypoint objects or
+// (north, east, altitude) triples. Everything here is cheap, so the GIL is kept.
 #include <cmath>
 #include <numbers>
 #include <optional>
@@ -16,7 +16,7 @@
 #include <pybind11/stl.h>
 
 #include "bindings.hpp"
-#include "numeric_args.hpp"
+#include "convert.hpp"
 #include "sightline/guidance.hpp"
 #include "sightline/types.hpp"
 
@@ -25,9 +25,8 @@ namespace py = pybind11;
 namespace sightline::python {
 namespace {
 
-using args::number;
-using args::require_finite;
-using args::require_positive;
+using convert::number;
+using convert::require_positive;
 
 // Vehicle state and command.
 
@@ -35,14 +34,6 @@ VehicleState make_state(double north, double east, double altitude, double cours
                         std::optional<double> heading, std::optional<double> ground_speed,
                         double roll, double pitch, double course_rate, double climb_rate) {
   VehicleState s;
-  const std::pair<const char*, double> fields[] = {
-      {"north", north}, {"east", east},   {"altitude", altitude},       {"course", course},
-      {"roll", roll},   {"pitch", pitch}, {"course_rate", course_rate}, {"climb_rate", climb_rate}};
-  for (const auto& [name, value] : fields)
-    require_finite(value, std::string("VehicleState: ") + name);
-  require_positive(airspeed, "VehicleState: airspeed");
-  if (heading) require_finite(*heading, "VehicleState: heading");
-  if (ground_speed) require_finite(*ground_speed, "VehicleState: ground_speed");
   s.north = north;
   s.east = east;
   s.altitude = altitude;
@@ -55,6 +46,7 @@ VehicleState make_state(double north, double east, double altitude, double cours
   s.pitch = pitch;
   s.course_rate = course_rate;
   s.climb_rate = climb_rate;
+  s.validate();
   return s;
 }
 
@@ -67,10 +59,9 @@ std::string state_repr(const VehicleState& s) {
 }
 
 VehicleCommand make_command(double course, double altitude, double airspeed) {
-  require_finite(course, "VehicleCommand: course");
-  require_finite(altitude, "VehicleCommand: altitude");
-  require_positive(airspeed, "VehicleCommand: airspeed");
-  return {course, altitude, airspeed};
+  const VehicleCommand c{course, altitude, airspeed};
+  c.validate();
+  return c;
 }
 
 std::string command_repr(const VehicleCommand& c) {
@@ -78,25 +69,12 @@ std::string command_repr(const VehicleCommand& c) {
          ", airspeed=" + number(c.airspeed) + ")";
 }
 
-// A positive airspeed field (VehicleState, VehicleCommand).
-template <class T>
-void def_airspeed(py::class_<T>& cls, const std::string& who, const char* doc) {
-  cls.def_property(
-      "airspeed", [](const T& t) { return t.airspeed; },
-      [full = who + ": airspeed"](T& t, double v) {
-        require_positive(v, full);
-        t.airspeed = v;
-      },
-      doc);
-}
-
 // Waypoints.
 
 Waypoint make_waypoint(double north, double east, double altitude) {
-  require_finite(north, "Waypoint: north");
-  require_finite(east, "Waypoint: east");
-  require_finite(altitude, "Waypoint: altitude");
-  return {north, east, altitude};
+  const Waypoint w{north, east, altitude};
+  w.validate();
+  return w;
 }
 
 std::string waypoint_repr(const Waypoint& w) {
@@ -109,7 +87,7 @@ std::vector<Waypoint> waypoints_of(const py::object& obj, const std::string& who
   const std::string name = who + ": waypoints";
   std::vector<Waypoint> out;
   if (py::isinstance<py::array>(obj)) {
-    for (const auto& r : args::rows_of<3>(obj, name)) out.push_back({r.x(), r.y(), r.z()});
+    for (const auto& r : convert::rows_of<3>(obj, name)) out.push_back({r.x(), r.y(), r.z()});
     return out;
   }
   if (!py::isinstance<py::sequence>(obj) || py::isinstance<py::str>(obj) ||
@@ -117,7 +95,7 @@ std::vector<Waypoint> waypoints_of(const py::object& obj, const std::string& who
     throw py::type_error(name +
                          " must be a sequence of Waypoint or (north, east, altitude) "
                          "triples, got " +
-                         args::type_name(obj));
+                         convert::type_name(obj));
   }
   const auto seq = obj.cast<py::sequence>();
   for (std::size_t i = 0; i < seq.size(); ++i) {
@@ -125,7 +103,7 @@ std::vector<Waypoint> waypoints_of(const py::object& obj, const std::string& who
     if (py::isinstance<Waypoint>(item)) {
       out.push_back(item.cast<Waypoint>());
     } else {
-      const Eigen::Vector3d v = args::vector3_of(item, name + "[" + std::to_string(i) + "]");
+      const Eigen::Vector3d v = convert::vector3_of(item, name + "[" + std::to_string(i) + "]");
       out.push_back({v.x(), v.y(), v.z()});
     }
   }
@@ -152,7 +130,7 @@ VehicleModel make_model(double alpha_course, double alpha_altitude, double alpha
   p.limits.max_climb_rate = max_climb_rate;
   p.limits.min_airspeed = min_airspeed;
   p.limits.max_airspeed = max_airspeed;
-  p.wind = args::vector2_of(wind, "VehicleModel: wind");
+  p.wind = convert::vector2_of(wind, "VehicleModel: wind");
   return VehicleModel(p);
 }
 
@@ -165,7 +143,7 @@ std::string model_repr(const VehicleModel& m) {
          ", max_climb_rate=" + number(p.limits.max_climb_rate) +
          ", min_airspeed=" + number(p.limits.min_airspeed) +
          ", max_airspeed=" + number(p.limits.max_airspeed) +
-         ", wind=" + args::vector_text<2>(p.wind) + ")";
+         ", wind=" + convert::vector_text<2>(p.wind) + ")";
 }
 
 void check_direction(int direction, const std::string& who) {
@@ -182,21 +160,14 @@ AvoidanceManager make_manager(const py::object& waypoints, const std::optional<V
                               double kappa, double epsilon, double chi_inf, double k_path) {
   AvoidanceParams p;
   p.safety_margin = safety_margin;
-  if (!std::isfinite(association_distance)) {
-    throw Error("AvoidanceManager: association_distance must be positive and finite, got " +
-                number(association_distance));
-  }
   p.association_distance = association_distance;
   p.orbit.k = k;
   p.orbit.kappa = kappa;
   p.orbit.epsilon = epsilon;
   p.path = path_params(chi_inf, k_path);
-  try {
-    return AvoidanceManager(waypoints_of(waypoints, "AvoidanceManager"),
-                            model.value_or(VehicleModel{}), p);
-  } catch (const Error& e) {
-    throw args::renamed(e, "AvoidanceManager");
-  }
+  const std::vector<Waypoint> path = waypoints_of(waypoints, "AvoidanceManager");
+  return convert::calling("AvoidanceManager",
+                          [&] { return AvoidanceManager(path, model.value_or(VehicleModel{}), p); });
 }
 
 std::string status_repr(const AvoidanceStatus& s) {
@@ -249,29 +220,30 @@ ValueError.)doc");
             py::kw_only(), py::arg("heading") = py::none(), py::arg("ground_speed") = py::none(),
             py::arg("roll") = 0.0, py::arg("pitch") = 0.0, py::arg("course_rate") = 0.0,
             py::arg("climb_rate") = 0.0, "A state; see the class docstring.");
-  args::def_finite(state, "north", &VehicleState::north, "VehicleState", "North, metres.");
-  args::def_finite(state, "east", &VehicleState::east, "VehicleState", "East, metres.");
-  args::def_finite(state, "altitude", &VehicleState::altitude, "VehicleState",
-                   "Altitude, metres, up positive.");
-  args::def_finite(state, "course", &VehicleState::course, "VehicleState",
-                   "Course chi, radians from north, clockwise positive.");
-  def_airspeed(state, "VehicleState", "Airspeed Va, m/s (positive).");
-  args::def_finite(state, "heading", &VehicleState::heading, "VehicleState",
-                   "Heading psi (derived: course plus the wind's crab angle), radians.");
-  args::def_finite(state, "ground_speed", &VehicleState::ground_speed, "VehicleState",
-                   "Ground speed (derived), m/s.");
-  args::def_finite(state, "roll", &VehicleState::roll, "VehicleState",
-                   "Roll (derived from the turn rate), radians.");
-  args::def_finite(state, "pitch", &VehicleState::pitch, "VehicleState",
-                   "Pitch (derived from the climb rate), radians.");
-  args::def_finite(state, "course_rate", &VehicleState::course_rate, "VehicleState",
-                   "Course rate (derived), rad/s.");
-  args::def_finite(state, "climb_rate", &VehicleState::climb_rate, "VehicleState",
-                   "Climb rate (derived), m/s, up positive.");
+  convert::def_number(state, "north", &VehicleState::north, "North, metres.");
+  convert::def_number(state, "east", &VehicleState::east, "East, metres.");
+  convert::def_number(state, "altitude", &VehicleState::altitude, "Altitude, metres, up positive.");
+  convert::def_number(state, "course", &VehicleState::course,
+                      "Course chi, radians from north, clockwise positive.");
+  convert::def_number(state, "airspeed", &VehicleState::airspeed, "Airspeed Va, m/s (positive).");
+  convert::def_number(state, "heading", &VehicleState::heading,
+                      "Heading psi (derived: course plus the wind's crab angle), radians.");
+  convert::def_number(state, "ground_speed", &VehicleState::ground_speed,
+                      "Ground speed (derived), m/s.");
+  convert::def_number(state, "roll", &VehicleState::roll,
+                      "Roll (derived from the turn rate), radians.");
+  convert::def_number(state, "pitch", &VehicleState::pitch,
+                      "Pitch (derived from the climb rate), radians.");
+  convert::def_number(state, "course_rate", &VehicleState::course_rate,
+                      "Course rate (derived), rad/s.");
+  convert::def_number(state, "climb_rate", &VehicleState::climb_rate,
+                      "Climb rate (derived), m/s, up positive.");
   state
       .def_property_readonly(
-          "position", [](const VehicleState& s) { return s.position(); },
-          "(north, east, down) in metres, a float64 array (down = -altitude).")
+          "position",
+          [](const VehicleState& s) { return convert::vector_array<3>(s.position(), false); },
+          "(north, east, down) in metres, a read-only float64 array (down = -altitude; set "
+          "north, east and altitude to move the state).")
       .def("pose", &VehicleState::pose,
            "pose() -> Pose\n\nThe pose of the body for the camera: position, yaw = heading, "
            "pitch, roll.")
@@ -285,11 +257,10 @@ course radians from north (clockwise positive), altitude metres (up positive), a
   command.def(py::init(&make_command), py::arg("course") = 0.0, py::arg("altitude") = 0.0,
               py::arg("airspeed") = 13.0,
               "A command; ValueError for NaN values or a non-positive airspeed.");
-  args::def_finite(command, "course", &VehicleCommand::course, "VehicleCommand",
-                   "Commanded course, radians.");
-  args::def_finite(command, "altitude", &VehicleCommand::altitude, "VehicleCommand",
-                   "Commanded altitude, metres, up positive.");
-  def_airspeed(command, "VehicleCommand", "Commanded airspeed, m/s.");
+  convert::def_number(command, "course", &VehicleCommand::course, "Commanded course, radians.");
+  convert::def_number(command, "altitude", &VehicleCommand::altitude,
+                      "Commanded altitude, metres, up positive.");
+  convert::def_number(command, "airspeed", &VehicleCommand::airspeed, "Commanded airspeed, m/s.");
   command.def("__repr__", &command_repr, "VehicleCommand(course=..., altitude=..., airspeed=...).");
 
   const VehicleParams defaults;
@@ -353,8 +324,8 @@ or dt.)doc")
           "max_airspeed", [](const VehicleModel& v) { return v.params().limits.max_airspeed; },
           "Highest commanded airspeed, m/s.")
       .def_property_readonly(
-          "wind", [](const VehicleModel& v) { return Eigen::Vector2d(v.params().wind); },
-          "Wind (north, east), m/s, a float64 array.")
+          "wind", [](const VehicleModel& v) { return convert::vector_array<2>(v.params().wind, false); },
+          "Wind (north, east), m/s, a read-only float64 array.")
       .def("__repr__", &model_repr, "VehicleModel(alpha_course=..., ..., wind=(n, e)).");
 
   py::class_<Waypoint> waypoint(m, "Waypoint", R"doc(A point of the planned path.
@@ -365,14 +336,14 @@ metres; altitude up positive. Where waypoints are expected, (north, east, altitu
 too.)doc");
   waypoint.def(py::init(&make_waypoint), py::arg("north"), py::arg("east"), py::arg("altitude"),
                "ValueError for NaN or infinite values.");
-  args::def_finite(waypoint, "north", &Waypoint::north, "Waypoint", "North, metres.");
-  args::def_finite(waypoint, "east", &Waypoint::east, "Waypoint", "East, metres.");
-  args::def_finite(waypoint, "altitude", &Waypoint::altitude, "Waypoint",
-                   "Altitude, metres, up positive.");
+  convert::def_number(waypoint, "north", &Waypoint::north, "North, metres.");
+  convert::def_number(waypoint, "east", &Waypoint::east, "East, metres.");
+  convert::def_number(waypoint, "altitude", &Waypoint::altitude, "Altitude, metres, up positive.");
   waypoint
       .def_property_readonly(
-          "position", [](const Waypoint& w) { return w.position(); },
-          "(north, east, down) in metres, a float64 array.")
+          "position",
+          [](const Waypoint& w) { return convert::vector_array<3>(w.position(), false); },
+          "(north, east, down) in metres, a read-only float64 array (down = -altitude).")
       .def("__repr__", &waypoint_repr, "Waypoint(north=..., east=..., altitude=...).");
 
   const PathParams path_defaults;
@@ -407,7 +378,7 @@ error; the leg advances when the vehicle crosses the half plane through its targ
       .def(
           "restart_from",
           [](WaypointFollower& f, const py::object& ne) {
-            f.restart_from(args::vector2_of(ne, "WaypointFollower.restart_from: north_east"));
+            f.restart_from(convert::vector2_of(ne, "WaypointFollower.restart_from: north_east"));
           },
           py::arg("north_east"),
           "restart_from(north_east) -> None\n\nRestarts the current leg from (north, east), e.g. "
@@ -420,8 +391,9 @@ error; the leg advances when the vehicle crosses the half plane through its targ
           "target", [](const WaypointFollower& f) { return f.target(); },
           "The Waypoint flown to (a copy).")
       .def_property_readonly(
-          "leg_start", [](const WaypointFollower& f) { return f.leg_start(); },
-          "(north, east) where the current leg starts, a float64 array.")
+          "leg_start",
+          [](const WaypointFollower& f) { return convert::vector_array<2>(f.leg_start(), false); },
+          "(north, east) where the current leg starts, a read-only float64 array.")
       .def_property_readonly(
           "waypoints", [](const WaypointFollower& f) { return f.waypoints(); },
           "The waypoints (copies).")
@@ -464,8 +436,8 @@ counter-clockwise.)doc")
           [](const OrbitController& o, const VehicleState& s, const py::object& centre,
              double radius, int direction) {
             check_direction(direction, "OrbitController.command");
-            return o.command(s, args::vector2_of(centre, "OrbitController.command: centre"), radius,
-                             direction);
+            return o.command(s, convert::vector2_of(centre, "OrbitController.command: centre"),
+                             radius, direction);
           },
           py::arg("state"), py::arg("centre"), py::arg("radius"), py::arg("direction"),
           R"doc(command(state, centre, radius, direction) -> float
@@ -480,8 +452,8 @@ direction +1 (clockwise) or -1. Uses the state's position, course and ground spe
             check_direction(direction, "OrbitController.desired_course");
             require_positive(radius, "OrbitController.desired_course: radius");
             return o.desired_course(
-                args::vector2_of(position, "OrbitController.desired_course: position"),
-                args::vector2_of(centre, "OrbitController.desired_course: centre"), radius,
+                convert::vector2_of(position, "OrbitController.desired_course: position"),
+                convert::vector2_of(centre, "OrbitController.desired_course: centre"), radius,
                 direction);
           },
           py::arg("position"), py::arg("centre"), py::arg("radius"), py::arg("direction"),
@@ -564,8 +536,8 @@ resumes toward that waypoint.)doc")
           [](AvoidanceManager& a, const VehicleState& s, const py::object& cylinders,
              double airspeed) {
             require_positive(airspeed, "AvoidanceManager.update: airspeed");
-            return a.update(s, args::cylinders_of(cylinders, "AvoidanceManager.update: cylinders"),
-                            airspeed);
+            return a.update(
+                s, convert::cylinders_of(cylinders, "AvoidanceManager.update: cylinders"), airspeed);
           },
           py::arg("state"), py::arg("cylinders"), py::arg("airspeed"),
           R"doc(update(state, cylinders, airspeed) -> VehicleCommand

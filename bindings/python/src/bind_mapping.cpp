@@ -1,8 +1,9 @@
 // sightline.cluster, minimum_enclosing_circle, Cylinder, bounding_cylinders, path_crossing,
 // FeatureMap and Terrain (mapping.hpp, terrain.hpp; reference paper, III).
 //
-// Points are copied into Eigen vectors (numeric_args.hpp); the GIL is released while the library
-// clusters, builds a terrain or casts rays.
+// Points are copied into Eigen vectors (convert.hpp); the GIL is released while the library
+// clusters, builds a terrain or casts rays. Cylinder and MapPoint validate themselves (core).
+// Coordinates are NED (down); names with altitude or height are up (README "Conventions").
 #include <climits>
 #include <cmath>
 #include <limits>
@@ -18,7 +19,7 @@
 #include <pybind11/stl.h>
 
 #include "bindings.hpp"
-#include "numeric_args.hpp"
+#include "convert.hpp"
 #include "sightline/mapping.hpp"
 #include "sightline/terrain.hpp"
 #include "sightline/types.hpp"
@@ -28,9 +29,9 @@ namespace py = pybind11;
 namespace sightline::python {
 namespace {
 
-using args::number;
-using args::rows_of;
-using args::vector_text;
+using convert::number;
+using convert::rows_of;
+using convert::vector_text;
 
 constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
 
@@ -41,13 +42,7 @@ std::string optional_text(const std::optional<double>& v) { return v ? number(*v
 py::array_t<long long> cluster_py(const py::object& points, double threshold,
                                   const std::string& linkage, int min_size) {
   const auto p = rows_of<3>(points, "cluster: points");
-  const Linkage method = [&] {
-    try {
-      return parse_linkage(linkage);
-    } catch (const Error& e) {
-      throw args::renamed(e, "cluster");
-    }
-  }();
+  const Linkage method = convert::calling("cluster", [&] { return parse_linkage(linkage); });
   std::vector<int> labels;
   {
     py::gil_scoped_release release;
@@ -61,15 +56,10 @@ py::array_t<long long> cluster_py(const py::object& points, double threshold,
 
 py::tuple minimum_enclosing_circle_py(const py::object& points) {
   const Circle c = minimum_enclosing_circle(rows_of<2>(points, "minimum_enclosing_circle: points"));
-  return py::make_tuple(args::vector_array<2>(c.centre), c.radius);
+  return py::make_tuple(convert::vector_array<2>(c.centre), c.radius);
 }
 
 // Cylinders.
-
-void check_radius(double radius, const std::string& name) {
-  if (!(radius >= 0) || !std::isfinite(radius))
-    throw Error(name + " must be finite and >= 0, got " + number(radius));
-}
 
 std::optional<double> floor_of(const py::object& floor, const std::string& name) {
   if (floor.is_none()) return std::nullopt;
@@ -78,24 +68,21 @@ std::optional<double> floor_of(const py::object& floor, const std::string& name)
   const double v = PyFloat_AsDouble(floor.ptr());
   if (v == -1.0 && PyErr_Occurred()) {
     PyErr_Clear();
-    throw py::type_error(name + " must be None or a number, got " + args::type_name(floor));
+    throw py::type_error(name + " must be None or a number, got " + convert::type_name(floor));
   }
-  args::require_finite(v, name);
   return v;
 }
 
 Cylinder make_cylinder(const py::object& centre, double radius, double top, const py::object& floor,
                        int label, int count) {
   Cylinder c;
-  c.centre = args::vector2_of(centre, "Cylinder: centre");
-  check_radius(radius, "Cylinder: radius");
-  args::require_finite(top, "Cylinder: top");
+  c.centre = convert::vector2_of(centre, "Cylinder: centre", false);
   c.radius = radius;
   c.top = top;
   c.floor = floor_of(floor, "Cylinder: floor");
-  if (count < 0) throw Error("Cylinder: count must be >= 0, got " + std::to_string(count));
   c.label = label;
   c.count = count;
+  c.validate();
   return c;
 }
 
@@ -109,10 +96,10 @@ std::vector<Cylinder> bounding_cylinders_py(const py::object& points, const py::
                                             const Terrain* terrain) {
   const auto p = rows_of<3>(points, "bounding_cylinders: points");
   const auto raw =
-      args::integers_of(labels, "bounding_cylinders: labels", "an (N,) array-like of ints");
+      convert::integers_of(labels, "bounding_cylinders: labels", "an (N,) array-like of ints");
   if (raw.size() != 0 && raw.ndim() != 1) {
     throw Error("bounding_cylinders: labels must have shape (N,), got " +
-                args::describe_array(raw));
+                convert::describe_array(raw));
   }
   std::vector<int> l(static_cast<std::size_t>(raw.size()));
   for (py::ssize_t i = 0; i < raw.size(); ++i) {
@@ -129,21 +116,17 @@ std::vector<Cylinder> bounding_cylinders_py(const py::object& points, const py::
 
 std::optional<PathCrossing> path_crossing_py(const Cylinder& cylinder, const py::object& start,
                                              const py::object& end, double margin) {
-  return path_crossing(cylinder, args::vector3_of(start, "path_crossing: start"),
-                       args::vector3_of(end, "path_crossing: end"), margin);
+  return path_crossing(cylinder, convert::vector3_of(start, "path_crossing: start"),
+                       convert::vector3_of(end, "path_crossing: end"), margin);
 }
 
 std::optional<std::size_t> nearest_crossing_py(const py::object& cylinder_list,
                                                const py::object& start, const py::object& end,
                                                double margin) {
-  const auto cylinders = args::cylinders_of(cylinder_list, "nearest_crossing: cylinders");
-  const Eigen::Vector3d a = args::vector3_of(start, "nearest_crossing: start");
-  const Eigen::Vector3d b = args::vector3_of(end, "nearest_crossing: end");
-  try {
-    return nearest_crossing(cylinders, a, b, margin);
-  } catch (const Error& e) {
-    throw args::renamed(e, "nearest_crossing");
-  }
+  const auto cylinders = convert::cylinders_of(cylinder_list, "nearest_crossing: cylinders");
+  const Eigen::Vector3d a = convert::vector3_of(start, "nearest_crossing: start");
+  const Eigen::Vector3d b = convert::vector3_of(end, "nearest_crossing: end");
+  return convert::calling("nearest_crossing", [&] { return nearest_crossing(cylinders, a, b, margin); });
 }
 
 // The feature map.
@@ -152,10 +135,10 @@ MapPoint make_map_point(int id, const py::object& position, const py::object& co
                         double last_seen) {
   MapPoint p;
   p.id = id;
-  p.position = args::vector3_of(position, "MapPoint: position");
-  if (!covariance.is_none()) p.covariance = args::matrix3_of(covariance, "MapPoint: covariance");
-  args::require_finite(last_seen, "MapPoint: last_seen");
+  p.position = convert::vector3_of(position, "MapPoint: position", false);
+  if (!covariance.is_none()) p.covariance = convert::matrix3_of(covariance, "MapPoint: covariance");
   p.last_seen = last_seen;
+  p.validate();
   return p;
 }
 
@@ -179,7 +162,8 @@ std::optional<std::string> path_of(const py::object& obj) {
 std::string required_path(const py::object& obj, const std::string& name) {
   const auto p = path_of(obj);
   if (!p)
-    throw py::type_error(name + " must be a str or os.PathLike path, got " + args::type_name(obj));
+    throw py::type_error(name + " must be a str or os.PathLike path, got " +
+                         convert::type_name(obj));
   return *p;
 }
 
@@ -192,7 +176,7 @@ std::unique_ptr<Terrain> from_heightmap_py(const py::object& heightmap, const py
                                            double cell_size, double height_scale,
                                            double height_offset) {
   HeightmapGeometry g;
-  const Eigen::Vector2d o = args::vector2_of(origin, "Terrain.from_heightmap: origin");
+  const Eigen::Vector2d o = convert::vector2_of(origin, "Terrain.from_heightmap: origin");
   g.origin_north = o.x();
   g.origin_east = o.y();
   g.cell_size = cell_size;
@@ -202,14 +186,15 @@ std::unique_ptr<Terrain> from_heightmap_py(const py::object& heightmap, const py
     py::gil_scoped_release release;
     return std::make_unique<Terrain>(Terrain::from_heightmap_file(*path, g));
   }
-  const auto a = args::reals_of(heightmap, "Terrain.from_heightmap: heightmap",
+  const auto a = convert::reals_of(heightmap, "Terrain.from_heightmap: heightmap",
                                 "a 2-D array-like of numbers or a path");
   if (a.ndim() != 2) {
     throw py::type_error("Terrain.from_heightmap: heightmap must be a 2-D array, got " +
-                         args::describe_array(a));
+                         convert::describe_array(a));
   }
   if (a.shape(0) > INT_MAX || a.shape(1) > INT_MAX) {
-    throw Error("Terrain.from_heightmap: heightmap is too large, got " + args::describe_array(a));
+    throw Error("Terrain.from_heightmap: heightmap is too large, got " +
+                convert::describe_array(a));
   }
   const cv::Mat values(static_cast<int>(a.shape(0)), static_cast<int>(a.shape(1)), CV_64FC1,
                        const_cast<double*>(a.data()));
@@ -226,11 +211,11 @@ std::unique_ptr<Terrain> from_mesh_py(const py::object& path) {
 std::unique_ptr<Terrain> from_triangles_py(const py::object& vertices,
                                            const py::object& triangles) {
   const auto v = rows_of<3>(vertices, "Terrain.from_triangles: vertices");
-  const auto raw = args::integers_of(triangles, "Terrain.from_triangles: triangles",
-                                     "an (M, 3) array-like of ints");
+  const auto raw = convert::integers_of(triangles, "Terrain.from_triangles: triangles",
+                                        "an (M, 3) array-like of ints");
   if (raw.size() != 0 && (raw.ndim() != 2 || raw.shape(1) != 3)) {
     throw Error("Terrain.from_triangles: triangles must have shape (M, 3), got " +
-                args::describe_array(raw));
+                convert::describe_array(raw));
   }
   std::vector<Eigen::Vector3i> t(static_cast<std::size_t>(raw.size() / 3));
   for (std::size_t i = 0; i < t.size(); ++i) {
@@ -244,12 +229,10 @@ std::unique_ptr<Terrain> from_triangles_py(const py::object& vertices,
       t[i][k] = static_cast<int>(index);
     }
   }
-  py::gil_scoped_release release;
-  try {
+  return convert::calling("Terrain.from_triangles", [&] {
+    py::gil_scoped_release release;
     return std::make_unique<Terrain>(Terrain::from_triangles(v, t));
-  } catch (const Error& e) {
-    throw args::renamed(e, "Terrain.from_triangles");
-  }
+  });
 }
 
 py::array_t<double> heights_at_py(const Terrain& terrain, const py::object& north_east) {
@@ -257,11 +240,7 @@ py::array_t<double> heights_at_py(const Terrain& terrain, const py::object& nort
   std::vector<std::optional<double>> h;
   {
     py::gil_scoped_release release;
-    try {
-      h = terrain.heights_at(ne);
-    } catch (const Error& e) {
-      throw args::renamed(e, "Terrain.heights_at");
-    }
+    h = terrain.heights_at(ne);
   }
   py::array_t<double> out(static_cast<py::ssize_t>(h.size()));
   double* o = out.mutable_data();
@@ -309,7 +288,9 @@ void bind_mapping(py::module_& m) {
 bounding cylinders and for casting rays.
 
 Build one with Terrain.flat(), Terrain.from_heightmap(), Terrain.from_mesh() or
-Terrain.from_triangles(). Altitudes are up positive; NED down is -altitude. Thread-safe.)doc")
+Terrain.from_triangles(). Heights and altitudes (height_at, heights_at, lowest_ground_altitude,
+vertex altitudes) are up positive; lowest_ground and ray coordinates are NED down (-altitude).
+Thread-safe.)doc")
       .def_static("flat", &flat_py, py::arg("altitude"), py::arg("half_extent") = 1e5,
                   R"doc(flat(altitude, half_extent=1e5) -> Terrain
 
@@ -342,13 +323,7 @@ A mesh from (N, 3) vertices (north, east, altitude) and (M, 3) integer triangles
 indices).)doc")
       .def(
           "height_at",
-          [](const Terrain& t, double north, double east) {
-            try {
-              return t.height_at(north, east);
-            } catch (const Error& e) {
-              throw args::renamed(e, "Terrain.height_at");
-            }
-          },
+          [](const Terrain& t, double north, double east) { return t.height_at(north, east); },
           py::arg("north"), py::arg("east"),
           "height_at(north, east) -> float | None\n\nThe altitude (up positive) of the highest "
           "ground at (north, east), or None where there is none.")
@@ -368,13 +343,27 @@ zero-length directions. The GIL is released (packets of 16 rays over the library
       .def(
           "lowest_ground",
           [](const Terrain& t, const py::object& centre, double radius) {
-            return t.lowest_ground(args::vector2_of(centre, "Terrain.lowest_ground: centre"),
+            return t.lowest_ground(convert::vector2_of(centre, "Terrain.lowest_ground: centre"),
                                    radius);
           },
           py::arg("centre"), py::arg("radius"),
-          "lowest_ground(centre, radius) -> float | None\n\nNED down of the lowest ground under "
-          "the disc (centre (north, east), radius metres; sampled on the centre and 8 rings of 32 "
-          "points), or None when no sample finds ground.")
+          "lowest_ground(centre, radius) -> float | None\n\nNED down (not altitude: the name "
+          "is kept from before the conventions) of the lowest ground under the disc (centre "
+          "(north, east), radius metres; sampled on the centre and 8 rings of 32 points), or None "
+          "when no sample finds ground. lowest_ground_altitude() is the same as an altitude.")
+      .def(
+          "lowest_ground_altitude",
+          [](const Terrain& t, const py::object& centre, double radius) -> std::optional<double> {
+            const auto down = convert::calling("Terrain.lowest_ground_altitude", [&] {
+              return t.lowest_ground(
+                  convert::vector2_of(centre, "Terrain.lowest_ground_altitude: centre"), radius);
+            });
+            if (!down) return std::nullopt;
+            return -*down;
+          },
+          py::arg("centre"), py::arg("radius"),
+          "lowest_ground_altitude(centre, radius) -> float | None\n\nThe altitude (up "
+          "positive) of the lowest ground under the disc: -lowest_ground(centre, radius).")
       .def_property_readonly("triangle_count", &Terrain::triangle_count,
                              "The number of triangles in the scene.")
       .def(
@@ -415,8 +404,9 @@ Cylinder(centre, radius, top, floor=None, label=0, count=0)
 
 centre  (north, east) of the disc axis, metres
 radius  metres, >= 0
-top     NED down of the highest point (the most negative down)
+top     NED down of the highest point (the most negative down): -40 for a 40 m wall on ground at 0
 floor   NED down of the ground under the disc, or None: open, extending downward without end
+top_altitude, floor_altitude  the same as altitudes (up positive): -top, -floor
 label   the cluster's label; count: the points in it
 
 bounding_cylinders() makes them; AvoidanceManager.update() flies around them.)doc");
@@ -430,32 +420,36 @@ bounding_cylinders() makes them; AvoidanceManager.update() flies around them.)do
           [](Cylinder& c, int v) { c.label = v; }, "The cluster's label.")
       .def_property(
           "count", [](const Cylinder& c) { return c.count; },
-          [](Cylinder& c, int v) {
-            if (v < 0) throw Error("Cylinder: count must be >= 0, got " + std::to_string(v));
-            c.count = v;
-          },
+          [](Cylinder& c, int v) { convert::assign_validated(c, &Cylinder::count, v); },
           "The number of points in the cluster.");
-  args::def_vector<Cylinder, 2>(cylinder, "centre", &Cylinder::centre, "Cylinder",
-                                "(north, east) of the axis, metres, as a float64 array (a copy).");
+  convert::def_vector<Cylinder, 2>(cylinder, "centre", &Cylinder::centre, "Cylinder",
+                                   "(north, east) of the axis, metres, a read-only float64 array "
+                                   "(assign the whole vector).");
+  convert::def_number(cylinder, "radius", &Cylinder::radius, "The radius in metres.");
+  convert::def_number(cylinder, "top", &Cylinder::top,
+                      "NED down of the top (the highest point): -40 for a 40 m wall on ground at "
+                      "0. top_altitude is the same, up positive.");
   cylinder
       .def_property(
-          "radius", [](const Cylinder& c) { return c.radius; },
-          [](Cylinder& c, double v) {
-            check_radius(v, "Cylinder: radius");
-            c.radius = v;
-          },
-          "The radius in metres.")
-      .def_property(
-          "top", [](const Cylinder& c) { return c.top; },
-          [](Cylinder& c, double v) {
-            args::require_finite(v, "Cylinder: top");
-            c.top = v;
-          },
-          "NED down of the top (the highest point).")
-      .def_property(
           "floor", [](const Cylinder& c) { return c.floor; },
-          [](Cylinder& c, const py::object& v) { c.floor = floor_of(v, "Cylinder: floor"); },
-          "NED down of the ground under the disc, or None when the cylinder is open below.")
+          [](Cylinder& c, const py::object& v) {
+            convert::assign_validated(c, &Cylinder::floor, floor_of(v, "Cylinder: floor"));
+          },
+          "NED down of the ground under the disc, or None when the cylinder is open below. "
+          "floor_altitude is the same, up positive.")
+      .def_property(
+          "top_altitude", &Cylinder::top_altitude,
+          [](Cylinder& c, double altitude) { convert::assign_validated(c, &Cylinder::top, -altitude); },
+          "The altitude of the top in metres, up positive: -top (40 for a 40 m wall on ground at "
+          "0).")
+      .def_property(
+          "floor_altitude", &Cylinder::floor_altitude,
+          [](Cylinder& c, const py::object& v) {
+            const std::optional<double> altitude = floor_of(v, "Cylinder: floor_altitude");
+            convert::assign_validated(c, &Cylinder::floor,
+                                      altitude ? std::optional<double>(-*altitude) : std::nullopt);
+          },
+          "The altitude of the ground under the disc, up positive (-floor), or None when open.")
       .def("spans", &Cylinder::spans, py::arg("down"),
            "spans(down) -> bool\n\nWhether NED down `down` lies within the cylinder's height "
            "range (top <= down <= floor; no lower bound when open).")
@@ -516,16 +510,18 @@ last_seen   seconds)doc");
            py::arg("covariance") = py::none(), py::arg("last_seen") = 0.0,
            "ValueError for a NaN position, covariance or time.")
       .def_readwrite("id", &MapPoint::id, "The track id.");
-  args::def_vector<MapPoint, 3>(map_point, "position", &MapPoint::position, "MapPoint",
-                                "(north, east, down) in metres, as a float64 array (a copy).");
+  convert::def_vector<MapPoint, 3>(map_point, "position", &MapPoint::position, "MapPoint",
+                                   "(north, east, down) in metres, a read-only float64 array "
+                                   "(assign the whole vector).");
   map_point.def_property(
-      "covariance", [](const MapPoint& p) { return Eigen::Matrix3d(p.covariance); },
+      "covariance", [](const MapPoint& p) { return convert::matrix_array(p.covariance, false); },
       [](MapPoint& p, const py::object& v) {
-        p.covariance = args::matrix3_of(v, "MapPoint: covariance");
+        convert::assign_validated(p, &MapPoint::covariance,
+                                  Eigen::Matrix3d(convert::matrix3_of(v, "MapPoint: covariance")));
       },
-      "The 3x3 position covariance in metres^2 (a copy).");
-  args::def_finite(map_point, "last_seen", &MapPoint::last_seen, "MapPoint",
-                   "When the feature was last seen, seconds.");
+      "The 3x3 position covariance in metres^2, a read-only array (assign the whole matrix).");
+  convert::def_number(map_point, "last_seen", &MapPoint::last_seen,
+                      "When the feature was last seen, seconds.");
   map_point.def("__repr__", &map_point_repr,
                 "MapPoint(id=..., position=(n, e, d), last_seen=...).");
 
@@ -546,7 +542,7 @@ Points not seen for more than max_age seconds are dropped by age_out(now).)doc")
       .def("points", &FeatureMap::points,
            "points() -> list[MapPoint]\n\nCopies of the points, by id.")
       .def(
-          "positions", [](const FeatureMap& f) { return args::rows_array<3>(f.positions()); },
+          "positions", [](const FeatureMap& f) { return convert::rows_array<3>(f.positions()); },
           "positions() -> numpy.ndarray\n\nThe points' positions as a float64 (N, 3) array, by "
           "id (ready for cluster()).")
       .def_property_readonly("max_age", &FeatureMap::max_age, "The age limit in seconds.")

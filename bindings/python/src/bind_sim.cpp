@@ -15,6 +15,7 @@
 #include <pybind11/stl.h>
 
 #include "bindings.hpp"
+#include "convert.hpp"
 #include "sightline/backend.hpp"
 #include "sightline/sim/flight.hpp"
 #include "sightline/sim/scenario.hpp"
@@ -31,18 +32,6 @@ constexpr std::chrono::milliseconds kProgressInterval{500};
 // Thrown through sim::fly to stop the flight when the callback raised or Ctrl-C was pressed; the
 // Python error itself waits in Reporter::error until the GIL is held again.
 struct FlightStopped {};
-
-// The `backend` argument as the library's concrete backend; an unavailable one is a
-// BackendUnavailable. (bind_harris.cpp and bind_tracking.cpp hold the same few lines: they
-// belong in one shared place.)
-Backend resolved_backend(const std::string& name) {
-  const Backend requested = parse_backend(name);  // an unknown name: sightline.Error (ValueError)
-  try {
-    return resolve_backend(requested);
-  } catch (const Error& e) {
-    throw BackendUnavailable(std::string("simulate: ") + e.what());
-  }
-}
 
 // Calls the Python callback (when there is one) and checks for signals, each at most every
 // kProgressInterval of wall time and at every mode change. Runs on the flying thread, GIL released.
@@ -95,7 +84,7 @@ std::string simulate(const std::string& yaml_text, const std::string& source,
   const sim::Scenario scenario = parsed(yaml_text, source, overrides, base_dir);
   Reporter reporter(progress);
   sim::FlightOptions options;
-  options.backend = resolved_backend(backend);
+  options.backend = convert::backend_of(backend, "simulate");
   options.threads = threads;
   if (out_dir) options.out_dir = *out_dir;
   options.video = video;

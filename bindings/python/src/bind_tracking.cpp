@@ -1,8 +1,8 @@
 // sightline.select_features, correlation_surface(s), track and Tracker: numpy in, numpy out.
 //
-// Frames and responses are viewed in place (a cv::Mat header over the numpy buffer), as in
-// bind_harris.cpp: layouts that no header describes are a ValueError, never a silent copy. Small
-// inputs (points, a homography) are converted. The GIL is released while the library computes.
+// Arguments are converted by convert.hpp: frames and responses are viewed in place (a cv::Mat header
+// over the numpy buffer) where a (pointer, row stride) view describes them, else copied once;
+// points come as (N, 2), (N, 1, 2) or (N, 3). The GIL is released while the library computes.
 #include <climits>
 #include <cmath>
 #include <cstdint>
@@ -22,6 +22,7 @@
 #include <pybind11/stl.h>
 
 #include "bindings.hpp"
+#include "convert.hpp"
 #include "sightline/backend.hpp"
 #include "sightline/features.hpp"
 #include "sightline/harris.hpp"
@@ -33,251 +34,16 @@ namespace py = pybind11;
 namespace sightline::python {
 namespace {
 
-// Argument conversion. `who` is the Python call ("track", "Tracker.update"), `what` the argument;
-// every message starts "who: what ...".
+using convert::Image;
 
-std::string type_name(const py::handle& obj) {
-  return py::str(py::type::handle_of(obj).attr("__name__")).cast<std::string>();
-}
-
-std::string repr_of(const py::handle& obj) { return py::repr(obj).cast<std::string>(); }
-
-std::string describe_array(const py::array& a) {
-  return py::str(a.dtype()).cast<std::string>() + " with shape " +
-         py::str(a.attr("shape")).cast<std::string>();
-}
-
-// What an argument is, for a message: an array's dtype and shape, otherwise its type.
-std::string describe(const py::handle& obj) {
-  if (py::isinstance<py::array>(obj)) return describe_array(py::reinterpret_borrow<py::array>(obj));
-  return type_name(obj);
-}
-
-// An Error from the library with its caller's name ("track: ", "Tracker::update: ") replaced by
-// `who`; a message without one ("backend 'gpu' is not one of: ...") is prefixed.
-Error renamed(const Error& e, std::string_view who) {
-  std::string message = e.what();
-  const std::size_t colon = message.find(": ");
-  if (colon != std::string::npos && message.find(' ') > colon) message.erase(0, colon + 2);
-  return Error(std::string(who) + ": " + message);
-}
-
-// A header over a 2-D numpy array of `item`-byte elements, or a ValueError naming the argument when
-// no (pointer, row step) view describes its layout. The header does not own the memory: the caller
-// keeps the array alive.
-cv::Mat header_of(const py::array& a, int cv_type, const std::string& who, const char* what) {
-  const std::size_t item = static_cast<std::size_t>(a.itemsize());
-  const std::string name = who + ": " + what;
-  const std::string strides = py::str(a.attr("strides")).cast<std::string>();
-  const std::string copy_hint =
-      "; pass numpy.ascontiguousarray(" + std::string(what) + ") to copy it";
-  if (a.shape(0) > INT_MAX || a.shape(1) > INT_MAX)
-    throw Error(name + " is too large, got " + describe_array(a));
-  const int rows = static_cast<int>(a.shape(0)), cols = static_cast<int>(a.shape(1));
-  const auto row_bytes = static_cast<py::ssize_t>(cols * item);
-  if (cols > 1 && a.strides(1) != static_cast<py::ssize_t>(item)) {
-    throw Error(name + " must have unit column stride (strides[1] == itemsize == " +
-                std::to_string(item) + "), got strides " + strides + copy_hint);
-  }
-  if (rows > 1 && a.strides(0) < row_bytes) {
-    throw Error(name + " rows must have a positive stride of at least " +
-                std::to_string(row_bytes) +
-                " bytes (no reversed or overlapping rows), got strides " + strides + copy_hint);
-  }
-  // A single row's stride is irrelevant (numpy may report anything there).
-  const py::ssize_t step = rows > 1 ? a.strides(0) : row_bytes;
-  if (reinterpret_cast<std::uintptr_t>(a.data()) % item != 0 ||
-      step % static_cast<py::ssize_t>(item) != 0) {
-    throw Error(name + " must be aligned to its " + std::to_string(item) +
-                "-byte elements, got strides " + strides + copy_hint);
-  }
-  return cv::Mat(rows, cols, cv_type, const_cast<void*>(a.data()), static_cast<std::size_t>(step));
-}
-
-// A numpy frame and the header that views it.
-struct Frame {
-  py::array array;
-  cv::Mat mat;
-};
-
-Frame frame_of(const py::object& obj, const std::string& who, const char* what) {
-  const std::string name = who + ": " + what;
-  if (!py::isinstance<py::array>(obj))
-    throw py::type_error(name + " must be a 2-D uint8 numpy array, got " + type_name(obj));
-  Frame f{py::reinterpret_borrow<py::array>(obj), {}};
-  if (f.array.ndim() != 2 || !py::isinstance<py::array_t<std::uint8_t>>(f.array)) {
-    throw py::type_error(name + " must be a 2-D uint8 array, got " + describe_array(f.array));
-  }
-  if (f.array.size() == 0) throw Error(name + " is empty, got " + describe_array(f.array));
-  f.mat = header_of(f.array, CV_8UC1, who, what);
-  return f;
-}
-
-// The library's concrete backend for `name`; an unavailable one is a BackendUnavailable.
-Backend resolved_backend(const std::string& name, const std::string& who) {
-  const Backend requested = [&] {
-    try {
-      return parse_backend(name);
-    } catch (const Error& e) {
-      throw renamed(e, who);
-    }
-  }();
-  try {
-    return resolve_backend(requested);
-  } catch (const Error& e) {
-    throw BackendUnavailable(who + ": " + e.what());
-  }
+Image frame_of(const py::object& obj, const std::string& who, const char* what) {
+  return convert::image_of(obj, CV_8UC1, who, what);
 }
 
 SubpixelMethod parse_subpixel(const std::string& name, const std::string& who) {
   if (name == "refined") return SubpixelMethod::Refined;
   if (name == "biquadratic") return SubpixelMethod::Biquadratic;
   throw Error(who + ": subpixel must be \"refined\" or \"biquadratic\", got \"" + name + "\"");
-}
-
-// A sequence (not a string) of `count` items, else a TypeError that says what was wanted.
-py::sequence sequence_of(const py::object& obj, std::size_t count, const std::string& wanted) {
-  if (!py::isinstance<py::sequence>(obj) || py::isinstance<py::str>(obj) ||
-      py::isinstance<py::bytes>(obj) || py::len(obj) != count) {
-    throw py::type_error(wanted + repr_of(obj));
-  }
-  return obj.cast<py::sequence>();
-}
-
-// Integers by __index__ only (2.5 is not a pixel); values must fit in an int.
-std::vector<int> ints_of(const py::object& obj, std::size_t count, const std::string& wanted,
-                         const std::string& too_large) {
-  const py::sequence seq = sequence_of(obj, count, wanted);
-  std::vector<int> v(count);
-  for (std::size_t i = 0; i < count; ++i) {
-    const py::object item = seq[i];
-    PyObject* index = PyNumber_Index(item.ptr());
-    if (index == nullptr) {
-      PyErr_Clear();
-      throw py::type_error(wanted + repr_of(obj));
-    }
-    const long long value = PyLong_AsLongLong(index);
-    Py_DECREF(index);
-    const bool overflow = value == -1 && PyErr_Occurred();
-    if (overflow) PyErr_Clear();
-    if (overflow || value < INT_MIN || value > INT_MAX) throw Error(too_large + repr_of(obj));
-    v[i] = static_cast<int>(value);
-  }
-  return v;
-}
-
-std::optional<Rect> roi_of(const py::object& roi, const std::string& who) {
-  if (roi.is_none()) return std::nullopt;
-  const std::vector<int> v = ints_of(
-      roi, 4, who + ": roi must be None or a sequence (x, y, width, height) of 4 ints, got ",
-      who + ": roi values must fit in an int, got ");
-  return Rect{v[0], v[1], v[2], v[3]};
-}
-
-cv::Point int_pair_of(const py::object& obj, const std::string& who, const char* what) {
-  const std::string name = who + ": " + what;
-  const std::vector<int> v = ints_of(obj, 2, name + " must be None or a pair (x, y) of ints, got ",
-                                     name + " values must fit in an int, got ");
-  return {v[0], v[1]};
-}
-
-// A pair of real numbers (anything with __float__ or __index__, not a string).
-cv::Point2d real_pair_of(const py::object& obj, const std::string& who, const char* what) {
-  const std::string wanted = who + ": " + what + " must be None or a pair (x, y) of numbers, got ";
-  const py::sequence seq = sequence_of(obj, 2, wanted);
-  double v[2];
-  for (int i = 0; i < 2; ++i) {
-    const py::object item = seq[i];
-    v[i] = PyFloat_AsDouble(item.ptr());
-    if (v[i] == -1.0 && PyErr_Occurred()) {
-      PyErr_Clear();
-      throw py::type_error(wanted + repr_of(obj));
-    }
-  }
-  return {v[0], v[1]};
-}
-
-// An array-like of numbers as a numpy array (lists welcome), else a TypeError. `integers`: only
-// integer dtypes (pixel positions), else any real one.
-py::array numbers_of(const py::object& obj, bool integers, const std::string& name,
-                     const std::string& wanted) {
-  py::object a;
-  if (py::isinstance<py::array>(obj)) {
-    a = obj;
-  } else if (!obj.is_none() && !py::isinstance<py::str>(obj) && !py::isinstance<py::bytes>(obj)) {
-    a = py::array::ensure(obj);  // a null handle when numpy cannot read it (ragged lists)
-  }
-  if (!a) throw py::type_error(name + " must be " + wanted + ", got " + type_name(obj));
-  py::array array = py::reinterpret_borrow<py::array>(a);
-  const char kind = array.dtype().kind();
-  if (!(kind == 'i' || kind == 'u' || (!integers && kind == 'f'))) {
-    throw py::type_error(name + " must be " + wanted + ", got " + describe(obj) +
-                         (py::isinstance<py::array>(obj) ? "" : " of " + describe_array(array)));
-  }
-  return array;
-}
-
-// (N, 2) rows of an array; an empty array of any shape counts as N = 0.
-py::ssize_t rows_of_pairs(const py::array& a, const std::string& name) {
-  if (a.size() == 0) return 0;
-  if (a.ndim() != 2 || a.shape(1) != 2)
-    throw Error(name + " must have shape (N, 2), got " + describe_array(a));
-  return a.shape(0);
-}
-
-// An (N, 2) array-like of real numbers: sub-pixel positions.
-std::vector<cv::Point2d> points_of(const py::object& obj, const std::string& who,
-                                   const char* what) {
-  const std::string name = who + ": " + what;
-  const py::array raw = numbers_of(obj, false, name, "an (N, 2) array-like of numbers");
-  const py::ssize_t n = rows_of_pairs(raw, name);
-  std::vector<cv::Point2d> points(static_cast<std::size_t>(n));
-  if (n == 0) return points;
-  const auto a = py::array_t<double, py::array::c_style | py::array::forcecast>::ensure(raw);
-  if (!a) throw py::error_already_set();
-  const double* p = a.data();
-  for (py::ssize_t i = 0; i < n; ++i)
-    points[static_cast<std::size_t>(i)] = {p[2 * i], p[2 * i + 1]};
-  return points;
-}
-
-// An (N, 2) array-like of integers: pixel positions.
-std::vector<cv::Point> pixels_of(const py::object& obj, const std::string& who, const char* what) {
-  const std::string name = who + ": " + what;
-  py::array raw;
-  // numpy reads [] as float64; an empty list is no positions whatever its dtype.
-  const bool empty_list = py::isinstance<py::list>(obj) && py::len(obj) == 0;
-  if (!empty_list) raw = numbers_of(obj, true, name, "an (N, 2) array-like of ints");
-  const py::ssize_t n = empty_list ? 0 : rows_of_pairs(raw, name);
-  std::vector<cv::Point> pixels(static_cast<std::size_t>(n));
-  if (n == 0) return pixels;
-  const auto a = py::array_t<long long, py::array::c_style | py::array::forcecast>::ensure(raw);
-  if (!a) throw py::error_already_set();
-  const long long* p = a.data();
-  for (py::ssize_t i = 0; i < 2 * n; ++i) {
-    if (p[i] < INT_MIN || p[i] > INT_MAX) {
-      throw Error(name + " values must fit in an int, got " + std::to_string(p[i]) + " in row " +
-                  std::to_string(i / 2));
-    }
-  }
-  for (py::ssize_t i = 0; i < n; ++i) {
-    pixels[static_cast<std::size_t>(i)] = {static_cast<int>(p[2 * i]),
-                                           static_cast<int>(p[2 * i + 1])};
-  }
-  return pixels;
-}
-
-cv::Matx33d homography_of(const py::object& obj, const std::string& who) {
-  const std::string name = who + ": homography";
-  const py::array raw = numbers_of(obj, false, name, "None or a 3x3 array-like of numbers");
-  if (raw.ndim() != 2 || raw.shape(0) != 3 || raw.shape(1) != 3) {
-    throw Error(name + " must have shape (3, 3), got " + describe_array(raw));
-  }
-  const auto a = py::array_t<double, py::array::c_style | py::array::forcecast>::ensure(raw);
-  if (!a) throw py::error_already_set();
-  cv::Matx33d h;
-  std::memcpy(h.val, a.data(), sizeof h.val);
-  return h;
 }
 
 // Results.
@@ -345,7 +111,7 @@ py::array history_of(const Track& t) {
     p[2 * i] = t.history[i].x;
     p[2 * i + 1] = t.history[i].y;
   }
-  return h;
+  return convert::read_only(h);
 }
 
 py::object window_of(const Track& t) {
@@ -356,7 +122,7 @@ py::object window_of(const Track& t) {
     std::memcpy(w.mutable_data(y, 0), t.window.ptr<std::uint8_t>(y),
                 static_cast<std::size_t>(t.window.cols));
   }
-  return w;
+  return convert::read_only(w);
 }
 
 std::string track_repr(const Track& t) {
@@ -374,31 +140,21 @@ py::array select_features_py(const py::object& response, int max_features, int m
                              double epipole_weight, std::optional<int> margin,
                              const std::string& backend) {
   const std::string who = "select_features";
-  if (!py::isinstance<py::array>(response)) {
-    throw py::type_error(who + ": response must be a 2-D float32 numpy array, got " +
-                         type_name(response));
-  }
-  const py::array array = py::reinterpret_borrow<py::array>(response);
-  if (array.ndim() != 2 || !py::isinstance<py::array_t<float>>(array)) {
-    throw py::type_error(who + ": response must be a 2-D float32 array, got " +
-                         describe_array(array));
-  }
-  if (array.size() == 0) throw Error(who + ": response is empty, got " + describe_array(array));
+  const Image image = convert::image_of(response, CV_32FC1, who, "response");
   FeatureOptions o;
   o.max_features = max_features;
   o.min_distance = min_distance;
   o.min_strength = min_strength;
   o.min_relative_strength = min_relative_strength;
-  o.roi = roi_of(roi, who);
-  if (!epipole.is_none()) o.epipole = real_pair_of(epipole, who, "epipole");
+  o.roi = convert::roi_of(roi, who);
+  if (!epipole.is_none()) o.epipole = convert::real_pair_of(epipole, who + ": epipole");
   o.epipole_weight = epipole_weight;
   if (margin) o.margin = *margin;
-  o.backend = resolved_backend(backend, who);
-  const cv::Mat mat = header_of(array, CV_32FC1, who, "response");
+  o.backend = convert::backend_of(backend, who);
   std::vector<Feature> features;
   {
     py::gil_scoped_release release;
-    features = select_features(mat, o);
+    features = select_features(image.mat, o);
   }
   py::array_t<double> out({static_cast<py::ssize_t>(features.size()), py::ssize_t{3}});
   double* p = out.mutable_data();
@@ -415,53 +171,47 @@ CorrelationOptions correlation_options(int template_size, int search_radius,
   CorrelationOptions o;
   o.template_size = template_size;
   o.search_radius = search_radius;
-  o.backend = resolved_backend(backend, who);
+  o.backend = convert::backend_of(backend, who);
   return o;
 }
 
 // The batch on the library's backend; the result is the library's own matrix, viewed, not copied.
-py::array surfaces_of(const Frame& prev, const Frame& curr, const std::vector<cv::Point>& templates,
-                      const std::vector<cv::Point>& searches, const CorrelationOptions& o,
-                      const std::string& who) {
-  cv::Mat rows;
-  try {
-    py::gil_scoped_release release;
-    correlation_surfaces(prev.mat, curr.mat, templates, searches, rows, o);
-  } catch (const Error& e) {
-    if (who == "correlation_surfaces") throw;
-    // correlation_surface: its one feature is "feature 0" to the batch; name the call instead.
-    std::string message = renamed(e, who).what();
-    const std::string feature = who + ": feature 0: ";
-    if (message.rfind(feature, 0) == 0) message = who + ": " + message.substr(feature.size());
-    throw Error(message);
-  }
-  const py::ssize_t side = 2 * o.search_radius + 1;
-  return float_array_owning(std::move(rows),
-                            {static_cast<py::ssize_t>(templates.size()), side, side});
-}
 
 py::array correlation_surfaces_py(const py::object& prev, const py::object& curr,
                                   const py::object& templates, const py::object& searches,
                                   int template_size, int search_radius,
                                   const std::string& backend) {
   const std::string who = "correlation_surfaces";
-  const Frame f1 = frame_of(prev, who, "prev"), f2 = frame_of(curr, who, "curr");
-  const std::vector<cv::Point> t = pixels_of(templates, who, "templates");
-  const std::vector<cv::Point> s = pixels_of(searches, who, "searches");
-  return surfaces_of(f1, f2, t, s, correlation_options(template_size, search_radius, backend, who),
-                     who);
+  const Image f1 = frame_of(prev, who, "prev"), f2 = frame_of(curr, who, "curr");
+  const std::vector<cv::Point> t = convert::pixels_of(templates, who + ": templates");
+  const std::vector<cv::Point> s = convert::pixels_of(searches, who + ": searches");
+  const CorrelationOptions o = correlation_options(template_size, search_radius, backend, who);
+  cv::Mat rows;
+  {
+    py::gil_scoped_release release;
+    correlation_surfaces(f1.mat, f2.mat, t, s, rows, o);
+  }
+  const py::ssize_t side = 2 * o.search_radius + 1;
+  return float_array_owning(std::move(rows), {static_cast<py::ssize_t>(t.size()), side, side});
 }
 
-py::array correlation_surface_py(const py::object& prev, const py::object& curr, int x, int y,
+py::array correlation_surface_py(const py::object& prev, const py::object& curr, const py::object& x,
+                                 const py::object& y,
                                  int template_size, int search_radius, const std::string& backend,
                                  const py::object& predicted) {
   const std::string who = "correlation_surface";
-  const Frame f1 = frame_of(prev, who, "prev"), f2 = frame_of(curr, who, "curr");
-  const cv::Point at(x, y);
-  const cv::Point search = predicted.is_none() ? at : int_pair_of(predicted, who, "predicted");
-  const py::array batch = surfaces_of(
-      f1, f2, {at}, {search}, correlation_options(template_size, search_radius, backend, who), who);
-  return batch.attr("reshape")(batch.shape(1), batch.shape(2));
+  const Image f1 = frame_of(prev, who, "prev"), f2 = frame_of(curr, who, "curr");
+  const cv::Point at(convert::int_of(x, who + ": x", "an int"), convert::int_of(y, who + ": y", "an int"));
+  const cv::Point search =
+      predicted.is_none() ? at : convert::int_pair_of(predicted, who + ": predicted");
+  const CorrelationOptions o = correlation_options(template_size, search_radius, backend, who);
+  cv::Mat surface;
+  {
+    py::gil_scoped_release release;
+    surface = correlation_surface(f1.mat, f2.mat, at, search, o);
+  }
+  const py::ssize_t side = 2 * o.search_radius + 1;
+  return float_array_owning(std::move(surface), {side, side});
 }
 
 TrackOptions track_options(int template_size, int search_radius, double min_score,
@@ -476,7 +226,7 @@ TrackOptions track_options(int template_size, int search_radius, double min_scor
   o.max_ambiguity = max_ambiguity;
   o.max_forward_backward = max_forward_backward;
   o.subpixel = parse_subpixel(subpixel, who);
-  o.backend = resolved_backend(backend, who);
+  o.backend = convert::backend_of(backend, who);
   return o;
 }
 
@@ -485,10 +235,11 @@ TrackResults track_py(const py::object& prev, const py::object& curr, const py::
                       double min_score, double max_residual, const std::string& subpixel,
                       const std::string& backend, double max_ambiguity, double max_forward_backward) {
   const std::string who = "track";
-  const Frame f1 = frame_of(prev, who, "prev"), f2 = frame_of(curr, who, "curr");
-  const std::vector<cv::Point2d> p = points_of(points, who, "points");
-  const std::vector<cv::Point2d> q =
-      predicted.is_none() ? std::vector<cv::Point2d>{} : points_of(predicted, who, "predicted");
+  const Image f1 = frame_of(prev, who, "prev"), f2 = frame_of(curr, who, "curr");
+  const std::vector<cv::Point2d> p = convert::points_of(points, who + ": points");
+  const std::vector<cv::Point2d> q = predicted.is_none()
+                                         ? std::vector<cv::Point2d>{}
+                                         : convert::points_of(predicted, who + ": predicted");
   if (!predicted.is_none() && q.size() != p.size()) {
     throw Error(who + ": predicted must be None or as long as points (" + std::to_string(q.size()) +
                 " and " + std::to_string(p.size()) + ")");
@@ -546,48 +297,35 @@ std::unique_ptr<PyTracker> make_tracker(int template_size, int search_radius, in
   o.features.min_relative_strength = min_relative_strength;
   // New features must leave room for the template and the search area at the next frame.
   o.features.margin = margin.value_or(template_size / 2 + search_radius);
-  o.features.roi = roi_of(roi, who);
-  if (!epipole.is_none()) o.features.epipole = real_pair_of(epipole, who, "epipole");
+  o.features.roi = convert::roi_of(roi, who);
+  if (!epipole.is_none()) o.features.epipole = convert::real_pair_of(epipole, who + ": epipole");
   o.features.epipole_weight = epipole_weight;
   o.harris.block_size = block_size;
   o.harris.k = k;
-  try {
-    o.harris.border = parse_border(border);
-    // The library checks the options where it uses them, some only at the second frame; check them
-    // all now, on a one-pixel frame, so that a bad option fails here and names itself.
-    const cv::Mat pixel(1, 1, CV_8UC1, cv::Scalar(0));
-    track(pixel, pixel, {}, {}, o.tracking);
-    HarrisOptions harris_check = o.harris;
-    harris_check.backend = Backend::Scalar;
-    (void)harris(pixel, harris_check);
-    FeatureOptions features_check = o.features;
-    features_check.roi.reset();  // checked against the frame's size at the first update
-    (void)select_features(cv::Mat(1, 1, CV_32FC1, cv::Scalar(0)), features_check);
-    if (o.features.roi && o.features.roi->empty()) throw Error("Tracker: roi is empty");
-    return std::make_unique<PyTracker>(o);
-  } catch (const Error& e) {
-    throw renamed(e, who);
-  }
+  o.harris.border = convert::border_of(border, who);
+  // The core Tracker checks every option where it is made, naming it ("Tracker: k ...").
+  return convert::calling(who, [&] { return std::make_unique<PyTracker>(o); });
 }
 
 std::vector<Track> update_py(PyTracker& self, const py::object& frame, const py::object& homography,
                              const py::object& predicted) {
   const std::string who = "Tracker.update";
-  const Frame f = frame_of(frame, who, "frame");
+  const Image f = frame_of(frame, who, "frame");
   if (!homography.is_none() && !predicted.is_none()) {
     throw Error(who + ": give homography or predicted, not both");
   }
   std::optional<cv::Matx33d> h;
-  if (!homography.is_none()) h = homography_of(homography, who);
+  if (!homography.is_none()) {
+    const Eigen::Matrix3d m = convert::matrix3_of(homography, who + ": homography");
+    h = cv::Matx33d(m(0, 0), m(0, 1), m(0, 2), m(1, 0), m(1, 1), m(1, 2), m(2, 0), m(2, 1), m(2, 2));
+  }
   std::optional<std::vector<cv::Point2d>> q;
-  if (!predicted.is_none()) q = points_of(predicted, who, "predicted");
-  try {
+  if (!predicted.is_none()) q = convert::points_of(predicted, who + ": predicted");
+  return convert::calling(who, [&] {
     return self.locked([&](Tracker& t) {
       return q ? t.update(f.mat, std::span<const cv::Point2d>(*q)) : t.update(f.mat, h);
     });
-  } catch (const Error& e) {
-    throw renamed(e, who);
-  }
+  });
 }
 
 }  // namespace
@@ -664,7 +402,9 @@ history   (K, 2) float64: positions, oldest first (at most max_history)
 window    (w, w) uint8: the template searched for in the next frame, or None when it does not fit
 age       frames it has been tracked through (0 when just found)
 score     correlation score of the last match (0 when just found)
-position  (x, y): the newest position)doc")
+position  (2,) float64 (x, y): the newest position (history[-1])
+
+Arrays read from a Track are read-only: it is a snapshot.)doc")
       .def_readonly("id", &Track::id, "int: unique within its Tracker, increasing.")
       .def_property_readonly("history", &history_of,
                              "(K, 2) float64 array: positions, oldest first.")
@@ -676,8 +416,11 @@ position  (x, y): the newest position)doc")
       .def_readonly("score", &Track::score,
                     "float: correlation score of the last match (0 when just found).")
       .def_property_readonly(
-          "position", [](const Track& t) { return py::make_tuple(t.position().x, t.position().y); },
-          "(x, y): the newest position.")
+          "position",
+          [](const Track& t) {
+            return convert::vector_array<2>(Eigen::Vector2d(t.position().x, t.position().y), false);
+          },
+          "(2,) float64 read-only array (x, y): the newest position, history[-1].")
       .def("__repr__", &track_repr, "Track(id=..., position=(x, y), age=..., score=...).");
 
   py::class_<LostTrack>(m, "LostTrack",
@@ -743,7 +486,7 @@ frame       2-D uint8 array, the shape of the first frame; viewed in place (the 
             own copy as the next template source).
 homography  None, or a 3x3 array-like mapping previous-frame pixels to this frame's (e.g. the
             rotation-only K R K^-1 while the vehicle banks): it predicts each track's position.
-predicted   None, or an (N, 2) array-like: the predicted position of each live track, in the order
+predicted   None, or points ((N, 2), (N, 1, 2) or (N, 3)): the predicted position of each live track, in the order
             of .tracks. Give homography or predicted, not both; with neither, each track is
             searched for around its last position.
 
@@ -808,7 +551,8 @@ backend                "auto", "scalar", "simd" or "opencl": where the pass over
                        (checks, peak, local maxima); every backend returns the same features.
 
 Returns a float64 array (N, 3) of x, y (integer pixels) and strength (the response, weighted when
-an epipole is given). The GIL is released while it computes.
+an epipole is given): pass it as it is to track(), pixel_to_ray() or correlation_surfaces() (the
+third column is ignored there). The GIL is released while it computes.
 
 Raises TypeError when response is not a 2-D float32 array; ValueError (sightline.Error) for an
 empty or non-finite response, an unusable layout, an option out of range or an unknown backend
@@ -828,8 +572,8 @@ at (x, y) against the window of curr centred at (px + dx, py + dy) for every |dx
 the sums exact integers, the division in float64, rounded to float32: the same bits on every
 backend and SIMD target.
 
-prev, curr     2-D uint8 arrays of the same shape, viewed in place (unit column stride).
-x, y           the template's centre in prev (ints).
+prev, curr     2-D uint8 arrays of the same shape, viewed in place (other layouts copied once).
+x, y           the template's centre in prev (ints, or floats with integral values).
 template_size  w: odd, 3..31.
 search_radius  s: 1..32.
 backend        "auto", "scalar", "simd" or "opencl".
@@ -853,7 +597,8 @@ The correlation surfaces of a batch of features in one call (one OpenCL launch):
 the template of prev centred at templates[i] against curr around searches[i], exactly as
 correlation_surface().
 
-templates, searches  (N, 2) integer array-likes of (x, y) pixel positions, of the same length.
+templates, searches  (N, 2) array-likes of (x, y) integer pixel positions (integral floats too, and
+                     (N, 1, 2) or (N, 3) rows such as select_features()'), of the same length.
 
 Returns a float32 array (N, 2s+1, 2s+1); [i, dy + s, dx + s] is feature i's score at offset
 (dx, dy). Every template and search area must lie inside its frame: a ValueError names the first
@@ -873,11 +618,12 @@ point's nearest pixel is searched for within search_radius of its prediction, th
 neighbourhood fitted by a quadric for the sub-pixel peak (eqs. 4-6), with the paper's checks,
 then two checks against wrong correlations (beyond the paper; 0 turns one off).
 
-prev, curr     2-D uint8 arrays of the same shape, viewed in place (unit column stride).
-points         (N, 2) array-like of (x, y) positions in prev (sub-pixel positions carry over).
+prev, curr     2-D uint8 arrays of the same shape, viewed in place (other layouts copied once).
+points         (N, 2) array-like of (x, y) positions in prev (sub-pixel positions carry over);
+               OpenCV's (N, 1, 2) and select_features()' (N, 3) rows are taken as they are.
 template_size  w: odd, 3..31.
 search_radius  s: 1..32.
-predicted      None, or (N, 2) array-like: where to centre each search in curr; None: the points.
+predicted      None, or points as above: where to centre each search in curr; None: the points.
 min_score      a peak under this score is "low_score".
 max_residual   a fit whose residual variance exceeds this is "bad_fit" (>= 0).
 subpixel       "refined" (the quadric's peak refined by Lucas-Kanade on the template; the more

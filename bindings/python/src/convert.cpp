@@ -166,7 +166,7 @@ py::array numeric_array(const py::object& obj, const std::string& name, const st
   if (!a) throw py::type_error(name + " must be " + wanted + ", got " + type_name(obj));
   const auto array = py::reinterpret_borrow<py::array>(a);
   const char kind = array.dtype().kind();
-  // Integral floats count as integers too: integers_of() checks their values.
+  // Float arrays pass here: integers_of() refuses them, pixels_of() takes integral values.
   if (kind != 'i' && kind != 'u' && kind != 'f') {
     throw py::type_error(name + " must be " + wanted + ", got " + describe(obj) +
                          (py::isinstance<py::array>(obj) ? "" : " of " + describe_array(array)));
@@ -190,19 +190,8 @@ py::array_t<long long> integers_of(const py::object& obj, const std::string& nam
   if (py::isinstance<py::list>(obj) && py::len(obj) == 0) return py::array_t<long long>(0);
   const py::array array = numeric_array(obj, name, wanted);
   if (array.dtype().kind() == 'f') {
-    const auto values = py::array_t<double, py::array::c_style | py::array::forcecast>::ensure(array);
-    if (!values) throw py::error_already_set();
-    py::array_t<long long> out(std::vector<py::ssize_t>(array.shape(), array.shape() + array.ndim()));
-    for (py::ssize_t i = 0; i < values.size(); ++i) {
-      const double v = values.data()[i];
-      if (!std::isfinite(v) || v != std::floor(v)) {
-        throw Error(name + " must be integers, got " + number(v) + " at flat index " +
-                    std::to_string(i));
-      }
-      if (!(std::abs(v) < 9.2e18)) throw Error(name + " values must fit in an int, got " + number(v));
-      out.mutable_data()[i] = static_cast<long long>(v);
-    }
-    return out;
+    throw py::type_error(name + " must be " + wanted + ", got " + describe(obj) +
+                         (py::isinstance<py::array>(obj) ? "" : " of " + describe_array(array)));
   }
   auto copy = py::array_t<long long, py::array::c_style | py::array::forcecast>::ensure(array);
   if (!copy) throw py::error_already_set();
@@ -243,7 +232,10 @@ void require_finite_rows(const double* p, py::ssize_t n, int d, const std::strin
     for (int k = 0; k < d; ++k) {
       if (std::isfinite(p[d * i + k])) continue;
       std::string row = "(";
-      for (int j = 0; j < d; ++j) row += (j ? ", " : "") + number(p[d * i + j]);
+      for (int j = 0; j < d; ++j) {
+        if (j) row += ", ";
+        row += number(p[d * i + j]);
+      }
       throw Error(name + (one_vector ? "" : " row " + std::to_string(i)) +
                   " must be finite, got " + row + ")");
     }
@@ -296,20 +288,40 @@ std::vector<cv::Point2d> points_of(const py::object& obj, const std::string& nam
 }
 
 std::vector<cv::Point> pixels_of(const py::object& obj, const std::string& name) {
-  const auto a = integers_of(obj, name, "an (N, 2) array-like of ints (x, y)");
+  const std::string wanted = "an (N, 2) array-like of ints (x, y)";
+  // numpy reads [] as float64; an empty list is no positions whatever its dtype.
+  if (py::isinstance<py::list>(obj) && py::len(obj) == 0) return {};
+  const py::array raw = numeric_array(obj, name, wanted);
   py::ssize_t step = 2;
-  const py::ssize_t n = point_rows(a, name, nullptr, &step);
+  const py::ssize_t n = point_rows(raw, name, nullptr, &step);
   std::vector<cv::Point> pixels(static_cast<std::size_t>(n));
-  const long long* p = a.data();
+  // Only the x, y columns must be integers: (N, 3) rows carry a strength.
+  const auto pixel = [&](double v, py::ssize_t row) {
+    if (!std::isfinite(v) || v != std::floor(v))
+      throw Error(name + " must be integers, got " + number(v) + " in row " + std::to_string(row));
+    if (v < INT_MIN || v > INT_MAX)
+      throw Error(name + " values must fit in an int, got " + number(v) + " in row " + std::to_string(row));
+    return static_cast<int>(v);
+  };
+  if (raw.dtype().kind() == 'f') {
+    const auto a = py::array_t<double, py::array::c_style | py::array::forcecast>::ensure(raw);
+    if (!a) throw py::error_already_set();
+    for (py::ssize_t i = 0; i < n; ++i)
+      pixels[static_cast<std::size_t>(i)] = {pixel(a.data()[step * i], i), pixel(a.data()[step * i + 1], i)};
+    return pixels;
+  }
+  const auto a = py::array_t<long long, py::array::c_style | py::array::forcecast>::ensure(raw);
+  if (!a) throw py::error_already_set();
   for (py::ssize_t i = 0; i < n; ++i) {
     for (int k = 0; k < 2; ++k) {
-      if (p[step * i + k] < INT_MIN || p[step * i + k] > INT_MAX) {
-        throw Error(name + " values must fit in an int, got " + std::to_string(p[step * i + k]) +
-                    " in row " + std::to_string(i));
+      const long long v = a.data()[step * i + k];
+      if (v < INT_MIN || v > INT_MAX) {
+        throw Error(name + " values must fit in an int, got " + std::to_string(v) + " in row " +
+                    std::to_string(i));
       }
     }
-    pixels[static_cast<std::size_t>(i)] = {static_cast<int>(p[step * i]),
-                                           static_cast<int>(p[step * i + 1])};
+    pixels[static_cast<std::size_t>(i)] = {static_cast<int>(a.data()[step * i]),
+                                           static_cast<int>(a.data()[step * i + 1])};
   }
   return pixels;
 }

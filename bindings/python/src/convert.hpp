@@ -53,7 +53,10 @@ std::string number(double v);  // as Python writes it: 0.1, 13.0, nan
 template <int D>
 std::string vector_text(const Eigen::Matrix<double, D, 1>& v) {
   std::string s = "(";
-  for (int i = 0; i < D; ++i) s += (i ? ", " : "") + number(v[i]);
+  for (int i = 0; i < D; ++i) {
+    if (i) s += ", ";
+    s += number(v[i]);
+  }
   return s + ")";
 }
 
@@ -100,7 +103,7 @@ Border border_of(const std::string& name, const std::string& who);
 // An array-like of real numbers as a C-contiguous float64 copy; TypeError for anything else.
 py::array_t<double> reals_of(const py::object& obj, const std::string& name,
                              const std::string& wanted);
-// An array-like of integers (integer dtypes, or floats whose values are all integral) as int64.
+// An array-like of integers (integer dtypes only: labels, indices) as int64.
 py::array_t<long long> integers_of(const py::object& obj, const std::string& name,
                                    const std::string& wanted);
 
