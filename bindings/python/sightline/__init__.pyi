@@ -12,7 +12,11 @@ __version__: str
 BackendName = Literal["auto", "scalar", "simd", "opencl"]
 BorderName = Literal["reflect101", "replicate", "reflect"]
 SubpixelName = Literal["refined", "biquadratic"]
-Points = npt.ArrayLike  # (N, 2) x, y
+# Conventions (README "Conventions"): pixel points are (N, 2) x, y, OpenCV's (N, 1, 2) or
+# select_features' (N, 3) (the third column ignored); integer pixels take integral floats; frames of
+# any layout (copied once when no row view describes them); coordinates NED, names with altitude or
+# height up; arrays read from an object are read-only.
+Points = npt.ArrayLike  # (N, 2), (N, 1, 2) or (N, 3): x, y[, ignored]
 
 class Error(ValueError):
     """A bad argument to Sightline; the message names the argument and the value."""
@@ -73,25 +77,25 @@ def select_features(
 def correlation_surface(
     prev: npt.NDArray[np.uint8],
     curr: npt.NDArray[np.uint8],
-    x: int,
-    y: int,
+    x: int | float,
+    y: int | float,
     template_size: int = 11,
     search_radius: int = 8,
     backend: BackendName | str = "auto",
-    predicted: Optional[Sequence[int]] = None,
+    predicted: Optional[Sequence[int | float]] = None,
 ) -> npt.NDArray[np.float32]:
     """The (2s+1, 2s+1) correlation scores of the template at (x, y); [dy + s, dx + s] is offset (dx, dy)."""
 
 def correlation_surfaces(
     prev: npt.NDArray[np.uint8],
     curr: npt.NDArray[np.uint8],
-    templates: npt.ArrayLike,
-    searches: npt.ArrayLike,
+    templates: Points,
+    searches: Points,
     template_size: int = 11,
     search_radius: int = 8,
     backend: BackendName | str = "auto",
 ) -> npt.NDArray[np.float32]:
-    """The (N, 2s+1, 2s+1) correlation surfaces of (N, 2) integer templates and search centres."""
+    """The (N, 2s+1, 2s+1) correlation surfaces of (N, 2) integer (or integral float) templates and search centres."""
 
 class TrackStatus(enum.IntEnum):
     """What became of a tracked point: the codes of TrackResults.status."""
@@ -155,7 +159,7 @@ class Track:
         """Unique within its Tracker, increasing."""
     @property
     def history(self) -> npt.NDArray[np.float64]:
-        """(K, 2): positions, oldest first."""
+        """(K, 2): positions, oldest first (read-only)."""
     @property
     def window(self) -> Optional[npt.NDArray[np.uint8]]:
         """(w, w): the template searched for in the next frame; None when it does not fit."""
@@ -166,8 +170,8 @@ class Track:
     def score(self) -> float:
         """Correlation score of the last match (0 when just found)."""
     @property
-    def position(self) -> tuple[float, float]:
-        """The newest position (x, y)."""
+    def position(self) -> npt.NDArray[np.float64]:
+        """(2,) read-only: the newest position (x, y), history[-1]."""
 
 class LostTrack:
     """A track that ended in the last Tracker.update(), and why."""
@@ -264,7 +268,7 @@ class Camera:
     height: int
     @property
     def distortion(self) -> npt.NDArray[np.float64]:
-        """The distortion coefficients (a copy); empty for none."""
+        """The distortion coefficients (read-only; assign the whole sequence); empty for none."""
     @distortion.setter
     def distortion(self, value: Sequence[float] | npt.ArrayLike) -> None: ...
 
@@ -274,9 +278,10 @@ class Pose:
     def __init__(self, position: Vector3 = (0, 0, 0), yaw: float = 0.0, pitch: float = 0.0, roll: float = 0.0) -> None: ...
     @property
     def position(self) -> npt.NDArray[np.float64]:
-        """(north, east, down), a copy."""
+        """(north, east, down), read-only (assign the whole vector)."""
     @position.setter
     def position(self, value: Vector3) -> None: ...
+    altitude: float  # -position[2], up positive
     yaw: float
     pitch: float
     roll: float
@@ -289,7 +294,7 @@ class Gimbal:
     elevation: float
     @property
     def offset(self) -> npt.NDArray[np.float64]:
-        """(forward, right, down) metres, a copy."""
+        """(forward, right, down) metres, read-only (assign the whole vector)."""
     @offset.setter
     def offset(self, value: Vector3) -> None: ...
 
@@ -324,6 +329,7 @@ class RayStatus(enum.IntEnum):
     parallel = 1
     behind_camera = 2
     non_finite = 3
+    no_baseline = 4
 
 class RayIntersection:
     """The closest points of two rays (closest_points())."""
@@ -396,7 +402,9 @@ class Terrain:
     def raycast(self, origins: npt.ArrayLike, directions: npt.ArrayLike) -> npt.NDArray[np.float64]:
         """(N,) distances along each ray (in direction lengths) to its first hit; inf for none."""
     def lowest_ground(self, centre: Vector2, radius: float) -> Optional[float]:
-        """NED down of the lowest ground under the disc, or None."""
+        """NED down (not altitude; the name predates the conventions) of the lowest ground under the disc, or None."""
+    def lowest_ground_altitude(self, centre: Vector2, radius: float) -> Optional[float]:
+        """The altitude (up) of the lowest ground under the disc: -lowest_ground(), or None."""
     @property
     def triangle_count(self) -> int: ...
 
@@ -410,12 +418,14 @@ class Cylinder:
     count: int
     @property
     def centre(self) -> npt.NDArray[np.float64]:
-        """(north, east), a copy."""
+        """(north, east), read-only (assign the whole vector)."""
     @centre.setter
     def centre(self, value: Vector2) -> None: ...
     radius: float
-    top: float
-    floor: Optional[float]
+    top: float  # NED down of the top: -40 for a 40 m wall on ground at 0
+    floor: Optional[float]  # NED down of the ground under the disc, None when open
+    top_altitude: float  # -top, up positive
+    floor_altitude: Optional[float]  # -floor, up positive
     def spans(self, down: float) -> bool:
         """Whether NED down lies within the cylinder's height range."""
 
