@@ -164,3 +164,18 @@ def test_bad_inputs_are_clear_errors_before_processing(flight, tmp_path):
     _bad(rec, tmp_path, "mount.yaml:2: elevaton_deg", mount=tmp_path / "mount.yaml")
     with pytest.raises(TypeError, match="terrain"):
         sightline.replay(**_inputs(rec), terrain=[1, 2])
+
+
+def test_gimbal_columns_take_the_moving_gimbal_path(flight, tmp_path):
+    """Gimbal angles in the telemetry (here the recorded mount's zeros) go through the pose of an
+    equivalent fixed camera, a rotation round trip: the same result to rounding."""
+    base, live, rec = flight
+    lines = (rec / "telemetry.csv").read_text().splitlines()
+    telemetry = tmp_path / "gimbal.csv"
+    telemetry.write_text("\n".join([lines[0] + ",gimbal_azimuth_deg,gimbal_elevation_deg"] + [l + ",0,0" for l in lines[1:]]) + "\n")
+    native = sightline.replay(**_inputs(rec))
+    gimbal = sightline.replay(**dict(_inputs(rec), telemetry=telemetry))
+    assert gimbal["features"]["id"].tolist() == native["features"]["id"].tolist()
+    for k in ("north", "east", "down"):
+        np.testing.assert_allclose(gimbal["features"][k], native["features"][k], atol=1e-6, rtol=0)
+    assert gimbal["decisions"]["avoiding"].tolist() == native["decisions"]["avoiding"].tolist()
