@@ -136,7 +136,7 @@ int FlyCommand::run() {
   const sim::FlightSummary summary = sim::fly(scenario, options);
   progress.finish();
   if (!no_figures_) draw_figures(out, quiet_);
-  std::printf("\n%s\n\nResults in %s/ (summary.json, trajectory.csv, features.csv, cylinders.csv%s%s)\n",
+  std::printf("\n%s\n\nResults in %s/ (summary.json, trajectory.csv, features.csv, cylinders.csv, decisions.csv%s%s)\n",
               paragraph(summary, std::string(backend_name(backend))).c_str(), out.string().c_str(),
               no_video_ ? "" : ", overlay.mp4", no_figures_ ? "" : ", figures/*.png");
   if (!record_.empty())
