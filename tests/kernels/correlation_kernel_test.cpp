@@ -82,7 +82,7 @@ TEST_P(CorrelationKernel, EqualsReferenceOnRandomFramesWindowsAndRadii) {
     SCOPED_TRACE(::testing::Message() << "seed " << seed << " round " << round << " " << width << "x" << height << " "
                                       << texture_name(texture) << " w " << p.template_size << " s " << p.search_radius
                                       << " queries " << q.size() << " calls " << calls);
-    const std::vector<float> expected = reference(a, b, q, p);
+    const std::vector<float>& expected = memoized_reference("correlation.random", round, [&] { return reference(a, b, q, p); });
     ASSERT_TRUE(same_bits(expected.data(), simd(a, b, q, p, calls).data(), expected.size(), p.side()));
   }
 }

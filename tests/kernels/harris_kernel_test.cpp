@@ -1,6 +1,7 @@
 // The SIMD Harris kernel equals fallback/harris.hpp's reference to the bit, on every compiled target:
 // random sizes (widths around every vector width), ROIs, padded strides, block sizes, borders, k,
 // and random splits of the rows into strips (what the core's threads do).
+#include <array>
 #include <vector>
 
 #include "fallback/harris.hpp"
@@ -82,7 +83,7 @@ TEST_P(HarrisKernel, EqualsReferenceOnRandomImagesRoisStridesAndParameters) {
                                       << pad << " " << texture_name(texture) << " roi " << roi.x << "," << roi.y << " "
                                       << roi.width << "x" << roi.height << " block " << p.block_size << " border "
                                       << border_label(p.border) << " k " << p.k << " strips " << cuts.size() + 1);
-    const std::vector<float> expected = reference(img, roi, p);
+    const std::vector<float>& expected = memoized_reference("harris.random", i, [&] { return reference(img, roi, p); });
     ASSERT_TRUE(same_bits(expected.data(), simd(img, roi, p, cuts, out_pad).data(), expected.size(), roi.width));
   }
 }
@@ -96,7 +97,7 @@ TEST_P(HarrisKernel, EveryBlockSizeAndBorderOnAVgaFrame) {
     p.block_size = block;
     p.border = kBorders[block / 2 % 3];
     SCOPED_TRACE(::testing::Message() << "seed " << seed << " block " << block << " border " << border_label(p.border));
-    const std::vector<float> expected = reference(img, roi, p);
+    const std::vector<float>& expected = memoized_reference("harris.vga", block, [&] { return reference(img, roi, p); });
     ASSERT_TRUE(same_bits(expected.data(), simd(img, roi, p, {}, 0).data(), expected.size(), roi.width));
   }
 }
@@ -112,6 +113,50 @@ TEST_P(HarrisKernel, ExtremeValuesOfKOverflowAsTheReferenceDoes) {
     const std::vector<float> expected = reference(img, roi, p);
     ASSERT_TRUE(same_bits(expected.data(), simd(img, roi, p, {7, 30}, 3).data(), expected.size(), roi.width));
   }
+}
+
+// The window sums (a, b, c) = (sum Ix^2, sum IxIy, sum Iy^2) of an interior pixel (at least 2 + block/2
+// from every edge, so no border rule applies), by the 3x3 Sobel operator.
+std::array<std::int64_t, 3> interior_sums(const Image& img, int x, int y, int block) {
+  std::array<std::int64_t, 3> sums{0, 0, 0};
+  const int r = block / 2;
+  const auto at = [&](int u, int v) { return static_cast<int>(img.pixels[static_cast<std::size_t>(v) * img.stride + u]); };
+  for (int v = y - r; v <= y + r; ++v)
+    for (int u = x - r; u <= x + r; ++u) {
+      const int ix = at(u + 1, v - 1) + 2 * at(u + 1, v) + at(u + 1, v + 1) - at(u - 1, v - 1) - 2 * at(u - 1, v) - at(u - 1, v + 1);
+      const int iy = at(u - 1, v + 1) + 2 * at(u, v + 1) + at(u + 1, v + 1) - at(u - 1, v - 1) - 2 * at(u, v - 1) - at(u + 1, v - 1);
+      sums[0] += ix * ix;
+      sums[1] += ix * iy;
+      sums[2] += iy * iy;
+    }
+  return sums;
+}
+
+// With k = det / trace^2 of some pixel, det - k trace^2 cancels there: the response is the rounding
+// of k * trace^2 alone, which a fused multiply-add (contraction, or MulAdd in a kernel) changes. Random
+// k almost never shows that; these k do, at the pixel they were made for.
+TEST_P(HarrisKernel, ResponsesThatCancelShowAnyFusedMultiplyAdd) {
+  const std::uint32_t seed = test_seed();
+  std::mt19937 rng(seed);
+  const Image img = make_image(96, 64, Texture::Natural, seed);
+  const Rect roi{0, 0, img.width, img.height};
+  int tried = 0;
+  for (int attempt = 0; attempt < 400 && tried < 12; ++attempt) {
+    Params p;
+    p.block_size = 3 + 2 * uniform(rng, 0, 2);
+    const int margin = 2 + p.block_size / 2;
+    const int x = uniform(rng, margin, img.width - 1 - margin), y = uniform(rng, margin, img.height - 1 - margin);
+    const auto [a, b, c] = interior_sums(img, x, y, p.block_size);
+    const double da = static_cast<double>(a), db = static_cast<double>(b), dc = static_cast<double>(c);
+    const double det = da * dc - db * db, trace = da + dc;
+    if (trace == 0 || det == 0) continue;
+    p.k = det / (trace * trace);
+    ++tried;
+    SCOPED_TRACE(::testing::Message() << "seed " << seed << " pixel " << x << "," << y << " block " << p.block_size << " k " << p.k);
+    const std::vector<float> expected = reference(img, roi, p);
+    ASSERT_TRUE(same_bits(expected.data(), simd(img, roi, p, {}, 0).data(), expected.size(), roi.width));
+  }
+  EXPECT_GE(tried, 12) << "too few textured pixels in the test image";
 }
 
 INSTANTIATE_TEST_SUITE_P(Targets, HarrisKernel, ::testing::ValuesIn(targets_under_test()), target_test_name);

@@ -9,8 +9,10 @@
 #include <algorithm>
 #include <bit>
 #include <cstdint>
+#include <cstdio>
 #include <cstdlib>
 #include <cstring>
+#include <map>
 #include <new>
 #include <random>
 #include <string>
@@ -130,6 +132,13 @@ struct Scratch {
   Scratch& operator=(const Scratch&) = delete;
 };
 
+// "0x" and 8 hex digits (AssertionResult streams each value on its own, so std::hex would not stick).
+inline std::string hex_bits(std::uint32_t bits) {
+  char text[11];
+  std::snprintf(text, sizeof(text), "0x%08x", bits);
+  return text;
+}
+
 // Equal to the bit (NaN payloads and the sign of zero included); a mismatch names the first index
 // and both values' bits.
 inline ::testing::AssertionResult same_bits(const float* expected, const float* actual, std::size_t n, int row_width = 0) {
@@ -141,10 +150,21 @@ inline ::testing::AssertionResult same_bits(const float* expected, const float* 
       r << "first mismatch at (x " << i % static_cast<std::size_t>(row_width) << ", y " << i / static_cast<std::size_t>(row_width) << ")";
     else
       r << "first mismatch at index " << i;
-    return r << ": reference " << expected[i] << " (0x" << std::hex << e << "), simd " << actual[i] << " (0x" << a
-             << std::dec << ")";
+    return r << ": reference " << expected[i] << " (" << hex_bits(e) << "), simd " << actual[i] << " (" << hex_bits(a)
+             << ")";
   }
   return ::testing::AssertionSuccess();
+}
+
+// The reference's output for case `index` of test `test`, computed once per process: the cases
+// follow from the seed alone, so every target's run of the test compares with the same reference
+// (under qemu the reference is most of a test's time).
+template <class Compute>
+const std::vector<float>& memoized_reference(const char* test, int index, const Compute& compute) {
+  static std::map<std::pair<std::string, int>, std::vector<float>> cache;
+  auto [it, inserted] = cache.try_emplace({test, index});
+  if (inserted) it->second = compute();
+  return it->second;
 }
 
 // Every compiled target the CPU supports: each test of the fixture runs once per target.
