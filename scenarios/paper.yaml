@@ -89,7 +89,7 @@ harris:
 features:
   min_distance: 8
   min_strength: 0
-  min_relative_strength: 0.01
+  min_relative_strength: 0.0001             # the face's texture, not only its silhouette (library: 0.01)
   margin: 13
   roi: null                  # null: the whole image
   epipole_weight: 0

@@ -392,6 +392,11 @@ Scenario default_scenario() {
   s.pipeline.localization.min_parallax = yaml::deg_to_rad(3);
   s.pipeline.localization.min_range = 5;
   s.pipeline.localization.max_range = 120;
+  // Features down to 1e-4 of the frame's strongest response (OpenCV's and the library's 0.01 is 1e-2):
+  // an obstacle's silhouette against the sky answers the Harris measure 10^3-10^4 times more strongly
+  // than its own surface texture (fourth power of contrast), and with 0.01 the tracker found almost
+  // nothing on the face it was flying into (scenarios/encounters.yaml: 11 of 20 flights collided).
+  s.pipeline.tracker.features.min_relative_strength = 1e-4;
   s.image_noise.sigma = 1.0;
   s.duration = 120;
   s.seed = 1;
