@@ -142,7 +142,7 @@ def test_an_interrupted_campaign_finishes_with_the_same_rows(small_file, referen
 
 def test_a_killed_worker_still_gives_six_complete_rows(small_file, reference, tmp_path):
     out_ref, _ = reference
-    cluster = distributed.LocalCluster(n_workers=2, threads_per_worker=1, processes=True, dashboard_address=None)
+    cluster = distributed.LocalCluster(n_workers=2, threads_per_worker=1, processes=True, dashboard_address=":0")
     client = distributed.Client(cluster)
     try:
         pids = list(client.run(os.getpid).values())

@@ -707,7 +707,7 @@ def _run_on_dask(spec, todo, journal, names, out, scheduler, workers, keep_runs,
     if scheduler is None:
         n = workers or os.cpu_count() or 1
         cluster = distributed.LocalCluster(n_workers=n, threads_per_worker=1, processes=True,
-                                           dashboard_address=None, silence_logs=logging.ERROR)
+                                           dashboard_address=":0", silence_logs=logging.ERROR)
         client = distributed.Client(cluster)
         engine = {"name": "dask.distributed LocalCluster", "version": distributed.__version__}
     else:
