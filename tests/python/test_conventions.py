@@ -142,6 +142,7 @@ def test_mutating_a_returned_copy_raises_and_assigning_works():
         (sightline.Waypoint(1, 2, 3), "position"),
         (sightline.Camera(500, 500, 320, 240, 640, 480, (0.1, 0, 0, 0)), "distortion"),
         (sightline.VehicleModel(), "wind"),
+        (sightline.closest_points((0, 0, 0), (1, 1, 0), (0, 2, 0), (1, -1, 0)), "point"),
     ]
     for obj, name in cases:
         value = getattr(obj, name)

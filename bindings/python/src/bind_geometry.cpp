@@ -412,8 +412,8 @@ k1, k2  the distances along the (unit) directions from each origin to its closes
           },
           "The sightline.RayStatus.")
       .def_property_readonly(
-          "point", [](const RayIntersection& r) { return Eigen::Vector3d(r.point); },
-          "The midpoint of the closest points, NED (3,).")
+          "point", [](const RayIntersection& r) { return convert::vector_array<3>(r.point, false); },
+          "The midpoint of the closest points, NED (3,), a read-only array.")
       .def_readonly("gap", &RayIntersection::gap, "The distance between the closest points.")
       .def_readonly("k1", &RayIntersection::k1, "Distance along the first ray's unit direction.")
       .def_readonly("k2", &RayIntersection::k2, "Distance along the second ray's unit direction.")
