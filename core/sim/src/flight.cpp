@@ -34,13 +34,6 @@ double ms_since(Clock::time_point start) { return std::chrono::duration<double, 
 enum Stage { kRender, kHarris, kSelect, kTrack, kLocate, kCluster, kGuidance, kStageCount };
 constexpr const char* kStageNames[kStageCount] = {"render", "harris", "select", "track", "locate", "cluster", "guidance"};
 
-// Restores the library's thread count when the flight ends.
-struct ThreadScope {
-  int previous;
-  explicit ThreadScope(int threads) : previous(num_threads()) { set_num_threads(threads); }
-  ~ThreadScope() { set_num_threads(previous); }
-};
-
 class Flight {
  public:
   Flight(const Scenario& scenario, const FlightOptions& options);
@@ -248,7 +241,7 @@ FlightSummary fly(const Scenario& scenario, const FlightOptions& options) {
   if (!options.out_dir.empty()) detail::check_output_folder(options.out_dir);
   if (!options.record_dir.empty()) detail::check_output_folder(options.record_dir);
   try {
-    const ThreadScope threads(options.threads);
+    const detail::ThreadScope threads(options.threads);
     Flight flight(scenario, options);
     return flight.run();
   } catch (...) {

@@ -23,6 +23,13 @@
 
 namespace sightline::sim::detail {
 
+// Sets the library's thread count for a run and restores it when the run ends.
+struct ThreadScope {
+  int previous;
+  explicit ThreadScope(int threads) : previous(num_threads()) { set_num_threads(threads); }
+  ~ThreadScope() { set_num_threads(previous); }
+};
+
 // Everything the pipeline is configured with; the simulator fills it from the scenario, replay from
 // the calibration, the mount file and the settings.
 struct PipelineSetup {

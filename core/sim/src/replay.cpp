@@ -33,12 +33,6 @@ std::string seconds(double t) {
   return buffer;
 }
 
-struct ThreadScope {
-  int previous;
-  explicit ThreadScope(int threads) : previous(num_threads()) { set_num_threads(threads); }
-  ~ThreadScope() { set_num_threads(previous); }
-};
-
 // An image sequence pattern ("frame_%04d.png") names no one file.
 bool is_pattern(const fs::path& p) { return p.filename().string().find('%') != std::string::npos; }
 
@@ -353,7 +347,7 @@ ReplayResult replay(const ReplayInputs& inputs, const ReplayOptions& options) {
   const bool existed = options.out_dir.empty() || fs::exists(options.out_dir);
   if (!options.out_dir.empty()) detail::check_output_folder(options.out_dir);
   try {
-    const ThreadScope threads(options.threads);
+    const detail::ThreadScope threads(options.threads);
     Replayer replayer(inputs, options, std::move(prepared));
     return replayer.run();
   } catch (...) {
