@@ -90,9 +90,10 @@ def test_px4_ulog2csv_folder_gives_the_same_result(flight):
     base, live, rec = flight
     native = sightline.replay(**_inputs(rec))
     px4 = sightline.replay(**dict(_inputs(rec), telemetry=_px4_folder(rec, base / "px4")))
-    # Microsecond timestamps and quaternions move the poses by ~1e-7 m and ~1e-9 rad (slerp between
-    # samples that straddle the frame's time by up to 0.5 us): the same tracks, features within a
-    # millimetre, the same cylinders and decisions to the same tolerance.
+    # Microsecond timestamps put a frame up to 0.5 us off its sample, so interpolation and slerp (and
+    # the Euler -> quaternion -> Euler round trip) move the poses slightly; triangulation magnifies
+    # that. Measured: features 0.09 mm, cylinders 0.03 mm, commanded course 2e-4 degrees apart, with
+    # the same tracks, cylinders and modes. Held to 1 mm and 1e-3 degrees.
     a, b = native["features"], px4["features"]
     assert a["id"].tolist() == b["id"].tolist()
     for k in ("north", "east", "down"):
