@@ -37,14 +37,21 @@ inline cv::Mat make_test_image(int width, int height, std::uint64_t seed = kImag
   cv::addWeighted(coarse, 0.7, fine, 0.3, 0.0, image);
   cv::normalize(image, image, 40, 215, cv::NORM_MINMAX);
 
+  // One draw per statement: the order in which a call's arguments are evaluated is unspecified (GCC
+  // and clang differ), and the image must not depend on the compiler.
+  const auto point = [&rng](int x_lo, int x_hi, int y_lo, int y_hi) {
+    const int x = rng.uniform(x_lo, x_hi);
+    const int y = rng.uniform(y_lo, y_hi);
+    return cv::Point(x, y);
+  };
   const int scale = std::max(1, std::min(width, height) / 16);
   const int shapes = width * height / 4000;
   for (int i = 0; i < shapes; ++i) {
-    const cv::Point centre(rng.uniform(0, width), rng.uniform(0, height));
+    const cv::Point centre = point(0, width, 0, height);
     const cv::Scalar grey(rng.uniform(0, 256));
     switch (rng.uniform(0, 4)) {
       case 0: {
-        const cv::Point corner = centre + cv::Point(rng.uniform(4, scale), rng.uniform(4, scale));
+        const cv::Point corner = centre + point(4, scale, 4, scale);
         cv::rectangle(image, centre, corner, grey, cv::FILLED);
         break;
       }
@@ -52,7 +59,7 @@ inline cv::Mat make_test_image(int width, int height, std::uint64_t seed = kImag
         cv::Point points[5];
         const int n = rng.uniform(3, 6);
         for (int p = 0; p < n; ++p) {
-          points[p] = centre + cv::Point(rng.uniform(-scale, scale), rng.uniform(-scale, scale));
+          points[p] = centre + point(-scale, scale, -scale, scale);
         }
         cv::fillConvexPoly(image, points, n, grey);
         break;
@@ -61,7 +68,7 @@ inline cv::Mat make_test_image(int width, int height, std::uint64_t seed = kImag
         cv::circle(image, centre, rng.uniform(3, scale / 2 + 4), grey, cv::FILLED);
         break;
       default: {
-        const cv::Point end = centre + cv::Point(rng.uniform(-scale, scale), rng.uniform(-scale, scale));
+        const cv::Point end = centre + point(-scale, scale, -scale, scale);
         cv::line(image, centre, end, grey, rng.uniform(1, 4));
         break;
       }
