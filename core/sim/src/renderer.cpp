@@ -13,6 +13,7 @@
 #include <opencv2/calib3d.hpp>
 
 #include "scene.hpp"
+#include "sightline/embree_packet.hpp"
 #include "sightline/parallel.hpp"
 #include "texture.hpp"
 
@@ -128,20 +129,7 @@ void Renderer::Impl::render_tile(const Frame& f, int x0, int y0, float* grey, Re
     tile.valid[k] = x < camera.width && y < camera.height ? -1 : 0;
     const Eigen::Vector3d& n = directions[static_cast<std::size_t>(std::min(y, camera.height - 1)) * camera.width + std::min(x, camera.width - 1)];
     tile.rays[k] = {f.origin, f.rotation * n};
-    packet.ray.org_x[k] = static_cast<float>(f.origin.x());
-    packet.ray.org_y[k] = static_cast<float>(f.origin.y());
-    packet.ray.org_z[k] = static_cast<float>(f.origin.z());
-    packet.ray.dir_x[k] = static_cast<float>(tile.rays[k].direction.x());
-    packet.ray.dir_y[k] = static_cast<float>(tile.rays[k].direction.y());
-    packet.ray.dir_z[k] = static_cast<float>(tile.rays[k].direction.z());
-    packet.ray.tnear[k] = 0.0f;
-    packet.ray.tfar[k] = std::numeric_limits<float>::infinity();
-    packet.ray.time[k] = 0.0f;
-    packet.ray.mask[k] = 0xFFFFFFFFu;
-    packet.ray.id[k] = static_cast<unsigned>(k);
-    packet.ray.flags[k] = 0;
-    packet.hit.geomID[k] = RTC_INVALID_GEOMETRY_ID;
-    packet.hit.instID[0][k] = RTC_INVALID_GEOMETRY_ID;
+    set_packet_lane(packet, k, f.origin, tile.rays[k].direction);
   }
   RTCIntersectContext context;
   rtcInitIntersectContext(&context);

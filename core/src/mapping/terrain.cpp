@@ -16,6 +16,7 @@
 #include <tiny_obj_loader.h>
 
 #include "parallel.hpp"
+#include "sightline/embree_packet.hpp"
 #include "sightline/types.hpp"
 
 namespace sightline {
@@ -353,20 +354,7 @@ std::vector<double> Terrain::raycast(std::span<const Ray> rays) const {
         const std::size_t i = static_cast<std::size_t>(p) * 16 + k;
         valid[k] = i < rays.size() ? -1 : 0;
         const Ray& r = rays[std::min(i, rays.size() - 1)];
-        packet.ray.org_x[k] = static_cast<float>(r.origin.x());
-        packet.ray.org_y[k] = static_cast<float>(r.origin.y());
-        packet.ray.org_z[k] = static_cast<float>(r.origin.z());
-        packet.ray.dir_x[k] = static_cast<float>(r.direction.x());
-        packet.ray.dir_y[k] = static_cast<float>(r.direction.y());
-        packet.ray.dir_z[k] = static_cast<float>(r.direction.z());
-        packet.ray.tnear[k] = 0.0f;
-        packet.ray.tfar[k] = std::numeric_limits<float>::infinity();
-        packet.ray.time[k] = 0.0f;
-        packet.ray.mask[k] = 0xFFFFFFFFu;
-        packet.ray.id[k] = static_cast<unsigned>(k);
-        packet.ray.flags[k] = 0;
-        packet.hit.geomID[k] = RTC_INVALID_GEOMETRY_ID;
-        packet.hit.instID[0][k] = RTC_INVALID_GEOMETRY_ID;
+        set_packet_lane(packet, k, r.origin, r.direction);
       }
       rtcIntersect16(valid, impl_->scene, &context, &packet);
       for (int k = 0; k < 16; ++k) {
