@@ -117,6 +117,10 @@ def test_journal_figures_and_totals(reference):
     for name in ("success.png", "clearance.png", "cylinder_error.png", "paths.png"):
         assert (out / "figures" / name).read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
     assert not list(out.glob(".*"))  # no temporary files left behind
+    mask = os.umask(0)
+    os.umask(mask)
+    for path in (out / "runs.csv", out / "campaign.json", out / "figures" / "paths.png"):
+        assert path.stat().st_mode & 0o777 == 0o666 & ~mask, path  # as any file made plainly, not mkstemp's 0600
 
 
 def test_rerun_skips_every_run_and_gives_the_same_rows(small_file, reference):

@@ -536,6 +536,13 @@ def runs_csv_text(records, variable_names):
     return out.getvalue()
 
 
+def _umask_mode():
+    """The mode a plainly created file gets (mkstemp's files are 0600)."""
+    mask = os.umask(0)
+    os.umask(mask)
+    return 0o666 & ~mask
+
+
 def _write_atomically(path, text):
     path = pathlib.Path(path)
     fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", dir=path.parent)
@@ -544,6 +551,7 @@ def _write_atomically(path, text):
             f.write(text)
             f.flush()
             os.fsync(f.fileno())
+        os.chmod(tmp, _umask_mode())
         os.replace(tmp, path)
     except BaseException:
         try:
@@ -604,8 +612,10 @@ def totals(records, elapsed_s, engine, workers, ran):
     done = list(records)
     ok = [r for r in done if r["status"] != "error"]
     figs = [r["figures"] for r in ok]
+    # Clearance is to built obstacles' footprints: a terrain-only encounter has none (its collision
+    # with the ground still counts), so the share of clear runs is over the runs that have one.
     clearance = [f["min_clearance_m"] for f in figs]
-    half_margin = [f["min_clearance_m"] is None or f["min_clearance_m"] >= f["safety_margin_m"] / 2 for f in figs]
+    half_margin = [f["min_clearance_m"] >= f["safety_margin_m"] / 2 for f in figs if f["min_clearance_m"] is not None]
     return {
         "runs": len(done),
         "completed": len(ok),
@@ -615,6 +625,7 @@ def totals(records, elapsed_s, engine, workers, ran):
         "avoided": sum(f["avoidances"] > 0 for f in figs),
         "cannot_avoid": sum(bool(f["cannot_avoid"]) for f in figs),
         "clearance_m": _percentiles(clearance, (1, 5, 50)),
+        "runs_with_clearance": len(half_margin),
         "clearance_at_least_half_margin": (sum(half_margin) / len(half_margin)) if half_margin else None,
         "outlier_fraction": _percentiles([f["outlier_fraction"] for f in figs], (50, 95)),
         "cylinder_centre_error_m": _percentiles([f["cylinder_centre_error_m"] for f in figs], (50, 95)),
@@ -622,6 +633,7 @@ def totals(records, elapsed_s, engine, workers, ran):
         "this_session": {"runs": ran, "elapsed_s": elapsed_s,
                          "runs_per_minute": ran / elapsed_s * 60 if elapsed_s > 0 and ran else None,
                          "mean_run_s": float(np.mean([r["wall_s"] for r in done])) if done else None},
+        "run_seconds_total": float(sum(r["wall_s"] for r in done)),  # every run's own wall time, all sessions
         "engine": engine,
         "workers": workers,
         "version": _sightline.__version__,
@@ -759,7 +771,8 @@ def report(result):
         f"{result['collisions']} collisions, {result['avoided']} avoidances, {result['cannot_avoid']} flagged "
         f"cannot_avoid, {result['reached_final_waypoint']} reached the final waypoint.",
         f"Clearance p1 {num(c['p1'])} m, p5 {num(c['p5'])} m, median {num(c['p50'])} m; "
-        f"at least half the safety margin in {num(100 * result['clearance_at_least_half_margin'] if result['clearance_at_least_half_margin'] is not None else None)}% of the runs that had one.",
+        f"at least half the safety margin in {num(100 * result['clearance_at_least_half_margin'] if result['clearance_at_least_half_margin'] is not None else None)}% "
+        f"of the {result['runs_with_clearance']} runs with a built obstacle.",
         f"Outlier fraction median {num(100 * result['outlier_fraction']['p50'] if result['outlier_fraction']['p50'] is not None else None)}%; "
         f"avoided cylinder's centre error median {num(result['cylinder_centre_error_m']['p50'])} m, p95 "
         f"{num(result['cylinder_centre_error_m']['p95'])} m.",
@@ -793,6 +806,7 @@ def campaign_figures(out_dir, records=None, spec=None):
         os.close(fd)
         try:
             fig.savefig(tmp, dpi=110)
+            os.chmod(tmp, _umask_mode())
             os.replace(tmp, path)
         except BaseException:
             os.unlink(tmp)
@@ -869,11 +883,12 @@ def campaign_figures(out_dir, records=None, spec=None):
 
     fig = Figure(figsize=(7.5, 6.0), layout="constrained")
     ax = fig.add_subplot()
-    for r in ok:
+    for r in sorted(ok, key=lambda r: bool(r["figures"]["collided"])):  # collisions drawn on top
         p = np.asarray(r["path"], dtype=float)
         if p.size:
             colour = "tab:red" if r["figures"]["collided"] else "tab:blue"
-            ax.plot(p[:, 1], p[:, 0], color=colour, lw=0.6, alpha=0.35)
+            ax.plot(p[:, 1], p[:, 0], color=colour, lw=0.9 if r["figures"]["collided"] else 0.6,
+                    alpha=0.9 if r["figures"]["collided"] else 0.3)
         for o in r.get("obstacles") or []:
             _draw_footprint(ax, o)
     ax.set_aspect("equal")
