@@ -692,10 +692,11 @@ def campaign(campaign_file, out_dir=None, *, runs=None, scheduler=None, workers=
             engine, worker_count, ran = _run_on_dask(spec, todo, journal, names, out, scheduler, workers,
                                                      keep_runs, progress, quiet, count)
     finally:
+        # Also on Ctrl-C or a lost scheduler: runs.csv then holds every run the journal has.
         journal.close()
+        records = [journal.records[i] for i in range(count) if i in journal.records]
+        _write_atomically(out / "runs.csv", runs_csv_text(records, names))
     elapsed = time.perf_counter() - started
-    records = [journal.records[i] for i in range(count) if i in journal.records]
-    _write_atomically(out / "runs.csv", runs_csv_text(records, names))
     result = totals(records, elapsed, engine or {"name": "none: every run was already done"}, worker_count, ran)
     result["campaign"], result["out_dir"] = spec.source, str(out)
     _write_atomically(out / "campaign.json", json.dumps(result, indent=2) + "\n")
