@@ -225,7 +225,9 @@ def test_progress_is_throttled_and_the_gil_released():
     flight.join()
     wall_s = time.perf_counter() - start
     assert result["frames"] == 120
-    assert max(gaps) < 0.25, f"the main thread waited {max(gaps):.2f} s: is the GIL held while flying?"
+    # A flight holding the GIL would stall this thread for about the whole flight; a loaded machine
+    # (ctest -j, a campaign's workers) can delay a 1 ms sleep by a few tenths of a second.
+    assert max(gaps) < max(0.25, 0.5 * wall_s), f"the main thread waited {max(gaps):.2f} s of {wall_s:.2f}: is the GIL held while flying?"
     # Frame 0, the mode changes and one call per 0.5 s of wall time, not one per frame.
     assert calls[0]["frame"] == 0
     assert len(calls) <= 2 + sum(c["event"] for c in calls) + wall_s / 0.5, (len(calls), wall_s)
