@@ -33,8 +33,11 @@ export UBSAN_OPTIONS="print_stacktrace=1:halt_on_error=1"
 # Reports name their source lines when a symbolizer is found (Debian puts it under /usr/lib/llvm-N).
 for s in /usr/lib/llvm-*/bin/llvm-symbolizer; do [[ -x $s ]] && export ASAN_SYMBOLIZER_PATH=$s; done
 # The full-HD Harris comparisons repeat, per SIMD target, what the random sizes already cover for
-# memory errors, at a tenth of CI's sanitizer time: left to the main run.
-ctest --test-dir "$build_dir" --output-on-failure -j "$jobs" -E '^(python|python_campaign|install|bench_loop|cli|fly)$|EqualsReferenceAtFullHd' "$@"
+# memory errors, at a tenth of CI's sanitizer time: left to the main run. The end-to-end CLI scripts
+# are left to it too: `replay`'s bad-video cases make OpenCV probe its GStreamer and camera (libusb)
+# backends, whose plugins leak and are unloaded before LeakSanitizer can name them; the replay
+# readers' own C++ tests (sightline_replay_tests) run here.
+ctest --test-dir "$build_dir" --output-on-failure -j "$jobs" -E '^(python|python_campaign|install|bench_loop|cli|fly|replay)$|EqualsReferenceAtFullHd' "$@"
 
 # The closed loop under the sanitizers: the short scenario's first 12 simulated seconds (the
 # approach and the start of the avoidance) on the SIMD backend.
