@@ -188,7 +188,12 @@ Mesh read_ply(const std::string& path) {
           const double n = read_value(p.count_type);
           if (!(n >= 0 && n < 1e6)) fail(path + ": malformed PLY list length");
           std::vector<long long> values;
-          for (int k = 0; k < static_cast<int>(n); ++k) values.push_back(static_cast<long long>(read_value(p.type)));
+          for (int k = 0; k < static_cast<int>(n); ++k) {
+            // Entries are indices: a value beyond 64 bits is malformed (and its conversion would overflow).
+            const double value = read_value(p.type);
+            if (!(std::abs(value) < 9.0e18)) fail(path + ": malformed PLY list entry");
+            values.push_back(static_cast<long long>(value));
+          }
           if (e.name == "face" && (p.name == "vertex_indices" || p.name == "vertex_index")) face = std::move(values);
           continue;
         }
