@@ -315,6 +315,13 @@ Terrain Terrain::from_heightmap(const cv::Mat& values, const HeightmapGeometry& 
 
 Terrain Terrain::from_heightmap_file(const std::string& path, const HeightmapGeometry& g) {
   if (!std::filesystem::exists(path)) throw Error("Terrain.from_heightmap: " + path + " does not exist");
+  // PNG or TIFF by their signatures, before OpenCV sees the bytes: imread picks a decoder by content,
+  // and some (DICOM's gdcm) abort the process on malformed input (found by heightmap_fuzz).
+  char head[8] = {};
+  std::ifstream(path, std::ios::binary).read(head, sizeof head);
+  const bool png = std::memcmp(head, "\x89PNG\r\n\x1a\n", 8) == 0;
+  const bool tiff = std::memcmp(head, "II*\0", 4) == 0 || std::memcmp(head, "MM\0*", 4) == 0;
+  if (!png && !tiff) throw Error("Terrain.from_heightmap: " + path + " is not a PNG or TIFF file");
   const cv::Mat img = cv::imread(path, cv::IMREAD_ANYDEPTH | cv::IMREAD_GRAYSCALE);
   if (img.empty()) throw Error("Terrain.from_heightmap: " + path + " is not an image OpenCV can read");
   return from_heightmap(img, g);
