@@ -109,6 +109,40 @@ TEST(OpenCLRuntime, FourThreadsCallingAtOnceNeverFail) {
   }
 }
 
+// PoCL before 7.0 (Debian 12 ships 3.1) keeps one loaded work-group function per kernel, local size
+// and grid width, and on completion releases the first one with the kernel's name and local size:
+// when a thread's kernel ends while another thread loads a wider variant of the same kernel, the
+// wrong variant is released and PoCL aborts ("found->ref_count > 0"). Threads running the same
+// kernels over ever wider images make a new variant on nearly every call; the backend must keep
+// PoCL out of that (CI hit it in the test above).
+TEST(OpenCLRuntime, ThreadsGrowingTheGridWidthTogetherNeverAbort) {
+  REQUIRE_OPENCL();
+  constexpr int kThreads = 4, kWidths = 24;
+  const cv::Mat widest = test::make_image(64 * kThreads * kWidths + 64, 12, test::Texture::Natural, test::test_seed());
+  std::vector<int> wrong(kThreads, 0), failures(kThreads, 0);
+  std::vector<std::string> first_error(kThreads);
+  std::vector<std::thread> threads;
+  for (int t = 0; t < kThreads; ++t) {
+    threads.emplace_back([&, t] {
+      for (int i = 0; i < kWidths; ++i) {
+        const cv::Mat img = widest.colRange(0, 64 * (i * kThreads + t + 1) + 7).clone();
+        try {
+          cv::Mat out;
+          harris(img, out, on_opencl());
+          if (i % 6 == t) wrong[t] += !test::same_bits(scalar_response(img), out);
+        } catch (const std::exception& e) {
+          if (failures[t]++ == 0) first_error[t] = e.what();
+        }
+      }
+    });
+  }
+  for (std::thread& th : threads) th.join();
+  for (int t = 0; t < kThreads; ++t) {
+    EXPECT_EQ(failures[t], 0) << "thread " << t << ": " << first_error[t];
+    EXPECT_EQ(wrong[t], 0) << "thread " << t;
+  }
+}
+
 TEST(OpenCLRuntime, SaysWhichDeviceItRunsOn) {
   REQUIRE_OPENCL();
   const std::string device = opencl_device();

@@ -1,9 +1,10 @@
 #include "opencl/runtime.hpp"
 
+#include <charconv>
 #include <cstdlib>
 #include <map>
-#include <string_view>
 #include <mutex>
+#include <string_view>
 #include <tuple>
 #include <vector>
 
@@ -16,9 +17,26 @@ struct State {
   bool ok = false;
   std::string reason;
   bool owns_context = false;  // true when OpenCV had no default device and we made the context
+  bool serial_launches = false;  // see launches_must_be_serial
   cv::ocl::Context context;
   cv::ocl::Device device;
 };
+
+// PoCL before 7.0 (Debian 12 ships 3.1) keeps the loaded work-group function of each kernel, local
+// size and grid width in a cache, and when a kernel completes it releases the first entry with that
+// kernel and local size, whichever grid width it was loaded for. So when one thread's kernel
+// completes while another thread loads a wider variant of the same kernel, the new entry is released
+// in its place and PoCL aborts the process (common.c: "found->ref_count > 0"). PoCL 7.0 fixed it
+// (commit c9ac4c0, "fix dlhandle cache"). With only one of our kernels in flight at a time the entry
+// released is always the one just fetched. Nothing is lost on PoCL's CPU device, which already runs
+// each kernel on every core.
+bool launches_must_be_serial(const cv::ocl::Device& device) {
+  if (device.version().find("PoCL") == std::string::npos) return false;
+  const std::string driver = device.driverVersion();  // "3.1+debian"
+  int major = 0;
+  std::from_chars(driver.data(), driver.data() + driver.size(), major);  // unparsable: 0, serial
+  return major < 7;
+}
 
 std::string type_name(int type) {
   if (type & cv::ocl::Device::TYPE_GPU) return "GPU";
@@ -99,6 +117,7 @@ State initialise() {
       s.reason = "OpenCL device '" + s.device.name() + "' has no float64 support (cl_khr_fp64)";
       return s;
     }
+    s.serial_launches = launches_must_be_serial(s.device);
     s.ok = true;
   } catch (const cv::Exception& e) {
     s.reason = std::string("OpenCV failed to initialise OpenCL: ") + e.what();
@@ -196,6 +215,9 @@ void run_2d(cv::ocl::Kernel& k, const char* name, int width, int height) {
 
 void run(cv::ocl::Kernel& k, const char* name, int dims, const std::size_t* global,
          const std::size_t* local) {
+  static std::mutex launch;
+  std::unique_lock<std::mutex> serial;
+  if (state().serial_launches) serial = std::unique_lock(launch);
   // cv::ocl::Kernel::run takes non-const arrays that it only reads.
   if (!k.run(dims, const_cast<std::size_t*>(global), const_cast<std::size_t*>(local), true)) {
     throw Error(std::string("OpenCL kernel '") + name + "' failed to run on '" +

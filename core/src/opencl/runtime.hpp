@@ -43,7 +43,8 @@ cv::ocl::Kernel kernel(const char* program, const char* source, const char* name
 void run_2d(cv::ocl::Kernel& kernel, const char* name, int width, int height);
 
 // Runs a kernel over `global` items in groups of `local` ones (global a multiple of local in each of
-// the `dims` dimensions), waits for it, and turns a failed launch into a sightline::Error.
+// the `dims` dimensions), waits for it, and turns a failed launch into a sightline::Error. On PoCL
+// before 7.0 one launch runs at a time, process-wide (its cache of loaded kernels races otherwise).
 void run(cv::ocl::Kernel& kernel, const char* name, int dims, const std::size_t* global,
          const std::size_t* local);
 

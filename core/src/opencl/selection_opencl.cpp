@@ -44,7 +44,10 @@ selection_kernel::StripResult selection_candidates(const cv::UMat& response, Rec
   }
   cv::ocl::Kernel k = kernel("selection", sources::selection, "selection_candidates",
                              "-D SEGMENT=" + std::to_string(kSegment));
-  cv::UMat state(1, 3, CV_32SC1, cv::Scalar(0));
+  // Uploaded rather than filled on the device: a fill is one of OpenCV's own kernels, launched
+  // outside run()'s guard against PoCL's launch race (runtime.cpp).
+  cv::UMat state;
+  cv::Mat(1, 3, CV_32SC1, cv::Scalar(0)).copyTo(state);
   cv::UMat out(static_cast<int>(capacity), 3, CV_32SC1);
   k.args(cv::ocl::KernelArg::ReadOnly(response), area.x, area.y, area.x + area.width, area.y + area.height, floor,
          selection_kernel::pass_level(floor),
