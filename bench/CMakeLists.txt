@@ -23,7 +23,9 @@ target_link_libraries(sightline_render_bench PRIVATE sightline_sim_world sightli
 
 # The closed loop's vision front end on rendered frames, beside one built from OpenCV calls.
 find_package(OpenCV 4.5 REQUIRED COMPONENTS video)
-add_executable(sightline_bench_loop loop_bench.cpp)
+# allocation_counter.cpp interposes malloc in the executable: the frame call's allocations per frame.
+add_executable(sightline_bench_loop loop_bench.cpp allocation_counter.cpp)
+target_include_directories(sightline_bench_loop PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(sightline_bench_loop PRIVATE sightline_sim ${OpenCV_LIBS} opencv_video benchmark::benchmark)
 # How cost grows with frame size (Harris, selection) and feature count (tracking), beside OpenCV.
 add_executable(sightline_bench_scaling scaling_bench.cpp)

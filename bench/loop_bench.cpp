@@ -26,6 +26,7 @@
 #include <opencv2/imgproc.hpp>
 #include <opencv2/video/tracking.hpp>
 
+#include "allocation_counter.hpp"
 #include "sightline/backend.hpp"
 #include "sightline/geometry.hpp"
 #include "sightline/localization.hpp"
@@ -125,14 +126,25 @@ std::optional<cv::Matx33d> prediction(const Sequence& s, int frame) {
 // Sightline: Tracker (Harris, selection, correlation search with its checks) and the mapping.
 struct SightlineTimes {
   double harris_ms = 0, select_ms = 0, track_ms = 0;
+  double allocations = 0;  // per frame in the front end's calls, after the first second (steady state)
 };
+
+// Frames before this one are the warm-up: the tracker fills its set and its workspaces grow.
+int steady_from(const Sequence& s) { return static_cast<int>(s.frames.size()) / 5; }
 FrontEndResult run_sightline(const Sequence& s, Backend backend, SightlineTimes* times = nullptr) {
   TrackerOptions options = s.scenario.pipeline.tracker;
   options.tracking.backend = backend;
   Tracker tracker(options);
   Mapping mapping(s);
   for (int frame = 0; frame < static_cast<int>(s.frames.size()); ++frame) {
-    tracker.update(s.frames[frame], prediction(s, frame));
+    const std::optional<cv::Matx33d> h = prediction(s, frame);
+    if (times && frame >= steady_from(s)) {
+      const bench::AllocationScope allocations;
+      tracker.update(s.frames[frame], h);
+      times->allocations += static_cast<double>(allocations.count());
+    } else {
+      tracker.update(s.frames[frame], h);
+    }
     tracker.drop(mapping.update(tracker.frame_index(), tracker.tracks()));
     if (times) {
       times->harris_ms += tracker.timings().harris_ms;
@@ -152,16 +164,22 @@ class OpenCvFrontEnd {
  public:
   OpenCvFrontEnd(const Sequence& s, OpenCvTracking method) : seq_(s), method_(method), options_(s.scenario.pipeline.tracker) {}
 
-  FrontEndResult run() {
+  FrontEndResult run(double* allocations_per_frame = nullptr) {
     Mapping mapping(seq_);
+    double allocations = 0;
     for (int frame = 0; frame < static_cast<int>(seq_.frames.size()); ++frame) {
       const cv::Mat& image = seq_.frames[frame];
-      if (frame > 0) advance(image, frame);
-      top_up(image, frame);
+      {
+        const bench::AllocationScope counting;
+        if (frame > 0) advance(image, frame);
+        top_up(image, frame);
+        if (frame >= steady_from(seq_)) allocations += static_cast<double>(counting.count());
+      }
       const std::vector<int>& rejected = mapping.update(frame, tracks_);
       std::erase_if(tracks_, [&](const Track& t) { return std::ranges::find(rejected, t.id) != rejected.end(); });
       previous_ = image;
     }
+    if (allocations_per_frame) *allocations_per_frame = allocations / (static_cast<double>(seq_.frames.size()) - steady_from(seq_));
     return mapping.result();
   }
 
@@ -292,6 +310,7 @@ void BM_sightline(benchmark::State& state, Backend backend, int threads) {
   state.counters["harris_ms"] = times.harris_ms / n;
   state.counters["select_ms"] = times.select_ms / n;
   state.counters["track_ms"] = times.track_ms / n;
+  state.counters["allocs"] = times.allocations / (n - steady_from(s));
   report(state, r, s.frames.size());
   set_num_threads(0);
   cv::setNumThreads(-1);
@@ -301,9 +320,11 @@ void BM_opencv(benchmark::State& state, OpenCvTracking method, int threads) {
   set_num_threads(threads);
   cv::setNumThreads(threads);
   const Sequence& s = sequence();
-  FrontEndResult r = OpenCvFrontEnd(s, method).run();
+  double allocations = 0;
+  FrontEndResult r = OpenCvFrontEnd(s, method).run(&allocations);
   if (!plausible(r)) state.SkipWithError("the OpenCV front end did not map the building");
   for (auto _ : state) r = OpenCvFrontEnd(s, method).run();
+  state.counters["allocs"] = allocations;
   report(state, r, s.frames.size());
   set_num_threads(0);
   cv::setNumThreads(-1);

@@ -79,6 +79,15 @@ set_tests_properties(fly PROPERTIES ENVIRONMENT "${SIGHTLINE_TEST_ENV}")
 add_subdirectory(kernels)
 
 # The simulator's synthetic camera (Embree): geometry against the camera model, texture, determinism.
+# The frame call's steady state allocates nothing: counted by interposing malloc in this executable,
+# which a sanitizer (interposing it itself) rules out.
+if(NOT SIGHTLINE_SANITIZE)
+  add_executable(sightline_allocation_tests cpp/allocation_test.cpp ${PROJECT_SOURCE_DIR}/bench/allocation_counter.cpp)
+  target_include_directories(sightline_allocation_tests PRIVATE ${PROJECT_SOURCE_DIR}/bench ${CMAKE_CURRENT_SOURCE_DIR}/cpp)
+  target_link_libraries(sightline_allocation_tests PRIVATE sightline GTest::gtest GTest::gtest_main)
+  gtest_discover_tests(sightline_allocation_tests PROPERTIES ENVIRONMENT "${SIGHTLINE_TEST_ENV}" DISCOVERY_TIMEOUT 60)
+endif()
+
 add_executable(sightline_sim_renderer_tests cpp/sim/renderer_test.cpp)
 target_link_libraries(sightline_sim_renderer_tests PRIVATE sightline_sim_world sightline_sim_renderer embree TBB::tbb
   GTest::gtest GTest::gtest_main)

@@ -22,6 +22,10 @@ int hardware_threads() {
 
 std::atomic<int> requested_threads{0};  // 0: all hardware threads
 
+// Several strips per thread: a worker that wakes late still finds strips left to take, instead of
+// the calling thread doing all of them (2 strips on 2 cores often ran on one).
+constexpr int kStripsPerThread = 4;
+
 struct Arena {
   std::mutex mutex;
   int threads = 0;
@@ -50,12 +54,19 @@ int num_threads() {
   return n > 0 ? n : hardware_threads();
 }
 
-void parallel_strips(int rows, int min_rows, const std::function<void(int, int)>& body) {
+namespace detail {
+
+int strip_count(int rows, int min_rows) {
+  const int threads = num_threads();
+  return threads == 1 ? 1 : std::clamp(rows / std::max(1, min_rows), 1, kStripsPerThread * threads);
+}
+
+}  // namespace detail
+
+void parallel_strips(int rows, int min_rows, StripBody body) {
   if (rows <= 0) return;
   const int threads = num_threads();
-  // Several strips per thread: a worker that wakes late still finds strips left to take, instead of
-  // the calling thread doing all of them (2 strips on 2 cores often ran on one).
-  const int strips = threads == 1 ? 1 : std::clamp(rows / std::max(1, min_rows), 1, 4 * threads);
+  const int strips = detail::strip_count(rows, min_rows);
   if (strips == 1) {
     body(0, rows);
     return;
@@ -83,8 +94,12 @@ void* thread_scratch(std::size_t bytes) {
   thread_local std::unique_ptr<std::byte[], Deleter> buffer;
   thread_local std::size_t capacity = 0;
   if (bytes > capacity) {
-    buffer.reset(static_cast<std::byte*>(::operator new[](bytes, std::align_val_t{64})));
-    capacity = bytes;
+    // At least 1 MiB (every strip of a 640 x 480 frame fits) and at least double: a thread's scratch
+    // grows a few times, early, whichever strips it happens to take first.
+    constexpr std::size_t kFloor = std::size_t{1} << 20;
+    const std::size_t grown = std::max({bytes, 2 * capacity, kFloor});
+    buffer.reset(static_cast<std::byte*>(::operator new[](grown, std::align_val_t{64})));
+    capacity = grown;
   }
   return buffer.get();
 }

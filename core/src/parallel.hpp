@@ -9,7 +9,12 @@ namespace sightline::detail {
 
 using sightline::parallel_strips;
 
-// Scratch memory owned by the calling thread, 64-byte aligned, reused across calls (grow only).
+// How many strips parallel_strips(rows, min_rows, ...) makes at the current thread count; each is
+// rows / count rows, rounded down or up.
+int strip_count(int rows, int min_rows);
+
+// Scratch memory owned by the calling thread, 64-byte aligned, reused across calls (grow only, by at
+// least doubling, from 1 MiB).
 void* thread_scratch(std::size_t bytes);
 
 }  // namespace sightline::detail

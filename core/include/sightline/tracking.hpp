@@ -3,6 +3,7 @@
 #pragma once
 
 #include <cstdint>
+#include <memory>
 #include <optional>
 #include <span>
 #include <string_view>
@@ -166,6 +167,29 @@ struct TrackerTimings {
   double harris_ms = 0, select_ms = 0, track_ms = 0;
 };
 
+namespace detail {
+struct TrackerWorkspace;
+// The buffers a Tracker reuses from frame to frame. They hold no state: a copy of a Tracker starts
+// with empty ones of its own (which fill, allocating, over its first updates).
+class TrackerScratch {
+ public:
+  TrackerScratch();
+  TrackerScratch(const TrackerScratch&);
+  TrackerScratch(TrackerScratch&&) noexcept;
+  TrackerScratch& operator=(const TrackerScratch&) noexcept;
+  TrackerScratch& operator=(TrackerScratch&&) noexcept;
+  ~TrackerScratch();
+  TrackerWorkspace& get();  // made on first use
+
+ private:
+  std::unique_ptr<TrackerWorkspace> workspace_;
+};
+}  // namespace detail
+
+// Frame after frame on a CPU backend, an update allocates no memory once the track set and the
+// buffers have grown to the scene's needs (lost tracks' memory serves new ones; bench/README.md
+// counts it). It copies the frame once, into a buffer of its own; a frame written into
+// next_frame() is taken without that copy.
 class Tracker {
  public:
   explicit Tracker(TrackerOptions options = {});
@@ -188,19 +212,29 @@ class Tracker {
   const TrackerTimings& timings() const noexcept { return timings_; }
   void reset();
 
+  // A buffer the size and type of the frames so far (empty before the first), which the Tracker
+  // does not read: fill it with the next frame (a renderer's or decoder's output) and pass it to
+  // update(), which then keeps it as the previous frame without copying it. Valid until that update.
+  cv::Mat& next_frame();
+
  private:
   const std::vector<Track>& advance(const cv::Mat& frame, std::span<const cv::Point2d> predicted);
   void top_up(const cv::Mat& frame);
   void correct_drift(const cv::Mat& frame);
   void refresh_windows(const cv::Mat& frame);
+  Track new_track();
+  void retire(Track&& track);
+  std::size_t history_room() const noexcept;
+  std::size_t spare_limit() const noexcept;
 
   TrackerOptions options_;
-  cv::Mat previous_;
+  cv::Mat previous_, next_;  // next_: next_frame()'s buffer (the frame before previous_, once)
   std::vector<Track> tracks_;
   std::vector<LostTrack> lost_;
   int next_id_ = 0;
   int frame_index_ = -1;
   TrackerTimings timings_;
+  detail::TrackerScratch scratch_;
 };
 
 }  // namespace sightline

@@ -2,7 +2,7 @@
 #pragma once
 
 #include <span>
-
+#include <vector>
 #include <opencv2/core.hpp>
 
 #include "fallback/correlation.hpp"
@@ -27,5 +27,25 @@ GrayView gray_view(const cv::Mat& m) noexcept;
 void run_surfaces(Backend backend, cv::InputArray prev, cv::InputArray curr,
                   std::span<const correlation_kernel::Query> queries,
                   const correlation_kernel::Params& params, cv::OutputArray surfaces);
+
+// The first `rows` rows of `storage` (cols CV_32FC1 each), which grows (to at least twice what it
+// held) only when too small: a surfaces buffer reused from frame to frame without allocating.
+cv::Mat reusable_rows(cv::Mat& storage, int rows, int cols);
+
+// select_features() into `picks` (the same picks; its memory reused from call to call).
+void select_features_into(const cv::Mat& response, const FeatureOptions& options, std::vector<Feature>& picks);
+
+// What track() works in, kept by a caller that tracks frame after frame (the Tracker) so that the
+// steady state allocates nothing: every buffer only grows.
+struct TrackWorkspace {
+  std::vector<TrackResult> results;
+  std::vector<correlation_kernel::Query> queries;
+  std::vector<std::size_t> owner;
+  cv::Mat surfaces;
+};
+
+// track() into ws.results (same arguments, checks and bits).
+void track_into(const cv::Mat& prev, const cv::Mat& curr, std::span<const cv::Point2d> points,
+                std::span<const cv::Point2d> predicted, const TrackOptions& options, TrackWorkspace& ws);
 
 }  // namespace sightline::detail

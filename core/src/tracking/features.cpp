@@ -99,12 +99,23 @@ CandidateSpan span_of(const std::vector<Feature>& list) {
 }
 
 // The pass's outcome over the whole response: candidates in row-major order, as spans to be read
-// one after the other (into the kernel's own buffer with one strip, else copies in `owned`).
+// one after the other (into the kernel's own buffer with one strip, else copies in `owned`). Kept
+// per calling thread and refilled by each call: its vectors only grow, so that selection frame after
+// frame allocates nothing.
 struct Pass {
   std::vector<CandidateSpan> spans;
-  std::vector<std::vector<Feature>> owned;
+  std::vector<std::vector<Feature>> owned;  // with strips: slot k's candidates, from row begin_of[k]
+  std::vector<int> begin_of;
+  std::vector<kernel::StripResult> result_of;
+  std::vector<int> order;
+  std::size_t bound = 0;  // the most candidates the pass could have found (its buffers' size)
   double peak = 0;
   bool finite = true;
+  void clear() {
+    spans.clear();
+    peak = 0;
+    finite = true;
+  }
 };
 
 kernel::FloatView view_of(const cv::Mat& m) {
@@ -127,7 +138,7 @@ struct StripBuffers {
 // Rows per strip at least: a strip's cost is a few microseconds per 32 rows of 640 pixels.
 constexpr int kMinStripRows = 32;
 
-Pass cpu_pass(Backend backend, const cv::Mat& response, Rect area, const kernel::Thresholds& thresholds) {
+void cpu_pass(Backend backend, const cv::Mat& response, Rect area, const kernel::Thresholds& thresholds, Pass& pass) {
   const kernel::FloatView view = view_of(response);
   const auto run = [&](int begin, int end, const kernel::CandidateBuffer& buffer) {
     return backend == Backend::Scalar ? kernel::candidates_reference(view, area, begin, end, thresholds, buffer)
@@ -137,7 +148,8 @@ Pass cpu_pass(Backend backend, const cv::Mat& response, Rect area, const kernel:
     const int area_rows = std::max(0, std::min(end, area.y + area.height) - std::max(begin, area.y));
     return kernel::max_candidates(area.width, area_rows) + kernel::kBufferSlack;
   };
-  Pass pass;
+  pass.clear();
+  pass.bound = capacity(0, response.rows);
   // The scalar reference is the plain specification: one strip on the calling thread, as is any
   // pass on one thread; its candidates stay in the calling thread's scratch.
   if (backend == Backend::Scalar || num_threads() == 1) {
@@ -146,33 +158,44 @@ Pass cpu_pass(Backend backend, const cv::Mat& response, Rect area, const kernel:
     pass.spans.push_back({b.buffer.x, b.buffer.y, b.buffer.value, r.count, 1});
     pass.peak = r.peak;
     pass.finite = r.finite;
-    return pass;
+    return;
   }
-  struct Strip {
-    int begin;
-    kernel::StripResult result;
-    std::vector<Feature> list;
-  };
+  // Each strip takes the next slot, whose list keeps its memory from call to call.
+  const int strips = detail::strip_count(response.rows, kMinStripRows);
+  const std::size_t most = static_cast<std::size_t>(strips);
+  // Room for any strip of this partition, whichever a slot takes: its list then never grows again.
+  const std::size_t room =
+      kernel::max_candidates(area.width, (response.rows + strips - 1) / strips) + kernel::kBufferSlack;
+  if (pass.owned.size() < most) pass.owned.resize(most);
+  pass.begin_of.resize(most);
+  pass.result_of.resize(most);
   std::mutex mutex;
-  std::vector<Strip> strips;
+  std::size_t used = 0;
   detail::parallel_strips(response.rows, kMinStripRows, [&](int begin, int end) {
     const StripBuffers b(capacity(begin, end));
     const kernel::StripResult r = run(begin, end, b.buffer);
-    std::vector<Feature> list(r.count);
+    std::size_t slot = 0;
+    {
+      const std::lock_guard lock(mutex);
+      slot = used++;
+    }
+    std::vector<Feature>& list = pass.owned[slot];
+    list.reserve(room);
+    list.resize(r.count);
     for (std::size_t i = 0; i < r.count; ++i) list[i] = {b.buffer.x[i], b.buffer.y[i], b.buffer.value[i]};
-    const std::lock_guard lock(mutex);
-    strips.push_back({begin, r, std::move(list)});
+    pass.begin_of[slot] = begin;
+    pass.result_of[slot] = r;
   });
-  std::sort(strips.begin(), strips.end(), [](const Strip& a, const Strip& b) { return a.begin < b.begin; });
+  pass.order.resize(used);
+  for (std::size_t k = 0; k < used; ++k) pass.order[k] = static_cast<int>(k);
+  std::sort(pass.order.begin(), pass.order.end(), [&](int a, int b) { return pass.begin_of[a] < pass.begin_of[b]; });
   float peak = 0;
-  for (Strip& strip : strips) {
-    pass.finite = pass.finite && strip.result.finite;
-    peak = std::max(peak, strip.result.peak);
-    pass.owned.push_back(std::move(strip.list));
+  for (const int k : pass.order) {
+    pass.finite = pass.finite && pass.result_of[k].finite;
+    peak = std::max(peak, pass.result_of[k].peak);
+    pass.spans.push_back(span_of(pass.owned[k]));
   }
   pass.peak = peak;
-  for (const std::vector<Feature>& list : pass.owned) pass.spans.push_back(span_of(list));
-  return pass;
 }
 
 // Strongest first, then row-major: the key of a candidate with float strength s >= 0 at list index i
@@ -185,8 +208,12 @@ std::uint64_t pick_key(float strength, std::size_t index) {
 // in the 3 x 3 cells around it. Cells hold linked lists of picks (head per cell, next per pick).
 class Suppression {
  public:
-  // candidates: how many will be offered at most (the picks cannot outnumber them).
-  Suppression(int cols, int rows, int min_distance, int max_features, std::size_t candidates) : distance_(min_distance) {
+  // Starts over, in the memory of earlier calls. candidates: how many will be offered at most (the
+  // picks cannot outnumber them).
+  void reset(int cols, int rows, int min_distance, int max_features, std::size_t candidates) {
+    distance_ = min_distance;
+    picked_.clear();
+    next_.clear();
     // Cells need be no smaller than min_distance, and no larger than the image (a spacing wider than
     // the image admits one pick whatever the cell); bigger cells keep the grid small
     // (min_distance 1). 64-bit sizes: min_distance may be up to INT_MAX.
@@ -199,6 +226,7 @@ class Suppression {
     grid_w_ = static_cast<int>((cols + cell - 1) / cell);
     grid_h_ = static_cast<int>((rows + cell - 1) / cell);
     head_.assign(static_cast<std::size_t>(grid_w_) * grid_h_, -1);
+    // candidates is the pass's bound, not its count: the memory does not grow with the frame's content.
     const std::size_t most = std::min(static_cast<std::size_t>(max_features), candidates);
     picked_.reserve(most);
     next_.reserve(most);
@@ -221,17 +249,17 @@ class Suppression {
   }
 
   std::size_t size() const { return picked_.size(); }
-  std::vector<Feature> take() { return std::move(picked_); }
+  const std::vector<Feature>& picked() const { return picked_; }
 
  private:
-  int distance_, cell_ = 1, grid_w_ = 0, grid_h_ = 0;
+  int distance_ = 1, cell_ = 1, grid_w_ = 0, grid_h_ = 0;
   std::vector<int> head_, next_;
   std::vector<Feature> picked_;
 };
 
 // The shared finish: relative threshold, epipole weighting, then the greedy picks in key order,
 // sorting only as far as the picks reach (partial selection of chunks that double in size).
-std::vector<Feature> finish(const Pass& pass, const FeatureOptions& o, int cols, int rows) {
+void finish(const Pass& pass, const FeatureOptions& o, int cols, int rows, std::vector<Feature>& out) {
   const double d_max = [&] {
     if (!o.epipole) return 1.0;
     double m = 0;
@@ -258,6 +286,11 @@ std::vector<Feature> finish(const Pass& pass, const FeatureOptions& o, int cols,
   for (const CandidateSpan& span : pass.spans) total += span.count;
   if (total > std::numeric_limits<std::uint32_t>::max()) {
     throw Error(kWho + "more than 2^32 candidates (" + std::to_string(total) + ")");
+  }
+  // Room for the most candidates the pass could find, once: a busier frame then needs no more.
+  if (kept.capacity() < pass.bound) {
+    kept.reserve(pass.bound);
+    keys.reserve(pass.bound);
   }
   kept.resize(total);
   keys.resize(total);
@@ -286,7 +319,9 @@ std::vector<Feature> finish(const Pass& pass, const FeatureOptions& o, int cols,
   kept.resize(n);
   keys.resize(n);
 
-  Suppression picks(cols, rows, o.min_distance, o.max_features, kept.size());
+  thread_local Suppression picks_storage;
+  Suppression& picks = picks_storage;
+  picks.reset(cols, rows, o.min_distance, o.max_features, std::max(pass.bound, kept.size()));
   const std::size_t wanted = static_cast<std::size_t>(o.max_features);
   // The suppression skips some candidates (a quarter or so of the strongest, on natural frames); more
   // chunks, each twice the last, follow when the picks are not complete.
@@ -308,29 +343,33 @@ std::vector<Feature> finish(const Pass& pass, const FeatureOptions& o, int cols,
     }
     picks.offer(kept[static_cast<std::size_t>(keys[i] & 0xffffffffu)]);
   }
-  return picks.take();
+  out.assign(picks.picked().begin(), picks.picked().end());
 }
 
-std::vector<Feature> select_cpu(Backend backend, const cv::Mat& response, const FeatureOptions& o) {
+void select_cpu(Backend backend, const cv::Mat& response, const FeatureOptions& o, std::vector<Feature>& out) {
   const Rect area = selection_area(o, response.cols, response.rows);
-  const Pass pass = cpu_pass(backend, response, area, {o.min_strength, o.min_relative_strength});
+  thread_local Pass pass_storage;
+  Pass& pass = pass_storage;
+  cpu_pass(backend, response, area, {o.min_strength, o.min_relative_strength}, pass);
   if (!pass.finite) throw_non_finite(response);
-  if (area.empty()) return {};
-  return finish(pass, o, response.cols, response.rows);
+  out.clear();
+  if (area.empty()) return;
+  finish(pass, o, response.cols, response.rows, out);
 }
 
 #ifdef SIGHTLINE_HAVE_OPENCL
-std::vector<Feature> select_opencl(const cv::UMat& response, const FeatureOptions& o) {
+void select_opencl(const cv::UMat& response, const FeatureOptions& o, std::vector<Feature>& out) {
   const Rect area = selection_area(o, response.cols, response.rows);
+  out.clear();
   Pass pass;
   pass.owned.emplace_back();
   const kernel::StripResult r =
       opencl::selection_candidates(response, area, kernel::candidate_floor(o.min_strength), pass.owned.back());
   pass.spans.push_back(span_of(pass.owned.back()));
   if (!r.finite) throw_non_finite(response.getMat(cv::ACCESS_READ));
-  if (area.empty()) return {};
+  if (area.empty()) return;
   pass.peak = r.peak;
-  return finish(pass, o, response.cols, response.rows);
+  finish(pass, o, response.cols, response.rows, out);
 }
 
 // A UMat on our device (uploading a Mat, or a UMat made before our context existed).
@@ -356,21 +395,23 @@ namespace {
 
 // Both overloads: the OpenCL backend takes the response to (or keeps it on) the device; a CPU
 // backend reads it as a Mat (a UMat is mapped to the host, a Mat is used as it is).
-std::vector<Feature> select_any(cv::InputArray response, const FeatureOptions& o) {
+void select_any(cv::InputArray response, const FeatureOptions& o, std::vector<Feature>& out) {
   check_options(o, response.type(), response.empty() ? 0 : response.cols(), response.rows());
   const Backend backend = resolve_backend(o.backend);
   try {
 #ifdef SIGHTLINE_HAVE_OPENCL
     if (backend == Backend::OpenCL) {
       const opencl::Activation active;
-      return select_opencl(on_device(response), o);
+      select_opencl(on_device(response), o, out);
+      return;
     }
 #endif
     if (response.isUMat()) {
       const cv::Mat host = response.getUMat().getMat(cv::ACCESS_READ);
-      return select_cpu(backend, host, o);
+      select_cpu(backend, host, o, out);
+      return;
     }
-    return select_cpu(backend, response.getMat(), o);
+    select_cpu(backend, response.getMat(), o, out);
   } catch (const cv::Exception& e) {
     throw Error(kWho + "OpenCV error: " + e.what());
   }
@@ -378,7 +419,18 @@ std::vector<Feature> select_any(cv::InputArray response, const FeatureOptions& o
 
 }  // namespace
 
-std::vector<Feature> select_features(const cv::Mat& response, const FeatureOptions& o) { return select_any(response, o); }
-std::vector<Feature> select_features(const cv::UMat& response, const FeatureOptions& o) { return select_any(response, o); }
+std::vector<Feature> select_features(const cv::Mat& response, const FeatureOptions& o) {
+  std::vector<Feature> picks;
+  select_any(response, o, picks);
+  return picks;
+}
+std::vector<Feature> select_features(const cv::UMat& response, const FeatureOptions& o) {
+  std::vector<Feature> picks;
+  select_any(response, o, picks);
+  return picks;
+}
+void detail::select_features_into(const cv::Mat& response, const FeatureOptions& o, std::vector<Feature>& picks) {
+  select_any(response, o, picks);
+}
 
 }  // namespace sightline

@@ -190,18 +190,17 @@ Refinement refine_lanes(const TemplatePatch& patch, const GrayView& frame, cv::P
 
 }  // namespace
 
-TemplatePatch template_patch(const GrayView& image, cv::Point centre, int w, cv::Mat& storage) {
+TemplatePatch template_patch(const GrayView& image, cv::Point centre, int w, PatchStorage& storage) {
   const int half = w / 2, side = w + 2;
   const int x0 = centre.x - half - 1, y0 = centre.y - half - 1;
   if (x0 >= 0 && y0 >= 0 && x0 + side <= image.width && y0 + side <= image.height)
     return {image.row(y0) + x0, image.stride, w};
-  storage.create(side, side, CV_8UC1);
   for (int r = 0; r < side; ++r) {
     const std::uint8_t* row = image.row(std::clamp(y0 + r, 0, image.height - 1));
-    std::uint8_t* out = storage.ptr<std::uint8_t>(r);
+    std::uint8_t* out = storage.data() + static_cast<std::ptrdiff_t>(r) * side;
     for (int c = 0; c < side; ++c) out[c] = row[std::clamp(x0 + c, 0, image.width - 1)];
   }
-  return {storage.ptr<std::uint8_t>(), static_cast<std::ptrdiff_t>(storage.step), w};
+  return {storage.data(), side, w};
 }
 
 Refinement refine_translation(const TemplatePatch& patch, const GrayView& frame, cv::Point centre,

@@ -12,10 +12,12 @@
 // every backend, SIMD target and thread count gives the same bits.
 #pragma once
 
+#include <array>
 #include <cstdint>
 
 #include <opencv2/core.hpp>
 
+#include "fallback/correlation.hpp"
 #include "sightline/types.hpp"
 
 namespace sightline::detail {
@@ -28,9 +30,12 @@ struct TemplatePatch {
   int size = 0;  // w (odd)
 };
 
+// Room for the largest patch, on the caller's stack: a patch never allocates.
+using PatchStorage = std::array<std::uint8_t, (correlation_kernel::kMaxTemplateSize + 2) * (correlation_kernel::kMaxTemplateSize + 2)>;
+
 // The (w + 2)^2 patch around `centre` of `image`, viewed in place when it fits, else copied into
 // `storage` with the image's edge pixels repeated (BORDER_REPLICATE).
-TemplatePatch template_patch(const GrayView& image, cv::Point centre, int w, cv::Mat& storage);
+TemplatePatch template_patch(const GrayView& image, cv::Point centre, int w, PatchStorage& storage);
 
 struct Refinement {
   bool ok = false;      // false: too little texture, or the window left the frame (displacement unchanged)

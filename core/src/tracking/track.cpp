@@ -57,7 +57,7 @@ void refine_match(Match& m, const correlation_kernel::Query& q, const cv::Mat& f
   if (paper != TrackStatus::Tracked && paper != TrackStatus::Ambiguous && !quadric_failed) return;
   const cv::Point2d integer(q.search_x - q.template_x + m.peak.peak.x, q.search_y - q.template_y + m.peak.peak.y);
   const cv::Point2d start = quadric_failed ? integer : m.displacement;
-  cv::Mat storage;
+  detail::PatchStorage storage;
   const cv::Point centre(q.template_x, q.template_y);
   const TemplatePatch patch = template_patch(gray_view(from), centre, 2 * half + 1, storage);
   cv::Point2d d = start;
@@ -120,10 +120,13 @@ bool fitting_search_centre(cv::Point& c, int half, int radius, cv::Size size) {
 // fails the paper's checks on the way back) is Inconsistent. One batched run_surfaces call.
 void check_forward_backward(Backend backend, const cv::Mat& prev, const cv::Mat& curr,
                             std::span<const cv::Point2d> points, const correlation_kernel::Params& params,
-                            const TrackOptions& o, std::vector<TrackResult>& results) {
+                            const TrackOptions& o, detail::TrackWorkspace& ws) {
   const int half = params.template_size / 2;
-  std::vector<correlation_kernel::Query> queries;
-  std::vector<std::size_t> owner;
+  std::vector<TrackResult>& results = ws.results;
+  std::vector<correlation_kernel::Query>& queries = ws.queries;
+  std::vector<std::size_t>& owner = ws.owner;
+  queries.clear();
+  owner.clear();
   for (std::size_t i = 0; i < results.size(); ++i) {
     TrackResult& r = results[i];
     if (!r.ok()) continue;
@@ -141,7 +144,8 @@ void check_forward_backward(Backend backend, const cv::Mat& prev, const cv::Mat&
     owner.push_back(i);
   }
   if (queries.empty()) return;
-  cv::Mat surfaces;
+  cv::Mat surfaces = detail::reusable_rows(ws.surfaces, static_cast<int>(queries.size()),
+                                           (2 * params.search_radius + 1) * (2 * params.search_radius + 1));
   detail::run_surfaces(backend, curr, prev, queries, params, surfaces);
   TrackOptions back = o;
   back.max_ambiguity = 0;  // the way back only has to return to the start; see tracking.hpp
@@ -180,8 +184,14 @@ void detail::check_track_options(const TrackOptions& o, const char* who) {
                 std::to_string(o.max_forward_backward));
 }
 
-std::vector<TrackResult> track(const cv::Mat& prev, const cv::Mat& curr, std::span<const cv::Point2d> points,
-                               std::span<const cv::Point2d> predicted, const TrackOptions& o) {
+cv::Mat detail::reusable_rows(cv::Mat& storage, int rows, int cols) {
+  if (storage.rows < rows || storage.cols != cols || storage.type() != CV_32FC1)
+    storage.create(std::max(rows, 2 * (storage.cols == cols ? storage.rows : 0)), cols, CV_32FC1);
+  return storage.rowRange(0, rows);
+}
+
+void detail::track_into(const cv::Mat& prev, const cv::Mat& curr, std::span<const cv::Point2d> points,
+                        std::span<const cv::Point2d> predicted, const TrackOptions& o, TrackWorkspace& ws) {
   const char* who = "track";
   detail::check_track_options(o, who);
   const correlation_kernel::Params params = detail::checked_correlation_params(o.template_size, o.search_radius, who);
@@ -193,9 +203,12 @@ std::vector<TrackResult> track(const cv::Mat& prev, const cv::Mat& curr, std::sp
   const Backend backend = resolve_backend(o.backend);
 
   const int half = params.template_size / 2;
-  std::vector<TrackResult> results(points.size());
-  std::vector<correlation_kernel::Query> queries;
-  std::vector<std::size_t> owner;
+  std::vector<TrackResult>& results = ws.results;
+  std::vector<correlation_kernel::Query>& queries = ws.queries;
+  std::vector<std::size_t>& owner = ws.owner;
+  results.assign(points.size(), TrackResult{});
+  queries.clear();
+  owner.clear();
   for (std::size_t i = 0; i < points.size(); ++i) {
     const cv::Point2d p = points[i], q = predicted.empty() ? p : predicted[i];
     results[i].point = p;
@@ -212,10 +225,11 @@ std::vector<TrackResult> track(const cv::Mat& prev, const cv::Mat& curr, std::sp
     queries.push_back({t.x, t.y, s.x, s.y});
     owner.push_back(i);
   }
-  if (queries.empty()) return results;
+  if (queries.empty()) return;
 
   try {
-    cv::Mat surfaces;
+    cv::Mat surfaces = reusable_rows(ws.surfaces, static_cast<int>(queries.size()),
+                                     (2 * params.search_radius + 1) * (2 * params.search_radius + 1));
     detail::run_surfaces(backend, prev, curr, queries, params, surfaces);
     // Features are independent: spread over the library's threads (the same bits at any count).
     detail::parallel_strips(static_cast<int>(queries.size()), kFeaturesPerStrip, [&](int begin, int end) {
@@ -228,11 +242,18 @@ std::vector<TrackResult> track(const cv::Mat& prev, const cv::Mat& curr, std::sp
         if (m.status == TrackStatus::Tracked) r.point = points[owner[k]] + m.displacement;
       }
     });
-    if (o.max_forward_backward > 0) check_forward_backward(backend, prev, curr, points, params, o, results);
+    // The way back reuses the queries and surfaces: the forward ones are done with.
+    if (o.max_forward_backward > 0) check_forward_backward(backend, prev, curr, points, params, o, ws);
   } catch (const cv::Exception& e) {
     throw Error(std::string(who) + ": OpenCV error: " + e.what());
   }
-  return results;
+}
+
+std::vector<TrackResult> track(const cv::Mat& prev, const cv::Mat& curr, std::span<const cv::Point2d> points,
+                               std::span<const cv::Point2d> predicted, const TrackOptions& o) {
+  detail::TrackWorkspace ws;
+  detail::track_into(prev, curr, points, predicted, o, ws);
+  return std::move(ws.results);
 }
 
 }  // namespace sightline

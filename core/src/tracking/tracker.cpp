@@ -2,6 +2,8 @@
 #include <chrono>
 #include <cmath>
 #include <string>
+#include <utility>
+#include <vector>
 
 #include "fallback/correlation.hpp"
 #include "fallback/harris.hpp"
@@ -13,7 +15,66 @@
 #include "tracking/subpixel.hpp"
 
 namespace sightline {
+
+namespace detail {
+
+struct TrackerWorkspace {
+  TrackWorkspace track;
+  std::vector<cv::Point2d> points, predicted;
+  cv::Mat response;  // the top-up's Harris response
+  std::vector<Feature> candidates;
+  // The top-up's grid of track positions: a linked list per cell (head per cell, next per point).
+  std::vector<int> cell_head, cell_next;
+  std::vector<cv::Point2d> cell_points;
+  std::vector<char> rekey;  // per track, from correct_drift: its key template failed
+  std::vector<Track> spare;  // ended tracks, whose memory new tracks take over
+  std::vector<cv::Mat> spare_windows, spare_keys;  // pixel buffers nobody else holds
+};
+
+TrackerScratch::TrackerScratch() = default;
+TrackerScratch::TrackerScratch(const TrackerScratch&) {}
+TrackerScratch::TrackerScratch(TrackerScratch&& other) noexcept : workspace_(std::move(other.workspace_)) {}
+TrackerScratch& TrackerScratch::operator=(const TrackerScratch&) noexcept { return *this; }
+TrackerScratch& TrackerScratch::operator=(TrackerScratch&& other) noexcept {
+  workspace_ = std::move(other.workspace_);
+  return *this;
+}
+TrackerScratch::~TrackerScratch() = default;
+TrackerWorkspace& TrackerScratch::get() {
+  if (!workspace_) workspace_ = std::make_unique<TrackerWorkspace>();
+  return *workspace_;
+}
+
+}  // namespace detail
+
 namespace {
+
+// Whether m's pixels are its own and held by nothing else (a copy of a Track, a NumPy view), so
+// that they may be overwritten in place.
+bool sole_owner(const cv::Mat& m) noexcept { return m.u != nullptr && m.u->refcount == 1 && m.data == m.datastart; }
+
+// Makes m a side x side CV_8UC1 buffer that nothing else holds, to be overwritten: its own pixels
+// when so, else a spare buffer, else new memory (old pixels stay with whoever else holds them).
+void own_buffer(cv::Mat& m, int side, std::vector<cv::Mat>& spares) {
+  const auto fits = [side](const cv::Mat& b) {
+    return b.rows == side && b.cols == side && b.type() == CV_8UC1 && sole_owner(b);
+  };
+  if (fits(m)) return;
+  m.release();
+  while (!spares.empty()) {
+    m = std::move(spares.back());
+    spares.pop_back();
+    if (fits(m)) return;
+    m.release();
+  }
+  m.create(side, side, CV_8UC1);
+}
+
+// Empties m, keeping its buffer among the (at most `limit`) spares when nothing else holds it.
+void spare_buffer(cv::Mat& m, std::vector<cv::Mat>& spares, std::size_t limit) {
+  if (sole_owner(m) && spares.size() < limit) spares.push_back(std::move(m));
+  m.release();
+}
 
 using Clock = std::chrono::steady_clock;
 double ms_since(Clock::time_point start) {
@@ -76,22 +137,83 @@ Tracker::Tracker(TrackerOptions options) : options_(std::move(options)) {
     throw Error("Tracker: k must be finite, got " + std::to_string(options_.harris.k));
   if (!(std::abs(options_.harris.k) <= 1e30))
     throw Error("Tracker: k (the Harris constant) must be within +-1e30, got " + std::to_string(options_.harris.k));
+  // Room for the whole track set (up to a bound): cv::Mat's move may throw, so a vector of Tracks
+  // that grows copies them, and every history copied that way (capacity = size) would allocate again
+  // as it grows back.
+  const std::size_t room = static_cast<std::size_t>(std::min(options_.target_count, 4096));
+  tracks_.reserve(room);
+  lost_.reserve(room);
+  // Memory for as many ended tracks as live ones: tracks that end stay readable in lost() until the
+  // next update, so however many end in one update, new tracks have memory to take over.
+  detail::TrackerWorkspace& ws = scratch_.get();
+  const int w = options_.tracking.template_size;
+  ws.spare.reserve(spare_limit());
+  ws.spare_windows.reserve(spare_limit());
+  ws.spare_keys.reserve(spare_limit());
+  for (std::size_t i = 0; i < 2 * room; ++i) {
+    Track t;
+    t.history.reserve(history_room());
+    ws.spare.push_back(std::move(t));
+    ws.spare_windows.emplace_back(w, w, CV_8UC1);
+    ws.spare_keys.emplace_back(w + 2, w + 2, CV_8UC1);
+  }
+}
+
+std::size_t Tracker::spare_limit() const noexcept {
+  return 2 * static_cast<std::size_t>(std::min(options_.target_count, 4096)) + 16;
+}
+
+std::size_t Tracker::history_room() const noexcept {
+  // The whole history (beyond 1024 positions it grows as it goes).
+  return static_cast<std::size_t>(std::min(options_.max_history, 1023)) + 1;
 }
 
 void Tracker::reset() {
   previous_.release();
+  next_.release();
   tracks_.clear();
   lost_.clear();
   frame_index_ = -1;
 }
 
+cv::Mat& Tracker::next_frame() {
+  if (!previous_.empty()) next_.create(previous_.size(), CV_8UC1);
+  return next_;
+}
+
+// A track to fill in: an ended one's memory (history, window buffer) when there is one.
+Track Tracker::new_track() {
+  detail::TrackerWorkspace& ws = scratch_.get();
+  Track t;
+  if (!ws.spare.empty()) {
+    t = std::move(ws.spare.back());
+    ws.spare.pop_back();
+  }
+  t.history.clear();
+  t.history.reserve(history_room());  // a recycled track has it already
+  spare_buffer(t.key_window, ws.spare_keys, spare_limit());
+  t.key_point = {};
+  t.key_frame = 0;
+  t.age = 0;
+  t.score = 0;
+  t.id = next_id_++;
+  t.first_frame = frame_index_;
+  return t;
+}
+
+// Keeps an ended track's memory for new_track (a bounded number of them).
+void Tracker::retire(Track&& track) {
+  detail::TrackerWorkspace& ws = scratch_.get();
+  if (ws.spare.size() < spare_limit()) ws.spare.push_back(std::move(track));
+}
+
 const std::vector<Track>& Tracker::update(const cv::Mat& frame, const std::optional<cv::Matx33d>& homography) {
-  std::vector<cv::Point2d> predicted;
+  std::vector<cv::Point2d>& predicted = scratch_.get().predicted;
+  predicted.clear();
   if (homography) {
     const cv::Matx33d& h = *homography;
     for (int i = 0; i < 9; ++i)
       if (!std::isfinite(h.val[i])) throw Error("Tracker.update: homography has a non-finite element");
-    predicted.reserve(tracks_.size());
     for (const Track& t : tracks_) {
       const cv::Vec3d p = h * cv::Vec3d(t.position().x, t.position().y, 1.0);
       // A point mapped to or behind infinity cannot be predicted: keep it where it was (the
@@ -118,17 +240,19 @@ const std::vector<Track>& Tracker::advance(const cv::Mat& frame, std::span<const
     throw Error("Tracker.update: frame is " + std::to_string(frame.cols) + "x" + std::to_string(frame.rows) +
                 ", the earlier frames " + std::to_string(previous_.cols) + "x" + std::to_string(previous_.rows));
   }
+  detail::TrackerWorkspace& ws = scratch_.get();
+  // The tracks that ended in the last update are no longer reported: new tracks take their memory.
+  for (LostTrack& l : lost_) retire(std::move(l.track));
   lost_.clear();
   ++frame_index_;
   timings_ = {};
   const Clock::time_point start = Clock::now();
   if (!previous_.empty() && !tracks_.empty()) {
-    std::vector<cv::Point2d> points;
-    points.reserve(tracks_.size());
-    for (const Track& t : tracks_) points.push_back(t.position());
-    const std::vector<TrackResult> results = track(previous_, frame, points, predicted, options_.tracking);
-    std::vector<Track> alive;
-    alive.reserve(tracks_.size());
+    ws.points.clear();
+    for (const Track& t : tracks_) ws.points.push_back(t.position());
+    detail::track_into(previous_, frame, ws.points, predicted, options_.tracking, ws.track);
+    const std::vector<TrackResult>& results = ws.track.results;
+    std::size_t kept = 0;
     for (std::size_t i = 0; i < tracks_.size(); ++i) {
       Track& t = tracks_[i];
       if (!results[i].ok()) {
@@ -142,21 +266,35 @@ const std::vector<Track>& Tracker::advance(const cv::Mat& frame, std::span<const
       }
       ++t.age;
       t.score = results[i].score;
-      alive.push_back(std::move(t));
+      if (kept != i) tracks_[kept] = std::move(t);
+      ++kept;
     }
-    tracks_ = std::move(alive);
+    tracks_.resize(kept);
   }
   correct_drift(frame);
   timings_.track_ms = ms_since(start);
   if (static_cast<int>(tracks_.size()) < options_.target_count) top_up(frame);
-  previous_ = frame.clone();
+  if (!next_.empty() && frame.data == next_.data && frame.size() == next_.size() && frame.step == next_.step) {
+    std::swap(previous_, next_);  // written into next_frame(): kept without a copy (`frame` is next_ now)
+  } else {
+    frame.copyTo(previous_);  // into the same memory every frame (previous_ is never shared)
+  }
   refresh_windows(previous_);
   return tracks_;
 }
 
 void Tracker::drop(std::span<const int> ids) {
   if (ids.empty()) return;
-  std::erase_if(tracks_, [&](const Track& t) { return std::find(ids.begin(), ids.end(), t.id) != ids.end(); });
+  std::size_t kept = 0;
+  for (std::size_t i = 0; i < tracks_.size(); ++i) {
+    if (std::find(ids.begin(), ids.end(), tracks_[i].id) != ids.end()) {
+      retire(std::move(tracks_[i]));
+    } else {
+      if (kept != i) tracks_[kept] = std::move(tracks_[i]);
+      ++kept;
+    }
+  }
+  tracks_.resize(kept);
 }
 
 void Tracker::top_up(const cv::Mat& frame) {
@@ -166,12 +304,14 @@ void Tracker::top_up(const cv::Mat& frame) {
   const int wanted = options_.target_count - static_cast<int>(tracks_.size());
   // Ask for more than needed: some candidates fall beside existing tracks and are skipped.
   f.max_features = wanted + static_cast<int>(tracks_.size());
+  detail::TrackerWorkspace& ws = scratch_.get();
   Clock::time_point start = Clock::now();
-  const cv::Mat response = harris(frame, h);
+  harris(frame, ws.response, h);
   timings_.harris_ms = ms_since(start);
   start = Clock::now();
   f.backend = options_.tracking.backend;  // the candidate pass runs where tracking does, like harris
-  const std::vector<Feature> candidates = select_features(response, f);
+  detail::select_features_into(ws.response, f, ws.candidates);
+  const std::vector<Feature>& candidates = ws.candidates;
   // The tracks' positions in cells at least min_distance wide (and at most the frame's side): a
   // candidate can only be beside tracks in the 3 x 3 cells around its own, so the top-up is linear in
   // candidates plus tracks (a scan of every track per candidate was quadratic).
@@ -181,26 +321,31 @@ void Tracker::top_up(const cv::Mat& frame) {
   const auto cell_of = [&](double v, int n) {
     return static_cast<int>(std::clamp(std::floor(v / cell), 0.0, static_cast<double>(n - 1)));
   };
-  std::vector<std::vector<cv::Point2d>> grid(static_cast<std::size_t>(grid_w) * grid_h);
+  ws.cell_head.assign(static_cast<std::size_t>(grid_w) * grid_h, -1);
+  ws.cell_next.clear();
+  ws.cell_points.clear();
   const auto insert = [&](cv::Point2d p) {
-    grid[static_cast<std::size_t>(cell_of(p.y, grid_h)) * grid_w + cell_of(p.x, grid_w)].push_back(p);
+    int& head = ws.cell_head[static_cast<std::size_t>(cell_of(p.y, grid_h)) * grid_w + cell_of(p.x, grid_w)];
+    ws.cell_next.push_back(head);
+    head = static_cast<int>(ws.cell_points.size());
+    ws.cell_points.push_back(p);
   };
   for (const Track& t : tracks_) insert(t.position());
   const auto beside = [&](const Feature& c) {
     const int gx = cell_of(c.x, grid_w), gy = cell_of(c.y, grid_h);
     for (int y = std::max(0, gy - 1); y <= std::min(grid_h - 1, gy + 1); ++y)
       for (int x = std::max(0, gx - 1); x <= std::min(grid_w - 1, gx + 1); ++x)
-        for (const cv::Point2d& p : grid[static_cast<std::size_t>(y) * grid_w + x])
+        for (int i = ws.cell_head[static_cast<std::size_t>(y) * grid_w + x]; i >= 0; i = ws.cell_next[static_cast<std::size_t>(i)]) {
+          const cv::Point2d& p = ws.cell_points[static_cast<std::size_t>(i)];
           if (std::max(std::abs(p.x - c.x), std::abs(p.y - c.y)) <= f.min_distance) return true;
+        }
     return false;
   };
   int added = 0;
   for (const Feature& c : candidates) {
     if (added == wanted) break;
     if (beside(c)) continue;
-    Track t;
-    t.id = next_id_++;
-    t.first_frame = frame_index_;
+    Track t = new_track();
     t.history.emplace_back(c.x, c.y);
     insert(t.position());
     tracks_.push_back(std::move(t));
@@ -213,6 +358,8 @@ void Tracker::top_up(const cv::Mat& frame) {
 // disagrees with the frame-to-frame one drops the key (refresh_windows re-keys the track here).
 void Tracker::correct_drift(const cv::Mat& frame) {
   const TrackOptions& o = options_.tracking;
+  detail::TrackerWorkspace& ws = scratch_.get();
+  ws.rekey.assign(tracks_.size(), 0);
   detail::parallel_strips(static_cast<int>(tracks_.size()), 8, [&](int begin, int end) {
     for (int i = begin; i < end; ++i) {
       Track& t = tracks_[i];
@@ -222,21 +369,26 @@ void Tracker::correct_drift(const cv::Mat& frame) {
           std::abs(p.y - t.position().y) <= kMaxKeyCorrection) {
         t.history.back() = p;
       } else {
-        t.key_window = cv::Mat();  // a new Mat: copies of the track keep the old pixels
+        ws.rekey[static_cast<std::size_t>(i)] = 1;
       }
     }
   });
+  // Dropped keys (refresh_windows re-keys those tracks): copies of a track keep the old pixels.
+  for (std::size_t i = 0; i < tracks_.size(); ++i)
+    if (ws.rekey[i]) spare_buffer(tracks_[i].key_window, ws.spare_keys, spare_limit());
 }
 
 void Tracker::refresh_windows(const cv::Mat& frame) {
   const int w = options_.tracking.template_size, half = w / 2;
+  detail::TrackerWorkspace& ws = scratch_.get();
   for (Track& t : tracks_) {
     if (t.key_window.empty()) {
-      cv::Mat storage;
+      detail::PatchStorage storage;
       const cv::Point c(cvRound(t.position().x), cvRound(t.position().y));
       if (detail::template_fits(c, half, frame.size())) {
         const detail::TemplatePatch patch = detail::template_patch(detail::gray_view(frame), c, w, storage);
-        t.key_window = cv::Mat(w + 2, w + 2, CV_8UC1, const_cast<std::uint8_t*>(patch.data), patch.stride).clone();
+        own_buffer(t.key_window, w + 2, ws.spare_keys);
+        cv::Mat(w + 2, w + 2, CV_8UC1, const_cast<std::uint8_t*>(patch.data), patch.stride).copyTo(t.key_window);
         t.key_point = t.position();
         t.key_frame = frame_index_;
       }
@@ -244,9 +396,10 @@ void Tracker::refresh_windows(const cv::Mat& frame) {
     const cv::Point c(cvRound(t.position().x), cvRound(t.position().y));
     const cv::Rect r(c.x - half, c.y - half, w, w);
     if ((r & cv::Rect(0, 0, frame.cols, frame.rows)) == r) {
-      t.window = frame(r).clone();
+      own_buffer(t.window, w, ws.spare_windows);
+      frame(r).copyTo(t.window);
     } else {
-      t.window.release();  // the next update reports it out of the image
+      spare_buffer(t.window, ws.spare_windows, spare_limit());  // the next update reports it out of the image
     }
   }
 }
