@@ -213,8 +213,9 @@ class Tracker {
   void reset();
 
   // A buffer the size and type of the frames so far (empty before the first), which the Tracker
-  // does not read: fill it with the next frame (a renderer's or decoder's output) and pass it to
-  // update(), which then keeps it as the previous frame without copying it. Valid until that update.
+  // does not read: write the next frame into it (cv::cvtColor(bgr, tracker.next_frame(),
+  // cv::COLOR_BGR2GRAY)) and pass it to update(), which then keeps it as the previous frame without
+  // copying it. Valid until that update; a frame passed in any other way is copied.
   cv::Mat& next_frame();
 
  private:

@@ -97,19 +97,20 @@ void run_surfaces(Backend backend, cv::InputArray prev, cv::InputArray curr,
   if (rows == 0) return;
   float* data = out.ptr<float>();
   const GrayView v1 = gray_view(f1), v2 = gray_view(f2);
-  if (backend == Backend::Scalar) {
-    parallel_strips(rows, 4, [&](int begin, int end) {
-      correlation_kernel::surfaces_reference(v1, v2, queries.subspan(begin, end - begin), params,
-                                             data + static_cast<std::size_t>(begin) * cols);
-    });
-    return;
-  }
-  const std::size_t scratch = correlation_kernel::simd::workspace_bytes(params);
   parallel_strips(rows, 4, [&](int begin, int end) {
-    correlation_kernel::simd::surfaces(v1, v2, queries.subspan(begin, end - begin), params,
-                                       data + static_cast<std::size_t>(begin) * cols,
-                                       thread_scratch(scratch));
+    cpu_surfaces(backend, v1, v2, queries.subspan(begin, end - begin), params, data + static_cast<std::size_t>(begin) * cols);
   });
+}
+
+void cpu_surfaces(Backend backend, const GrayView& prev, const GrayView& curr,
+                  std::span<const correlation_kernel::Query> queries, const correlation_kernel::Params& params,
+                  float* surfaces) {
+  if (backend == Backend::Scalar) {
+    correlation_kernel::surfaces_reference(prev, curr, queries, params, surfaces);
+  } else {
+    correlation_kernel::simd::surfaces(prev, curr, queries, params, surfaces,
+                                       thread_scratch(correlation_kernel::simd::workspace_bytes(params)));
+  }
 }
 
 }  // namespace detail

@@ -28,6 +28,12 @@ void run_surfaces(Backend backend, cv::InputArray prev, cv::InputArray curr,
                   std::span<const correlation_kernel::Query> queries,
                   const correlation_kernel::Params& params, cv::OutputArray surfaces);
 
+// The surfaces of queries on a CPU backend (Scalar or Simd), on the calling thread: each query's row
+// is a function of that query alone, whatever the batch (the bits of any split are the same).
+void cpu_surfaces(Backend backend, const GrayView& prev, const GrayView& curr,
+                  std::span<const correlation_kernel::Query> queries, const correlation_kernel::Params& params,
+                  float* surfaces);
+
 // The first `rows` rows of `storage` (cols CV_32FC1 each), which grows (to at least twice what it
 // held) only when too small: a surfaces buffer reused from frame to frame without allocating.
 cv::Mat reusable_rows(cv::Mat& storage, int rows, int cols);
@@ -39,9 +45,9 @@ void select_features_into(const cv::Mat& response, const FeatureOptions& options
 // steady state allocates nothing: every buffer only grows.
 struct TrackWorkspace {
   std::vector<TrackResult> results;
-  std::vector<correlation_kernel::Query> queries;
-  std::vector<std::size_t> owner;
-  cv::Mat surfaces;
+  std::vector<correlation_kernel::Query> queries, back_queries;
+  std::vector<std::size_t> owner, back_owner;
+  cv::Mat surfaces, back_surfaces;
 };
 
 // track() into ws.results (same arguments, checks and bits).

@@ -117,51 +117,72 @@ bool fitting_search_centre(cv::Point& c, int half, int radius, cv::Size size) {
 // Forward-backward check (beyond the paper): each tracked feature's window at its new position in
 // curr is searched for again in prev, around where the feature started, with the same peak search
 // and sub-pixel method; a match that does not come back within max_forward_backward pixels (or
-// fails the paper's checks on the way back) is Inconsistent. One batched run_surfaces call.
+// fails the paper's checks on the way back) is Inconsistent. Each feature's way back depends on its
+// own forward match alone, in two steps:
+//
+// The search back of a tracked feature (its result r, its start), or false when none can be made
+// (r is then Inconsistent).
+bool back_query(TrackResult& r, cv::Point2d start, const correlation_kernel::Params& params, cv::Size size,
+                correlation_kernel::Query& q) {
+  const int half = params.template_size / 2;
+  const cv::Point t(cvRound(r.point.x), cvRound(r.point.y));
+  // Near the border the search is moved inwards: it still holds the start when the feature is at
+  // least one pixel plus the template's half inside the search's reach.
+  cv::Point c(cvRound(start.x), cvRound(start.y));
+  if (!detail::template_fits(t, half, size) || !fitting_search_centre(c, half, params.search_radius, size)) {
+    r.status = TrackStatus::Inconsistent;
+    r.point = start;
+    return false;
+  }
+  q = {t.x, t.y, c.x, c.y};
+  return true;
+}
+
+// The verdict from the way back's surface.
+void judge_back(TrackResult& r, cv::Point2d start, const float* surface, const correlation_kernel::Query& q,
+                const cv::Mat& prev, const cv::Mat& curr, const correlation_kernel::Params& params,
+                const TrackOptions& back, double max_forward_backward) {
+  const Match m = match_from_surface(surface, q, curr, prev, params.template_size / 2, params.search_radius, back,
+                                     /*backward=*/true);
+  const cv::Point2d returned = r.point + m.displacement;
+  if (m.status != TrackStatus::Tracked || std::hypot(returned.x - start.x, returned.y - start.y) > max_forward_backward) {
+    r.status = TrackStatus::Inconsistent;
+    r.point = start;
+  }
+}
+
+// The way back only has to return to the start (see tracking.hpp): no ambiguity test.
+TrackOptions back_options(const TrackOptions& o) {
+  TrackOptions back = o;
+  back.max_ambiguity = 0;
+  return back;
+}
+
+// The check of every tracked feature at once, in one batched run_surfaces call (the OpenCL path).
 void check_forward_backward(Backend backend, const cv::Mat& prev, const cv::Mat& curr,
                             std::span<const cv::Point2d> points, const correlation_kernel::Params& params,
                             const TrackOptions& o, detail::TrackWorkspace& ws) {
-  const int half = params.template_size / 2;
   std::vector<TrackResult>& results = ws.results;
-  std::vector<correlation_kernel::Query>& queries = ws.queries;
-  std::vector<std::size_t>& owner = ws.owner;
+  std::vector<correlation_kernel::Query>& queries = ws.back_queries;
+  std::vector<std::size_t>& owner = ws.back_owner;
   queries.clear();
   owner.clear();
   for (std::size_t i = 0; i < results.size(); ++i) {
-    TrackResult& r = results[i];
-    if (!r.ok()) continue;
-    const cv::Point t(cvRound(r.point.x), cvRound(r.point.y));
-    // Near the border the search is moved inwards: it still holds the start when the feature is at
-    // least one pixel plus the template's half inside the search's reach.
-    cv::Point c(cvRound(points[i].x), cvRound(points[i].y));
-    if (!detail::template_fits(t, half, curr.size()) ||
-        !fitting_search_centre(c, half, params.search_radius, prev.size())) {
-      r.status = TrackStatus::Inconsistent;
-      r.point = points[i];
-      continue;
+    correlation_kernel::Query q;
+    if (results[i].ok() && back_query(results[i], points[i], params, prev.size(), q)) {
+      queries.push_back(q);
+      owner.push_back(i);
     }
-    queries.push_back({t.x, t.y, c.x, c.y});
-    owner.push_back(i);
   }
   if (queries.empty()) return;
-  cv::Mat surfaces = detail::reusable_rows(ws.surfaces, static_cast<int>(queries.size()),
-                                           (2 * params.search_radius + 1) * (2 * params.search_radius + 1));
+  cv::Mat surfaces = detail::reusable_rows(ws.back_surfaces, static_cast<int>(queries.size()),
+                                           static_cast<int>(params.surface_size()));
   detail::run_surfaces(backend, curr, prev, queries, params, surfaces);
-  TrackOptions back = o;
-  back.max_ambiguity = 0;  // the way back only has to return to the start; see tracking.hpp
+  const TrackOptions back = back_options(o);
   detail::parallel_strips(static_cast<int>(queries.size()), kFeaturesPerStrip, [&](int begin, int end) {
-    for (int k = begin; k < end; ++k) {
-      TrackResult& r = results[owner[k]];
-      const cv::Point2d start = points[owner[k]];
-      const Match m = match_from_surface(surfaces.ptr<float>(k), queries[k], curr, prev, half, params.search_radius, back,
-                                         /*backward=*/true);
-      const cv::Point2d returned = r.point + m.displacement;
-      if (m.status != TrackStatus::Tracked ||
-          std::hypot(returned.x - start.x, returned.y - start.y) > o.max_forward_backward) {
-        r.status = TrackStatus::Inconsistent;
-        r.point = start;
-      }
-    }
+    for (int k = begin; k < end; ++k)
+      judge_back(results[owner[k]], points[owner[k]], surfaces.ptr<float>(k), queries[k], prev, curr, params, back,
+                 o.max_forward_backward);
   });
 }
 
@@ -227,23 +248,53 @@ void detail::track_into(const cv::Mat& prev, const cv::Mat& curr, std::span<cons
   }
   if (queries.empty()) return;
 
+  const auto take_match = [&](int k, const float* surface) {
+    const Match m = match_from_surface(surface, queries[k], prev, curr, half, params.search_radius, o);
+    TrackResult& r = results[owner[k]];
+    r.status = m.status;
+    r.score = m.peak.score;
+    r.residual = m.peak.residual;
+    if (m.status == TrackStatus::Tracked) r.point = points[owner[k]] + m.displacement;
+  };
+  const bool forward_backward = o.max_forward_backward > 0;
   try {
-    cv::Mat surfaces = reusable_rows(ws.surfaces, static_cast<int>(queries.size()),
-                                     (2 * params.search_radius + 1) * (2 * params.search_radius + 1));
-    detail::run_surfaces(backend, prev, curr, queries, params, surfaces);
-    // Features are independent: spread over the library's threads (the same bits at any count).
-    detail::parallel_strips(static_cast<int>(queries.size()), kFeaturesPerStrip, [&](int begin, int end) {
+    const int count = static_cast<int>(queries.size());
+    const int cols = static_cast<int>(params.surface_size());
+    cv::Mat surfaces = reusable_rows(ws.surfaces, count, cols);
+    if (backend == Backend::OpenCL) {
+      // One launch for every surface, then one for every way back.
+      detail::run_surfaces(backend, prev, curr, queries, params, surfaces);
+      detail::parallel_strips(count, kFeaturesPerStrip, [&](int begin, int end) {
+        for (int k = begin; k < end; ++k) take_match(k, surfaces.ptr<float>(k));
+      });
+      if (forward_backward) check_forward_backward(backend, prev, curr, points, params, o, ws);
+      return;
+    }
+    // On the CPU each strip of features goes the whole way at once (surfaces, matches, the way back
+    // and its verdicts) while its windows are in cache, in one parallel pass: features are
+    // independent, so the bits are those of any other split.
+    cv::Mat back_surfaces = reusable_rows(ws.back_surfaces, count, cols);
+    ws.back_queries.resize(queries.size());
+    ws.back_owner.resize(queries.size());
+    const TrackOptions back = back_options(o);
+    const GrayView v1 = gray_view(prev), v2 = gray_view(curr);
+    detail::parallel_strips(count, kFeaturesPerStrip, [&](int begin, int end) {
+      const std::span<const correlation_kernel::Query> strip(queries.data() + begin, static_cast<std::size_t>(end - begin));
+      cpu_surfaces(backend, v1, v2, strip, params, surfaces.ptr<float>(begin));
+      for (int k = begin; k < end; ++k) take_match(k, surfaces.ptr<float>(k));
+      if (!forward_backward) return;
+      int n = begin;  // the strip's ways back, compacted into its own rows
       for (int k = begin; k < end; ++k) {
-        const Match m = match_from_surface(surfaces.ptr<float>(k), queries[k], prev, curr, half, params.search_radius, o);
         TrackResult& r = results[owner[k]];
-        r.status = m.status;
-        r.score = m.peak.score;
-        r.residual = m.peak.residual;
-        if (m.status == TrackStatus::Tracked) r.point = points[owner[k]] + m.displacement;
+        if (r.ok() && back_query(r, points[owner[k]], params, prev.size(), ws.back_queries[n])) ws.back_owner[n++] = owner[k];
       }
+      if (n == begin) return;
+      cpu_surfaces(backend, v2, v1, {ws.back_queries.data() + begin, static_cast<std::size_t>(n - begin)}, params,
+                   back_surfaces.ptr<float>(begin));
+      for (int k = begin; k < n; ++k)
+        judge_back(results[ws.back_owner[k]], points[ws.back_owner[k]], back_surfaces.ptr<float>(k), ws.back_queries[k],
+                   prev, curr, params, back, o.max_forward_backward);
     });
-    // The way back reuses the queries and surfaces: the forward ones are done with.
-    if (o.max_forward_backward > 0) check_forward_backward(backend, prev, curr, points, params, o, ws);
   } catch (const cv::Exception& e) {
     throw Error(std::string(who) + ": OpenCV error: " + e.what());
   }
