@@ -305,6 +305,10 @@ def test_parallel_and_bad_rays_are_value_errors():
         sightline.intersect_rays((0, 0, 0), (1, 0, 0), (5, -5, 0), (0, 1))
     with pytest.raises(ValueError, match="min_angle"):
         sightline.intersect_rays((0, 0, 0), (1, 0, 0), (5, -5, 0), (0, 1, 0), min_angle=-1)
+    # The core's domain, [0, pi/2], one check for both languages.
+    for bad in (-1e-9, 1.6, math.nan, math.inf):
+        with pytest.raises(ValueError, match=r"closest_points: min_angle must be in \[0, pi/2\]"):
+            sightline.closest_points((0, 0, 0), (1, 0, 0), (5, -5, 0), (0, 1, 0), min_angle=bad)
     assert sightline.closest_points((0, 0, 0), (1, 0, 0), (0, 1, 0), (1, 0, 0)).status == sightline.RayStatus.parallel
     assert sightline.closest_points((0, 0, 0), (0, 0, 0), (0, 1, 0), (1, 0, 0)).status == sightline.RayStatus.non_finite
 
@@ -363,6 +367,11 @@ def test_triangulate_failures_name_the_status():
         sightline.triangulate([[math.nan, 0, 0], [0, 10, 0]], [[1, 1, 0], [1, -1, 0]])
     with pytest.raises(ValueError, match="sigma_angle"):
         sightline.triangulate([[0, 0, 0], [0, 10, 0]], [[1, 1, 0], [1, -1, 0]], sigma_angle=0)
+    for bad in (1e-13, 2.0, math.nan):
+        with pytest.raises(ValueError, match=r"triangulate: sigma_angle must be in \[1e-12, 1\]"):
+            sightline.triangulate([[0, 0, 0], [0, 10, 0]], [[1, 1, 0], [1, -1, 0]], sigma_angle=bad)
+    with pytest.raises(ValueError, match=r"triangulate: min_angle must be in \[0, pi/2\]"):
+        sightline.triangulate([[0, 0, 0], [0, 10, 0]], [[1, 1, 0], [1, -1, 0]], min_angle=2.0)
     with pytest.raises(TypeError, match="directions"):
         sightline.triangulate([[0, 0, 0], [0, 10, 0]], "up")
 

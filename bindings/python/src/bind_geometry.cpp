@@ -141,16 +141,9 @@ py::array_t<double> project_py(const Camera& camera, const Pose& pose, const py:
   return convert::rows_array<2>(out);
 }
 
-void require_min_angle(double min_angle, const std::string& who) {
-  if (!(min_angle >= 0) || !std::isfinite(min_angle)) {
-    throw Error(who + ": min_angle must be finite and >= 0 radians, got " + number(min_angle));
-  }
-}
-
 RayIntersection closest_points_py(const py::object& p1, const py::object& v1, const py::object& p2,
                                   const py::object& v2, double min_angle) {
-  require_min_angle(min_angle, "closest_points");
-  // Non-finite rays are reported by the status, not raised.
+  // min_angle is checked by the core. Non-finite rays are reported by the status, not raised.
   const Ray a{vector3_of(p1, "closest_points: p1", false),
               vector3_of(v1, "closest_points: v1", false)};
   const Ray b{vector3_of(p2, "closest_points: p2", false),
@@ -184,11 +177,7 @@ std::string failure_reason(RayStatus status) {
 
 py::tuple triangulate_py(const py::object& origins, const py::object& directions,
                          double sigma_angle, double min_angle) {
-  require_min_angle(min_angle, "triangulate");
-  if (!(sigma_angle > 0) || !std::isfinite(sigma_angle)) {
-    throw Error("triangulate: sigma_angle must be positive and finite radians, got " +
-                number(sigma_angle));
-  }
+  // sigma_angle and min_angle are checked by the core.
   const auto o = rows_of<3>(origins, "triangulate: origins");
   const auto d = rows_of<3>(directions, "triangulate: directions");
   if (o.size() != d.size()) {
