@@ -162,6 +162,25 @@ void BM_selection(benchmark::State& state, SelectionVariant variant, Backend bac
   set_num_threads(0);
 }
 
+// The closed loop's setting (scenarios: min_relative_strength 1e-4, 150 picks): nearly every positive
+// local maximum is a candidate, so the pass lists thousands; checked against the scalar reference.
+void BM_selection_dense(benchmark::State& state, Backend backend, std::string target, int width, int height, int threads) {
+  if (backend == Backend::Simd) set_simd_target(target);
+  set_num_threads(threads);
+  const cv::Mat& response = bench::test_case(width, height).reference;
+  FeatureOptions o;
+  o.min_relative_strength = 1e-4;
+  o.max_features = 150;
+  FeatureOptions reference = o;
+  reference.backend = Backend::Scalar;
+  o.backend = backend;
+  if (!same_features(select_features(response, reference), select_features(response, o)))
+    state.SkipWithError("differs from the scalar reference");
+  for (auto _ : state) benchmark::DoNotOptimize(select_features(response, o));
+  set_simd_target("auto");
+  set_num_threads(0);
+}
+
 // The response the selection reads, on the same image and threads (best SIMD target).
 void BM_harris_beside(benchmark::State& state, int width, int height, int threads) {
   set_num_threads(threads);
@@ -194,6 +213,9 @@ void register_selection() {
           ->Unit(benchmark::kMicrosecond)->UseRealTime();
       if (threads == 1) add("select_features/former" + tail, SelectionVariant::Former, Backend::Scalar, std::string(), w, h, threads);
       add("select_features/scalar" + tail, SelectionVariant::Backend, Backend::Scalar, std::string(), w, h, threads);
+      benchmark::RegisterBenchmark(("select_features_dense/simd:" + simd_target() + tail).c_str(), BM_selection_dense,
+                                   Backend::Simd, simd_target(), w, h, threads)
+          ->Unit(benchmark::kMicrosecond)->UseRealTime();
       for (const std::string& t : simd_targets())
         add("select_features/simd:" + t + tail, SelectionVariant::Backend, Backend::Simd, t, w, h, threads);
       if (backend_available(Backend::OpenCL) && threads == 1) {
