@@ -133,16 +133,18 @@ def _draw_path(ax, run):
 
 def _draw_avoidance(ax, run):
     avoided = run.avoided_cylinders()
-    if avoided:
-        # A few earlier estimates, faint, to show how the cylinder settled; the last one bold.
-        earlier = avoided[:-1]
-        for row in earlier[:: max(1, len(earlier) // 4)][-4:]:
-            _circle(ax, float(row["center_n"]), float(row["center_e"]), float(row["radius"]),
-                    color="tab:orange", linewidth=0.8, alpha=0.35)
-        last = avoided[-1]
-        _circle(ax, float(last["center_n"]), float(last["center_e"]), float(last["radius"]),
-                color="tab:orange", linewidth=2.4, label="avoided cylinder (estimate)")
     centre = run.summary.get("cylinder")
+    if avoided:
+        # A few estimates along the avoidance, the last included, faint: how the cylinder changed as
+        # the view did (near the end only the near corner is in view). Bold: the summary's cylinder,
+        # their mean over the frames avoided, which the summary compares with the truth.
+        picks = avoided[:: max(1, len(avoided) // 4)][:4] + [avoided[-1]]
+        for k, row in enumerate(picks):
+            _circle(ax, float(row["center_n"]), float(row["center_e"]), float(row["radius"]),
+                    color="tab:orange", linewidth=0.8, alpha=0.4, label="estimates while avoiding" if k == 0 else None)
+        if centre:
+            _circle(ax, centre["center_n"], centre["center_e"], centre["radius"], color="tab:orange", linewidth=2.4,
+                    label=f"avoided cylinder (mean of {centre.get('frames', len(avoided))} estimates)")
     if centre:
         centre_n, centre_e = centre["center_n"], centre["center_e"]
     elif avoided:
