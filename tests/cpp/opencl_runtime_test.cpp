@@ -5,6 +5,7 @@
 #include <cstdint>
 #include <cstdlib>
 #include <cstring>
+#include <functional>
 #include <string>
 #include <thread>
 #include <vector>
@@ -47,6 +48,30 @@ HarrisOptions on_opencl() {
   return o;
 }
 
+// Runs call(t, i) for i < calls on each of `threads` threads at once and expects every call to
+// return true (the reference's bits) and none to throw.
+void expect_every_call_succeeds(int threads, int calls, const std::function<bool(int, int)>& call) {
+  std::vector<int> failures(threads, 0), wrong(threads, 0);
+  std::vector<std::string> first_error(threads);
+  std::vector<std::thread> running;
+  for (int t = 0; t < threads; ++t) {
+    running.emplace_back([&, t] {
+      for (int i = 0; i < calls; ++i) {
+        try {
+          wrong[t] += !call(t, i);
+        } catch (const std::exception& e) {
+          if (failures[t]++ == 0) first_error[t] = e.what();
+        }
+      }
+    });
+  }
+  for (std::thread& th : running) th.join();
+  for (int t = 0; t < threads; ++t) {
+    EXPECT_EQ(failures[t], 0) << "thread " << t << ": " << first_error[t];
+    EXPECT_EQ(wrong[t], 0) << "thread " << t;
+  }
+}
+
 // Calls from several threads at once: each thread binds its own execution context on first use.
 // Fresh UMats (Mat in, UMat in and out, different sizes so the buffer pool keeps allocating) and
 // correlation batches interleave; every call must succeed with the reference's bits.
@@ -68,45 +93,25 @@ TEST(OpenCLRuntime, FourThreadsCallingAtOnceNeverFail) {
     correlation_surfaces(c.img, c.img, templates, templates, c.surfaces, correlation);
     cases.push_back(std::move(c));
   }
-  constexpr int kThreads = 4, kCalls = 1000;
-  std::vector<int> failures(kThreads, 0), wrong(kThreads, 0);
-  std::vector<std::string> first_error(kThreads);
-  std::vector<std::thread> threads;
-  for (int t = 0; t < kThreads; ++t) {
-    threads.emplace_back([&, t] {
-      CorrelationOptions on_device = correlation;
-      on_device.backend = Backend::OpenCL;
-      for (int i = 0; i < kCalls; ++i) {
-        const Case& c = cases[static_cast<std::size_t>(i + t) % cases.size()];
-        try {
-          cv::Mat out;
-          switch ((i + t) % 3) {
-            case 0:
-              harris(c.img, out, on_opencl());
-              break;
-            case 1: {
-              cv::UMat in = c.img.getUMat(cv::ACCESS_READ), result;
-              harris(in, result, on_opencl());
-              out = result.getMat(cv::ACCESS_READ).clone();
-              break;
-            }
-            default:
-              correlation_surfaces(c.img, c.img, templates, templates, out, on_device);
-              wrong[t] += !test::same_bits(c.surfaces, out);
-              continue;
-          }
-          wrong[t] += !test::same_bits(c.expected, out);
-        } catch (const std::exception& e) {
-          if (failures[t]++ == 0) first_error[t] = e.what();
-        }
+  CorrelationOptions on_device = correlation;
+  on_device.backend = Backend::OpenCL;
+  expect_every_call_succeeds(4, 1000, [&](int t, int i) {
+    const Case& c = cases[static_cast<std::size_t>(i + t) % cases.size()];
+    cv::Mat out;
+    switch ((i + t) % 3) {
+      case 0:
+        harris(c.img, out, on_opencl());
+        return test::same_bits(c.expected, out);
+      case 1: {
+        cv::UMat in = c.img.getUMat(cv::ACCESS_READ), result;
+        harris(in, result, on_opencl());
+        return test::same_bits(c.expected, result.getMat(cv::ACCESS_READ).clone());
       }
-    });
-  }
-  for (std::thread& th : threads) th.join();
-  for (int t = 0; t < kThreads; ++t) {
-    EXPECT_EQ(failures[t], 0) << "thread " << t << ": " << first_error[t];
-    EXPECT_EQ(wrong[t], 0) << "thread " << t;
-  }
+      default:
+        correlation_surfaces(c.img, c.img, templates, templates, out, on_device);
+        return test::same_bits(c.surfaces, out);
+    }
+  });
 }
 
 // PoCL before 7.0 (Debian 12 ships 3.1) keeps one loaded work-group function per kernel, local size
@@ -119,28 +124,12 @@ TEST(OpenCLRuntime, ThreadsGrowingTheGridWidthTogetherNeverAbort) {
   REQUIRE_OPENCL();
   constexpr int kThreads = 4, kWidths = 24;
   const cv::Mat widest = test::make_image(64 * kThreads * kWidths + 64, 12, test::Texture::Natural, test::test_seed());
-  std::vector<int> wrong(kThreads, 0), failures(kThreads, 0);
-  std::vector<std::string> first_error(kThreads);
-  std::vector<std::thread> threads;
-  for (int t = 0; t < kThreads; ++t) {
-    threads.emplace_back([&, t] {
-      for (int i = 0; i < kWidths; ++i) {
-        const cv::Mat img = widest.colRange(0, 64 * (i * kThreads + t + 1) + 7).clone();
-        try {
-          cv::Mat out;
-          harris(img, out, on_opencl());
-          if (i % 6 == t) wrong[t] += !test::same_bits(scalar_response(img), out);
-        } catch (const std::exception& e) {
-          if (failures[t]++ == 0) first_error[t] = e.what();
-        }
-      }
-    });
-  }
-  for (std::thread& th : threads) th.join();
-  for (int t = 0; t < kThreads; ++t) {
-    EXPECT_EQ(failures[t], 0) << "thread " << t << ": " << first_error[t];
-    EXPECT_EQ(wrong[t], 0) << "thread " << t;
-  }
+  expect_every_call_succeeds(kThreads, kWidths, [&](int t, int i) {
+    const cv::Mat img = widest.colRange(0, 64 * (i * kThreads + t + 1) + 7).clone();
+    cv::Mat out;
+    harris(img, out, on_opencl());
+    return i % 6 != t || test::same_bits(scalar_response(img), out);  // a sixth checked: the reference is slow
+  });
 }
 
 TEST(OpenCLRuntime, SaysWhichDeviceItRunsOn) {
