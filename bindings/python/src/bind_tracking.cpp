@@ -259,7 +259,7 @@ TrackResults track_py(const py::object& prev, const py::object& curr, const py::
 
 // A Tracker that several Python threads may share: every call releases the GIL, then takes the
 // lock, and hands back copies (Track copies share their window's pixels, which the tracker never
-// overwrites: it gives each track a new window every frame).
+// overwrites while anything else holds them: it then gives the track a new window).
 class PyTracker {
  public:
   explicit PyTracker(TrackerOptions options) : tracker_(std::move(options)) {}
