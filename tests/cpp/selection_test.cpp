@@ -192,9 +192,12 @@ TEST_P(SelectionBackend, EqualsTheReferenceOnHarrisResponsesOfFullFrames) {
   const std::uint32_t seed = test::test_seed();
   for (auto [w, h] : {std::pair{640, 480}, std::pair{1280, 720}, std::pair{1920, 1080}}) {
     const cv::Mat r = harris(test::make_image(w, h, test::Texture::Natural, seed));
-    for (int max_features : {200, 5000}) {
+    // 1e-4: the closed loop's threshold, where thousands of candidates pass (the finish's histogram
+    // pre-selection then runs; it must pick what the full sort does).
+    for (const auto [max_features, relative] : {std::pair{200, 0.01}, std::pair{5000, 0.01}, std::pair{150, 1e-4}}) {
       FeatureOptions o;
       o.max_features = max_features;
+      o.min_relative_strength = relative;
       FeatureOptions reference = o;
       reference.backend = Backend::Scalar;
       const std::vector<Feature> expected = select_features(r, reference);
@@ -202,7 +205,7 @@ TEST_P(SelectionBackend, EqualsTheReferenceOnHarrisResponsesOfFullFrames) {
       for (int threads : thread_counts()) {
         set_num_threads(threads);
         SCOPED_TRACE(::testing::Message() << "seed " << seed << " " << w << "x" << h << " max " << max_features
-                                          << " threads " << threads);
+                                          << " relative " << relative << " threads " << threads);
         ASSERT_TRUE(same_features(expected, run(r, o)));
         if (GetParam().backend == Backend::OpenCL) {
           ASSERT_TRUE(same_features(expected, run(r, o, true)));
