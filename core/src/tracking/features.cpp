@@ -4,7 +4,6 @@
 #include "sightline/features.hpp"
 
 #include <algorithm>
-#include <array>
 #include <bit>
 #include <cmath>
 #include <cstdint>
@@ -258,27 +257,6 @@ class Suppression {
   std::vector<Feature> picked_;
 };
 
-// Moves the `count` smallest of [first, last) (distinct keys) to its front, in any order, as
-// std::nth_element(first, first + count, last) does, but in two passes over all of it and the
-// selection itself on a small part: a histogram of the keys' top 12 bits (the strength's exponent and
-// leading mantissa bits) finds the bucket where the smallest `count` end, a partition moves every key
-// of that bucket and the smaller ones to the front, and nth_element finishes there. With thousands
-// of candidates (a low relative threshold) nth_element over all of them was most of the finish.
-void smallest_to_front(std::vector<std::uint64_t>::iterator first, std::vector<std::uint64_t>::iterator last,
-                       std::size_t count) {
-  constexpr int kShift = 52;
-  thread_local std::array<std::uint32_t, std::size_t{1} << (64 - kShift)> histogram;
-  histogram.fill(0);
-  for (auto it = first; it != last; ++it) ++histogram[*it >> kShift];
-  std::uint64_t bucket = 0;
-  for (std::size_t seen = 0;; ++bucket) {
-    seen += histogram[bucket];
-    if (seen >= count) break;
-  }
-  const auto front_end = std::partition(first, last, [bucket](std::uint64_t key) { return (key >> kShift) <= bucket; });
-  std::nth_element(first, first + static_cast<std::ptrdiff_t>(count), front_end);
-}
-
 // The shared finish: relative threshold, epipole weighting, then the greedy picks in key order,
 // sorting only as far as the picks reach (partial selection of chunks that double in size).
 void finish(const Pass& pass, const FeatureOptions& o, int cols, int rows, std::vector<Feature>& out) {
@@ -357,11 +335,7 @@ void finish(const Pass& pass, const FeatureOptions& o, int cols, int rows, std::
         sorted = keys.size();
       } else {
         const auto last = first + static_cast<std::ptrdiff_t>(chunk);
-        if (keys.size() - sorted > 16 * chunk) {
-          smallest_to_front(first, keys.end(), chunk);
-        } else {
-          std::nth_element(first, last, keys.end());
-        }
+        std::nth_element(first, last, keys.end());
         std::sort(first, last);
         sorted += chunk;
         chunk *= 2;
