@@ -1,6 +1,6 @@
 # The scalar reference of every kernel: the specification the accelerated backends are held to.
 # It includes nothing but its own headers and the standard library (kernel_types.hpp: the plain types).
-add_library(sightline_fallback OBJECT harris.cpp correlation.cpp selection.cpp)
+add_library(sightline_fallback OBJECT harris.cpp correlation.cpp selection.cpp peak.cpp)
 target_include_directories(sightline_fallback PUBLIC $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}>)
 target_compile_options(sightline_fallback PRIVATE ${SIGHTLINE_EXACT_FLAGS})
 

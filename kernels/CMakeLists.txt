@@ -1,5 +1,6 @@
 # Accelerated kernels: SIMD (Highway, every target compiled, dispatched at run time) and OpenCL C.
-add_library(sightline_simd OBJECT simd/harris_simd.cpp simd/correlation_simd.cpp simd/selection_simd.cpp simd/targets.cpp)
+add_library(sightline_simd OBJECT simd/harris_simd.cpp simd/correlation_simd.cpp simd/selection_simd.cpp simd/peak_simd.cpp
+  simd/targets.cpp)
 target_include_directories(sightline_simd PUBLIC $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}>)
 # Every attainable target (so each can be forced and tested), AVX3_DL included; never -march=native.
 # On AArch64 that is NEON, SVE, SVE2, SVE_256, SVE2_128 and EMU128 (Highway 1.0.3).

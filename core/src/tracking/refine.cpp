@@ -68,37 +68,54 @@ Refinement refine_lanes(const TemplatePatch& patch, const GrayView& frame, cv::P
   const int w = patch.size, half = w / 2, n = w * w;
   constexpr int kStride = kLanes + kTaps - 1;
   Refinement result;
-  alignas(64) float t[kLanes * kLanes] = {}, gx[kLanes * kLanes] = {}, gy[kLanes * kLanes] = {};
-  double sgx = 0, sgy = 0, hxx = 0, hxy = 0, hyy = 0, stt = 0, st = 0;
-  for (int v = 0; v < w; ++v) {
+  // The template and its gradients, lanes u >= w zero. The normative double sums (row-major) are of
+  // quarter-integers below 2^23 in magnitude, which double holds exactly in any order: they are taken
+  // here as exact int32 sums of the integer differences dx = 2 gx and dy = 2 gy, then scaled.
+  alignas(64) float t[kLanes * kLanes], gx[kLanes * kLanes], gy[kLanes * kLanes];
+  std::int32_t sdx = 0, sdy = 0, sdxx = 0, sdxy = 0, sdyy = 0, stt_i = 0, st_i = 0;
+  for (int v = 0; v < kLanes; ++v) {
+    float* tv = t + v * kLanes;
+    float* gxv = gx + v * kLanes;
+    float* gyv = gy + v * kLanes;
+    if (v >= w) {
+      std::fill_n(tv, kLanes, 0.0f);
+      std::fill_n(gxv, kLanes, 0.0f);
+      std::fill_n(gyv, kLanes, 0.0f);
+      continue;
+    }
     const std::uint8_t* up = patch.data + v * patch.stride + 1;
     const std::uint8_t* row = up + patch.stride;
     const std::uint8_t* down = row + patch.stride;
     for (int u = 0; u < w; ++u) {
-      const int i = v * kLanes + u;
-      t[i] = row[u];
-      gx[i] = 0.5f * static_cast<float>(row[u + 1] - row[u - 1]);
-      gy[i] = 0.5f * static_cast<float>(down[u] - up[u]);
-      sgx += gx[i];
-      sgy += gy[i];
-      hxx += static_cast<double>(gx[i]) * gx[i];
-      hxy += static_cast<double>(gx[i]) * gy[i];
-      hyy += static_cast<double>(gy[i]) * gy[i];
-      stt += static_cast<double>(t[i]) * t[i];
-      st += t[i];
+      const std::int32_t p = row[u], dx = row[u + 1] - row[u - 1], dy = down[u] - up[u];
+      tv[u] = static_cast<float>(p);
+      gxv[u] = 0.5f * static_cast<float>(dx);
+      gyv[u] = 0.5f * static_cast<float>(dy);
+      sdx += dx;
+      sdy += dy;
+      sdxx += dx * dx;
+      sdxy += dx * dy;
+      sdyy += dy * dy;
+      stt_i += p * p;
+      st_i += p;
     }
+    for (int u = w; u < kLanes; ++u) tv[u] = gxv[u] = gyv[u] = 0.0f;
   }
+  const double sgx = 0.5 * sdx, sgy = 0.5 * sdy;
+  double hxx = 0.25 * sdxx, hxy = 0.25 * sdxy, hyy = 0.25 * sdyy;
+  const double stt = stt_i, st = st_i;
   hxx -= sgx * sgx / n;
   hxy -= sgx * sgy / n;
   hyy -= sgy * sgy / n;
   const double det = hxx * hyy - hxy * hxy, trace = hxx + hyy;
   if (!(det > 0) || det < kMinTextureRatio * trace * trace) return result;
 
-  alignas(64) float img[(kLanes + kTaps - 1) * kStride] = {};  // the frame's pixels the filter reads
+  alignas(64) float img[(kLanes + kTaps - 1) * kStride];  // the frame's pixels the filter reads
   alignas(64) float rows[(kLanes + kTaps - 1) * kLanes];       // filtered along rows
   alignas(64) float win[kLanes * kLanes];                      // the interpolated window
   alignas(64) float col_e[kLanes], col_xe[kLanes], col_ye[kLanes];
   const int count = w + kTaps - 1;
+  for (int r = 0; r < count; ++r) std::fill(img + r * kStride + count, img + (r + 1) * kStride, 0.0f);  // read by lanes >= w only
   cv::Point2d d = displacement;
   bool done = false;
   for (int iteration = 0; iteration < kMaxIterations && !done; ++iteration) {

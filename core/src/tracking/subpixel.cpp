@@ -4,6 +4,8 @@
 #include <cmath>
 #include <cstdlib>
 
+#include "kernels/simd/peak_simd.hpp"
+
 namespace sightline::detail {
 
 QuadricFit fit_quadric(const float s[9]) {
@@ -43,17 +45,10 @@ QuadricFit fit_quadric(const float s[9]) {
 
 cv::Point second_peak(const float* surface, int s, int px, int py) {
   const int side = 2 * s + 1;
-  cv::Point at(-1, -1);
-  float second = 0;  // scores are >= 0; a surface with nothing outside the exclusion has no rival
-  for (int y = 0; y < side; ++y) {
-    const bool near_row = std::abs(y - py) <= kAmbiguityExclusion;
-    for (int x = 0; x < side; ++x)
-      if (!(near_row && std::abs(x - px) <= kAmbiguityExclusion) && (at.x < 0 || surface[y * side + x] > second)) {
-        second = surface[y * side + x];
-        at = {x, y};
-      }
-  }
-  return at;
+  const peak_kernel::Exclusion box{px - kAmbiguityExclusion, py - kAmbiguityExclusion, px + kAmbiguityExclusion,
+                                   py + kAmbiguityExclusion};
+  const int at = peak_kernel::simd::first_maximum(surface, side, box);
+  return at < 0 ? cv::Point(-1, -1) : cv::Point(at % side, at / side);
 }
 
 float second_peak_score(const float* surface, int s, int px, int py) {
@@ -72,9 +67,7 @@ bool ambiguous(float best, float second, double max_ambiguity) {
 
 PeakResult find_peak(const float* surface, int s, const TrackOptions& o) {
   const int side = 2 * s + 1;
-  int best = 0;
-  for (int i = 1; i < side * side; ++i)
-    if (surface[i] > surface[best]) best = i;  // strict: the first of equal scores wins
+  const int best = peak_kernel::simd::first_maximum(surface, side, {});  // the first of equal scores wins
   PeakResult r{};
   r.peak = {best % side - s, best / side - s};
   r.offset = r.peak;
@@ -106,7 +99,9 @@ PeakResult find_peak(const float* surface, int s, const TrackOptions& o) {
     r.status = TrackStatus::BadFit;
     return r;
   }
-  r.second = second_peak_score(surface, s, px, py);
+  r.second_at = second_peak(surface, s, px, py);
+  r.second_searched = true;
+  r.second = r.second_at.x < 0 ? 0.0f : std::max(0.0f, surface[r.second_at.y * side + r.second_at.x]);
   r.status = ambiguous(r.score, r.second, o.max_ambiguity) ? TrackStatus::Ambiguous : TrackStatus::Tracked;
   return r;
 }

@@ -26,6 +26,8 @@ struct PeakResult {
   float score;
   float second;        // the best score outside the exclusion around the peak (0 until it is needed)
   double residual;
+  cv::Point second_at{-1, -1};   // where `second` lies (column, row of the surface), once searched
+  bool second_searched = false;  // whether the ambiguity test searched it
 };
 
 // Half-width of the neighbourhood of the best score that the second-best search leaves out: the
@@ -34,6 +36,7 @@ inline constexpr int kAmbiguityExclusion = 2;
 
 // Where the highest score of the surface outside the exclusion box around (px, py) lies (column, row;
 // the first of equal scores in row-major order), or (-1, -1) when the box covers the whole surface.
+// The scans of these functions are fallback/peak.hpp's kernel (its SIMD form, exact on every target).
 cv::Point second_peak(const float* surface, int search_radius, int px, int py);
 
 // The highest score of the surface outside the (2 kAmbiguityExclusion + 1)^2 box centred on the

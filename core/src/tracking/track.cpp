@@ -75,7 +75,8 @@ void refine_match(Match& m, const correlation_kernel::Query& q, const cv::Mat& f
   // localise the feature under any change of appearance (exempting those made the closed loop's
   // near features worse: median error 0.84 m against 0.58 m at 50-100 m on the short flight).
   const int px = m.peak.peak.x + search_radius, py = m.peak.peak.y + search_radius;
-  const cv::Point rival = detail::second_peak(m.surface, search_radius, px, py);
+  const cv::Point rival =
+      m.peak.second_searched ? m.peak.second_at : detail::second_peak(m.surface, search_radius, px, py);
   const float second = rival.x < 0 ? 0.0f : std::max(0.0f, m.surface[rival.y * (2 * search_radius + 1) + rival.x]);
   m.status = TrackStatus::Tracked;
   if (!detail::ambiguous(m.peak.score, second, o.max_ambiguity)) return;
