@@ -3,6 +3,8 @@
 #include <algorithm>
 #include <array>
 #include <cmath>
+#include <cstring>
+#include <limits>
 
 #include "fallback/correlation.hpp"
 
@@ -42,20 +44,24 @@ void lanczos3_weights(double f, float out[kTaps]) {
 }
 
 // The frame's pixels the filter reads for one window, as float rows of stride kLanes + kTaps - 1:
-// rows y0.., columns x0.., count of each, edges repeated; columns beyond count stay as they were.
+// rows y0.., columns x0.., count of each, edges repeated; the columns beyond count are zero (read
+// by lanes >= w only). Each row goes through a byte buffer of fixed size so that the conversion
+// vectorises (a store to `out` could otherwise alias the frame's bytes).
 template <int kLanes>
 void load_frame(const GrayView& frame, int x0, int y0, int count, float* out) {
   constexpr int stride = kLanes + kTaps - 1;
   const bool inside_x = x0 >= 0 && x0 + count <= frame.width;
   for (int r = 0; r < count; ++r) {
     const std::uint8_t* row = frame.row(std::clamp(y0 + r, 0, frame.height - 1));
-    float* o = out + r * stride;
+    std::uint8_t bytes[stride];
+    std::fill(bytes + count, bytes + stride, std::uint8_t{0});
     if (inside_x) {
-      const std::uint8_t* p = row + x0;
-      for (int c = 0; c < count; ++c) o[c] = static_cast<float>(p[c]);
+      std::memcpy(bytes, row + x0, static_cast<std::size_t>(count));
     } else {
-      for (int c = 0; c < count; ++c) o[c] = static_cast<float>(row[std::clamp(x0 + c, 0, frame.width - 1)]);
+      for (int c = 0; c < count; ++c) bytes[c] = row[std::clamp(x0 + c, 0, frame.width - 1)];
     }
+    float* o = out + r * stride;
+    for (int c = 0; c < stride; ++c) o[c] = static_cast<float>(bytes[c]);
   }
 }
 
@@ -74,32 +80,34 @@ Refinement refine_lanes(const TemplatePatch& patch, const GrayView& frame, cv::P
   alignas(64) float t[kLanes * kLanes], gx[kLanes * kLanes], gy[kLanes * kLanes];
   std::int32_t sdx = 0, sdy = 0, sdxx = 0, sdxy = 0, sdyy = 0, stt_i = 0, st_i = 0;
   for (int v = 0; v < kLanes; ++v) {
+    // The template row and its differences as kLanes integer lanes, zero beyond w, so that every
+    // loop below has a fixed trip count.
+    std::int32_t p[kLanes] = {}, dx[kLanes] = {}, dy[kLanes] = {};
+    if (v < w) {
+      const std::uint8_t* up = patch.data + v * patch.stride + 1;
+      const std::uint8_t* row = up + patch.stride;
+      const std::uint8_t* down = row + patch.stride;
+      for (int u = 0; u < w; ++u) {
+        p[u] = row[u];
+        dx[u] = row[u + 1] - row[u - 1];
+        dy[u] = down[u] - up[u];
+      }
+    }
     float* tv = t + v * kLanes;
     float* gxv = gx + v * kLanes;
     float* gyv = gy + v * kLanes;
-    if (v >= w) {
-      std::fill_n(tv, kLanes, 0.0f);
-      std::fill_n(gxv, kLanes, 0.0f);
-      std::fill_n(gyv, kLanes, 0.0f);
-      continue;
+    for (int u = 0; u < kLanes; ++u) {
+      tv[u] = static_cast<float>(p[u]);
+      gxv[u] = 0.5f * static_cast<float>(dx[u]);
+      gyv[u] = 0.5f * static_cast<float>(dy[u]);
+      sdx += dx[u];
+      sdy += dy[u];
+      sdxx += dx[u] * dx[u];
+      sdxy += dx[u] * dy[u];
+      sdyy += dy[u] * dy[u];
+      stt_i += p[u] * p[u];
+      st_i += p[u];
     }
-    const std::uint8_t* up = patch.data + v * patch.stride + 1;
-    const std::uint8_t* row = up + patch.stride;
-    const std::uint8_t* down = row + patch.stride;
-    for (int u = 0; u < w; ++u) {
-      const std::int32_t p = row[u], dx = row[u + 1] - row[u - 1], dy = down[u] - up[u];
-      tv[u] = static_cast<float>(p);
-      gxv[u] = 0.5f * static_cast<float>(dx);
-      gyv[u] = 0.5f * static_cast<float>(dy);
-      sdx += dx;
-      sdy += dy;
-      sdxx += dx * dx;
-      sdxy += dx * dy;
-      sdyy += dy * dy;
-      stt_i += p * p;
-      st_i += p;
-    }
-    for (int u = w; u < kLanes; ++u) tv[u] = gxv[u] = gyv[u] = 0.0f;
   }
   const double sgx = 0.5 * sdx, sgy = 0.5 * sdy;
   double hxx = 0.25 * sdxx, hxy = 0.25 * sdxy, hyy = 0.25 * sdyy;
@@ -117,6 +125,7 @@ Refinement refine_lanes(const TemplatePatch& patch, const GrayView& frame, cv::P
   const int count = w + kTaps - 1;
   for (int r = 0; r < count; ++r) std::fill(img + r * kStride + count, img + (r + 1) * kStride, 0.0f);  // read by lanes >= w only
   cv::Point2d d = displacement;
+  int loaded_x = std::numeric_limits<int>::min(), loaded_y = 0;  // the window cell img holds
   bool done = false;
   for (int iteration = 0; iteration < kMaxIterations && !done; ++iteration) {
     const double ox = centre.x + d.x, oy = centre.y + d.y;
@@ -127,7 +136,11 @@ Refinement refine_lanes(const TemplatePatch& patch, const GrayView& frame, cv::P
     float wx[kTaps], wy[kTaps];
     lanczos3_weights(ox - fx_floor, wx);
     lanczos3_weights(oy - fy_floor, wy);
-    load_frame<kLanes>(frame, bx - half - 2, by - half - 2, count, img);
+    if (bx != loaded_x || by != loaded_y) {  // the steps are mostly within one pixel cell
+      load_frame<kLanes>(frame, bx - half - 2, by - half - 2, count, img);
+      loaded_x = bx;
+      loaded_y = by;
+    }
     for (int r = 0; r < count; ++r) {
       const float* p = img + r * kStride;
       float* out = rows + r * kLanes;
