@@ -17,15 +17,16 @@
 #include <hwy/foreach_target.h>  // IWYU pragma: keep
 #include <hwy/highway.h>
 
-#ifndef SIGHTLINE_PEAK_RUNS_ONCE
-#define SIGHTLINE_PEAK_RUNS_ONCE
+HWY_BEFORE_NAMESPACE();
 namespace sightline::peak_kernel::simd {
-namespace {
+namespace HWY_NAMESPACE {
+namespace hn = hwy::HWY_NAMESPACE;
 
 // Calls visit(begin, end) for each run of cells outside the box (clipped to the surface), in
-// row-major order, until it returns true; returns whether one did.
+// row-major order, until it returns true; returns whether one did. Compiled per target like its
+// callers, so that their visits inline.
 template <class Visit>
-bool for_each_outside_run(int side, Exclusion e, Visit&& visit) {
+HWY_INLINE bool ForEachOutsideRun(int side, Exclusion e, Visit&& visit) {
   const int count = side * side;
   const int x0 = std::max(e.x0, 0), x1 = std::min(e.x1, side - 1);
   const int y0 = std::max(e.y0, 0), y1 = std::min(e.y1, side - 1);
@@ -37,22 +38,13 @@ bool for_each_outside_run(int side, Exclusion e, Visit&& visit) {
   return run(y1 * side + x1 + 1, count);
 }
 
-}  // namespace
-}  // namespace sightline::peak_kernel::simd
-#endif
-
-HWY_BEFORE_NAMESPACE();
-namespace sightline::peak_kernel::simd {
-namespace HWY_NAMESPACE {
-namespace hn = hwy::HWY_NAMESPACE;
-
 int FirstMaximum(const float* surface, int side, Exclusion exclusion) {
   const hn::ScalableTag<float> d;
   const int lanes = static_cast<int>(hn::Lanes(d));
   auto vmax = hn::Set(d, -std::numeric_limits<float>::infinity());
   float smax = -std::numeric_limits<float>::infinity();
   bool any = false;
-  for_each_outside_run(side, exclusion, [&](int begin, int end) {
+  ForEachOutsideRun(side, exclusion, [&](int begin, int end) {
     any = true;
     if (end - begin < lanes) {
       for (int i = begin; i < end; ++i) smax = surface[i] > smax ? surface[i] : smax;
@@ -67,7 +59,7 @@ int FirstMaximum(const float* surface, int side, Exclusion exclusion) {
   const float best = std::max(hn::GetLane(hn::MaxOfLanes(d, vmax)), smax);
   const auto target = hn::Set(d, best);
   int found = -1;  // stays -1 only with a NaN in the runs, which the contract excludes
-  for_each_outside_run(side, exclusion, [&](int begin, int end) {
+  ForEachOutsideRun(side, exclusion, [&](int begin, int end) {
     if (end - begin < lanes) {
       for (int i = begin; i < end; ++i)
         if (surface[i] == best) {
