@@ -23,6 +23,7 @@
 #endif
 #include "sightline/features.hpp"
 #include "sightline/harris.hpp"
+#include "tracking/correlation_dispatch.hpp"
 #include "former_selection.hpp"
 #include "test_backends.hpp"
 #include "test_images.hpp"
@@ -150,6 +151,68 @@ TEST(Selection, PartialSortRunsOutAndContinues) {
   }
 }
 
+// ---- The Tracker's hint: the same picks, sooner ----------------------------------------------
+
+// A hint changes how far the first pass looks, never the picks: for hints too high, too low, exact
+// and chained from the last call, every CPU backend returns the full selection's picks; and the
+// chained hint (half the weakest pick's strength) completes on the frame it came from, so the fast
+// path is what the test exercises.
+TEST(Selection, AHintNeverChangesThePicks) {
+  const std::uint32_t seed = test::test_seed();
+  std::mt19937 rng(seed);
+  std::vector<std::pair<cv::Mat, FeatureOptions>> cases;
+  for (int i = 0; i < 150; ++i) {
+    const int width = 1 + static_cast<int>(rng() % 200), height = 1 + static_cast<int>(rng() % 150);
+    cases.emplace_back(random_response(width, height, rng), random_options(width, height, rng));
+  }
+  for (auto [w, h] : {std::pair{640, 480}, std::pair{1280, 720}}) {  // the closed loop's kind of selection
+    FeatureOptions o;
+    o.max_features = 150;
+    o.min_relative_strength = 1e-4;
+    cases.emplace_back(harris(test::make_image(w, h, test::Texture::Natural, rng())), o);
+  }
+  int completed = 0, complete_selections = 0;
+  for (std::size_t i = 0; i < cases.size(); ++i) {
+    const auto& [r, options] = cases[i];
+    for (Backend backend : {Backend::Scalar, Backend::Simd}) {
+      FeatureOptions o = options;
+      o.backend = backend;
+      const std::vector<Feature> expected = select_features(r, o);
+      const bool complete = o.max_features > 0 && expected.size() == static_cast<std::size_t>(o.max_features);
+      const double weakest = expected.empty() ? 0.0 : expected.back().strength;
+      double peak = 0;
+      for (int y = 0; y < r.rows; ++y)
+        for (int x = 0; x < r.cols; ++x) peak = std::max(peak, static_cast<double>(r.at<float>(y, x)));
+      const double exact = peak > 0 ? weakest / peak : 0.0;
+      for (double relative : {0.0, 1e-9, exact, std::nextafter(exact, 2.0), 0.5, 1.0, 7.0,
+                              std::uniform_real_distribution<double>(0, 1)(rng)}) {
+        for (int threads : {1, 2}) {
+          set_num_threads(threads);
+          SCOPED_TRACE(::testing::Message() << "seed " << seed << " case " << i << ": " << r.cols << "x" << r.rows
+                                            << " " << describe(o) << " backend " << backend_name(backend)
+                                            << " hint " << relative << " threads " << threads);
+          detail::SelectionHint hint{relative};
+          std::vector<Feature> picks;
+          detail::select_features_into(r, o, picks, &hint);
+          ASSERT_TRUE(same_features(expected, picks));
+          // The chained hint, on the same frame: complete selections complete at it.
+          const detail::SelectionHint chained = hint;
+          detail::select_features_into(r, o, picks, &hint);
+          ASSERT_TRUE(same_features(expected, picks));
+          if (complete && chained.relative > o.min_relative_strength) {
+            ++complete_selections;
+            EXPECT_TRUE(hint.completed) << "chained hint " << chained.relative;
+            completed += hint.completed;
+          }
+        }
+      }
+    }
+  }
+  set_num_threads(0);
+  EXPECT_GT(complete_selections, 100);  // the fast path ran, on the loop's full frames among others
+  EXPECT_EQ(completed, complete_selections);
+}
+
 // ---- Every accelerated backend and thread count against the reference --------------------------
 
 class SelectionBackend : public test::BackendTest {
@@ -192,9 +255,9 @@ TEST_P(SelectionBackend, EqualsTheReferenceOnHarrisResponsesOfFullFrames) {
   const std::uint32_t seed = test::test_seed();
   for (auto [w, h] : {std::pair{640, 480}, std::pair{1280, 720}, std::pair{1920, 1080}}) {
     const cv::Mat r = harris(test::make_image(w, h, test::Texture::Natural, seed));
-    // 1e-4: the closed loop's threshold, where thousands of candidates pass (the finish's histogram
-    // pre-selection then runs; it must pick what the full sort does).
-    for (const auto [max_features, relative] : {std::pair{200, 0.01}, std::pair{5000, 0.01}, std::pair{150, 1e-4}}) {
+    // 1e-4: the closed loop's threshold, where thousands of candidates pass (the partial sort then
+    // runs through many chunks; it must pick what the full sort does).
+    for (const auto& [max_features, relative] : {std::pair{200, 0.01}, std::pair{5000, 0.01}, std::pair{150, 1e-4}}) {
       FeatureOptions o;
       o.max_features = max_features;
       o.min_relative_strength = relative;

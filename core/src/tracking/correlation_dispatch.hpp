@@ -38,8 +38,21 @@ void cpu_surfaces(Backend backend, const GrayView& prev, const GrayView& curr,
 // held) only when too small: a surfaces buffer reused from frame to frame without allocating.
 cv::Mat reusable_rows(cv::Mat& storage, int rows, int cols);
 
-// select_features() into `picks` (the same picks; its memory reused from call to call).
-void select_features_into(const cv::Mat& response, const FeatureOptions& options, std::vector<Feature>& picks);
+// A caller's expectation, from frame to frame, of how strong the weakest pick will be: a relative
+// strength (of the frame's peak, like min_relative_strength) at which the picks should complete.
+// With one, a CPU selection first lists only the candidates at least that strong; when max_features
+// of them are picked, these are exactly the full selection's picks (the greedy picks, strongest
+// first, never reached a weaker candidate, and every candidate at least that strong was listed),
+// else it selects again from every candidate. Each call updates the hint from its own picks.
+struct SelectionHint {
+  double relative = 0;     // 0: no expectation (the first frame, or picks that never complete)
+  bool completed = false;  // whether the last call's picks completed at its hint
+};
+
+// select_features() into `picks` (the same picks; its memory reused from call to call), first at
+// `hint`'s strength when one is given (the same picks either way).
+void select_features_into(const cv::Mat& response, const FeatureOptions& options, std::vector<Feature>& picks,
+                          SelectionHint* hint = nullptr);
 
 // What track() works in, kept by a caller that tracks frame after frame (the Tracker) so that the
 // steady state allocates nothing: every buffer only grows.

@@ -346,15 +346,38 @@ void finish(const Pass& pass, const FeatureOptions& o, int cols, int rows, std::
   out.assign(picks.picked().begin(), picks.picked().end());
 }
 
-void select_cpu(Backend backend, const cv::Mat& response, const FeatureOptions& o, std::vector<Feature>& out) {
+// The hint for the next frame: a margin below this selection's weakest pick, when its picks completed.
+constexpr double kHintMargin = 0.5;
+void update_hint(detail::SelectionHint& hint, const std::vector<Feature>& picks, const FeatureOptions& o, double peak) {
+  const bool complete = o.max_features > 0 && picks.size() == static_cast<std::size_t>(o.max_features);
+  // Picks come strongest first: the last is the weakest.
+  hint.relative = complete && peak > 0 ? kHintMargin * picks.back().strength / peak : 0.0;
+}
+
+void select_cpu(Backend backend, const cv::Mat& response, const FeatureOptions& o, std::vector<Feature>& out,
+                detail::SelectionHint* hint) {
   const Rect area = selection_area(o, response.cols, response.rows);
   thread_local Pass pass_storage;
   Pass& pass = pass_storage;
+  out.clear();
+  if (hint) hint->completed = false;
+  if (hint && hint->relative > o.min_relative_strength && o.max_features > 0 && !area.empty()) {
+    FeatureOptions raised = o;
+    raised.min_relative_strength = std::min(hint->relative, 1.0);
+    cpu_pass(backend, response, area, {o.min_strength, raised.min_relative_strength}, pass);
+    if (!pass.finite) throw_non_finite(response);
+    finish(pass, raised, response.cols, response.rows, out);
+    if (out.size() == static_cast<std::size_t>(o.max_features)) {
+      hint->completed = true;
+      update_hint(*hint, out, o, pass.peak);
+      return;
+    }
+    out.clear();
+  }
   cpu_pass(backend, response, area, {o.min_strength, o.min_relative_strength}, pass);
   if (!pass.finite) throw_non_finite(response);
-  out.clear();
-  if (area.empty()) return;
-  finish(pass, o, response.cols, response.rows, out);
+  if (!area.empty()) finish(pass, o, response.cols, response.rows, out);
+  if (hint) update_hint(*hint, out, o, pass.peak);
 }
 
 #ifdef SIGHTLINE_HAVE_OPENCL
@@ -395,7 +418,8 @@ namespace {
 
 // Both overloads: the OpenCL backend takes the response to (or keeps it on) the device; a CPU
 // backend reads it as a Mat (a UMat is mapped to the host, a Mat is used as it is).
-void select_any(cv::InputArray response, const FeatureOptions& o, std::vector<Feature>& out) {
+void select_any(cv::InputArray response, const FeatureOptions& o, std::vector<Feature>& out,
+                detail::SelectionHint* hint = nullptr) {
   check_options(o, response.type(), response.empty() ? 0 : response.cols(), response.rows());
   const Backend backend = resolve_backend(o.backend);
   try {
@@ -403,15 +427,16 @@ void select_any(cv::InputArray response, const FeatureOptions& o, std::vector<Fe
     if (backend == Backend::OpenCL) {
       const opencl::Activation active;
       select_opencl(on_device(response), o, out);
+      if (hint) *hint = {};  // the device lists every candidate: no hint
       return;
     }
 #endif
     if (response.isUMat()) {
       const cv::Mat host = response.getUMat().getMat(cv::ACCESS_READ);
-      select_cpu(backend, host, o, out);
+      select_cpu(backend, host, o, out, hint);
       return;
     }
-    select_cpu(backend, response.getMat(), o, out);
+    select_cpu(backend, response.getMat(), o, out, hint);
   } catch (const cv::Exception& e) {
     throw Error(kWho + "OpenCV error: " + e.what());
   }
@@ -429,8 +454,9 @@ std::vector<Feature> select_features(const cv::UMat& response, const FeatureOpti
   select_any(response, o, picks);
   return picks;
 }
-void detail::select_features_into(const cv::Mat& response, const FeatureOptions& o, std::vector<Feature>& picks) {
-  select_any(response, o, picks);
+void detail::select_features_into(const cv::Mat& response, const FeatureOptions& o, std::vector<Feature>& picks,
+                                  SelectionHint* hint) {
+  select_any(response, o, picks, hint);
 }
 
 }  // namespace sightline

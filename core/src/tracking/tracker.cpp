@@ -23,6 +23,7 @@ struct TrackerWorkspace {
   std::vector<cv::Point2d> points, predicted;
   cv::Mat response;  // the top-up's Harris response
   std::vector<Feature> candidates;
+  SelectionHint selection_hint;  // how strong the top-up's weakest pick was: it changes the time, not the picks
   // The top-up's grid of track positions: a linked list per cell (head per cell, next per point).
   std::vector<int> cell_head, cell_next;
   std::vector<cv::Point2d> cell_points;
@@ -310,7 +311,7 @@ void Tracker::top_up(const cv::Mat& frame) {
   timings_.harris_ms = ms_since(start);
   start = Clock::now();
   f.backend = options_.tracking.backend;  // the candidate pass runs where tracking does, like harris
-  detail::select_features_into(ws.response, f, ws.candidates);
+  detail::select_features_into(ws.response, f, ws.candidates, &ws.selection_hint);
   const std::vector<Feature>& candidates = ws.candidates;
   // The tracks' positions in cells at least min_distance wide (and at most the frame's side): a
   // candidate can only be beside tracks in the 3 x 3 cells around its own, so the top-up is linear in
