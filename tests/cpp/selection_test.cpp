@@ -180,18 +180,14 @@ TEST(Selection, AHintNeverChangesThePicks) {
       const std::vector<Feature> expected = select_features(r, o);
       const bool complete = o.max_features > 0 && expected.size() == static_cast<std::size_t>(o.max_features);
       const double weakest = expected.empty() ? 0.0 : expected.back().strength;
-      double peak = 0;
-      for (int y = 0; y < r.rows; ++y)
-        for (int x = 0; x < r.cols; ++x) peak = std::max(peak, static_cast<double>(r.at<float>(y, x)));
-      const double exact = peak > 0 ? weakest / peak : 0.0;
-      for (double relative : {0.0, 1e-9, exact, std::nextafter(exact, 2.0), 0.5, 1.0, 7.0,
-                              std::uniform_real_distribution<double>(0, 1)(rng)}) {
+      for (double strength : {0.0, 1e-30, weakest, std::nextafter(weakest, 1e30), 0.5 * weakest, 2.0 * weakest, 1.0,
+                              1e30, std::uniform_real_distribution<double>(0, 2 * weakest)(rng)}) {
         for (int threads : {1, 2}) {
           set_num_threads(threads);
           SCOPED_TRACE(::testing::Message() << "seed " << seed << " case " << i << ": " << r.cols << "x" << r.rows
                                             << " " << describe(o) << " backend " << backend_name(backend)
-                                            << " hint " << relative << " threads " << threads);
-          detail::SelectionHint hint{relative};
+                                            << " hint " << strength << " threads " << threads);
+          detail::SelectionHint hint{strength};
           std::vector<Feature> picks;
           detail::select_features_into(r, o, picks, &hint);
           ASSERT_TRUE(same_features(expected, picks));
@@ -199,9 +195,9 @@ TEST(Selection, AHintNeverChangesThePicks) {
           const detail::SelectionHint chained = hint;
           detail::select_features_into(r, o, picks, &hint);
           ASSERT_TRUE(same_features(expected, picks));
-          if (complete && chained.relative > o.min_relative_strength) {
+          if (complete && chained.strength > std::max(o.min_strength, 0.0)) {
             ++complete_selections;
-            EXPECT_TRUE(hint.completed) << "chained hint " << chained.relative;
+            EXPECT_TRUE(hint.completed) << "chained hint " << chained.strength;
             completed += hint.completed;
           }
         }

@@ -639,7 +639,9 @@ double median_drift(SubpixelMethod method, const cv::Point2d& step, int frames, 
   TrackerOptions o;
   o.tracking.subpixel = method;
   o.target_count = 100;
-  o.features.min_relative_strength = 0.001;  // the texture's corners, not just the shapes'
+  // The texture's corners, not just the shapes': at 0.001 (OpenCV's qualityLevel scale) some seeds'
+  // scenes gave only 54-75 of the 100 tracks asked (4% of seeds); 1e-4 is the closed loop's threshold.
+  o.features.min_relative_strength = 1e-4;
   Tracker tracker(o);
   tracker.update(sequence[0]);
   std::map<int, cv::Point2d> start;
@@ -667,7 +669,7 @@ TEST(Tracker, SteadySubpixelMotionDoesNotDrift) {
   std::cout << "refined: median error after 30 frames " << refined << " px, " << survivors << " of " << started
             << " tracks\n";
   EXPECT_LT(refined, 0.05) << "seed " << seed;
-  EXPECT_GE(started, 80);
+  EXPECT_GE(started, 80) << "seed " << seed;
   EXPECT_GE(survivors, 0.7 * started) << "seed " << seed;
   const double biquadratic = median_drift(SubpixelMethod::Biquadratic, step, 30, seed, started, survivors);
   std::cout << "biquadratic: median error after 30 frames " << biquadratic << " px, " << survivors << " of "

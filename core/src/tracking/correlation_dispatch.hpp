@@ -38,14 +38,14 @@ void cpu_surfaces(Backend backend, const GrayView& prev, const GrayView& curr,
 // held) only when too small: a surfaces buffer reused from frame to frame without allocating.
 cv::Mat reusable_rows(cv::Mat& storage, int rows, int cols);
 
-// A caller's expectation, from frame to frame, of how strong the weakest pick will be: a relative
-// strength (of the frame's peak, like min_relative_strength) at which the picks should complete.
-// With one, a CPU selection first lists only the candidates at least that strong; when max_features
-// of them are picked, these are exactly the full selection's picks (the greedy picks, strongest
-// first, never reached a weaker candidate, and every candidate at least that strong was listed),
-// else it selects again from every candidate. Each call updates the hint from its own picks.
+// A caller's expectation, from frame to frame, of how strong the weakest pick will be. With one, a
+// CPU selection first lists only the candidates at least that strong (an absolute threshold, raised
+// above min_strength); when max_features of them are picked, these are exactly the full selection's
+// picks (the greedy picks, strongest first, never reached a weaker candidate, and every candidate at
+// least that strong was listed), else it selects again from every candidate. Each call updates the
+// hint from its own picks.
 struct SelectionHint {
-  double relative = 0;     // 0: no expectation (the first frame, or picks that never complete)
+  double strength = 0;     // 0: no expectation (the first frame, or picks that never complete)
   bool completed = false;  // whether the last call's picks completed at its hint
 };
 

@@ -348,10 +348,10 @@ void finish(const Pass& pass, const FeatureOptions& o, int cols, int rows, std::
 
 // The hint for the next frame: a margin below this selection's weakest pick, when its picks completed.
 constexpr double kHintMargin = 0.5;
-void update_hint(detail::SelectionHint& hint, const std::vector<Feature>& picks, const FeatureOptions& o, double peak) {
+void update_hint(detail::SelectionHint& hint, const std::vector<Feature>& picks, const FeatureOptions& o) {
   const bool complete = o.max_features > 0 && picks.size() == static_cast<std::size_t>(o.max_features);
   // Picks come strongest first: the last is the weakest.
-  hint.relative = complete && peak > 0 ? kHintMargin * picks.back().strength / peak : 0.0;
+  hint.strength = complete ? kHintMargin * picks.back().strength : 0.0;
 }
 
 void select_cpu(Backend backend, const cv::Mat& response, const FeatureOptions& o, std::vector<Feature>& out,
@@ -361,15 +361,17 @@ void select_cpu(Backend backend, const cv::Mat& response, const FeatureOptions& 
   Pass& pass = pass_storage;
   out.clear();
   if (hint) hint->completed = false;
-  if (hint && hint->relative > o.min_relative_strength && o.max_features > 0 && !area.empty()) {
+  // The hint as an absolute threshold, from the first row on: the pass's floor then starts there
+  // instead of rising with the peak seen so far.
+  if (hint && hint->strength > std::max(o.min_strength, 0.0) && o.max_features > 0 && !area.empty()) {
     FeatureOptions raised = o;
-    raised.min_relative_strength = std::min(hint->relative, 1.0);
-    cpu_pass(backend, response, area, {o.min_strength, raised.min_relative_strength}, pass);
+    raised.min_strength = hint->strength;
+    cpu_pass(backend, response, area, {raised.min_strength, o.min_relative_strength}, pass);
     if (!pass.finite) throw_non_finite(response);
     finish(pass, raised, response.cols, response.rows, out);
     if (out.size() == static_cast<std::size_t>(o.max_features)) {
       hint->completed = true;
-      update_hint(*hint, out, o, pass.peak);
+      update_hint(*hint, out, o);
       return;
     }
     out.clear();
@@ -377,7 +379,7 @@ void select_cpu(Backend backend, const cv::Mat& response, const FeatureOptions& 
   cpu_pass(backend, response, area, {o.min_strength, o.min_relative_strength}, pass);
   if (!pass.finite) throw_non_finite(response);
   if (!area.empty()) finish(pass, o, response.cols, response.rows, out);
-  if (hint) update_hint(*hint, out, o, pass.peak);
+  if (hint) update_hint(*hint, out, o);
 }
 
 #ifdef SIGHTLINE_HAVE_OPENCL
