@@ -4,6 +4,7 @@
 #include <vector>
 
 #include <gtest/gtest.h>
+#include <opencv2/calib3d.hpp>
 
 #include "sightline/geometry.hpp"
 #include "sightline/types.hpp"
@@ -81,6 +82,58 @@ TEST(Frames, PixelToRayAndProjectAreInversesOverRandomPosesAndDistortions) {
   }
   SCOPED_TRACE(::testing::Message() << "seed " << seed);
   EXPECT_LT(worst, 1e-6);
+}
+
+// Without distortion pixel_to_ray skips cv::undistortPoints and computes what it computes: the rays
+// are the ones through OpenCV's undistorted points to the bit, for cameras with no coefficients or
+// only zeros (4, 5 or 8 of them, what a Camera takes), pixels anywhere up to +-1e9 px; with distortion they still
+// come from OpenCV.
+TEST(Frames, RaysEqualTheOnesThroughOpenCVsUndistortedPointsToTheBit) {
+  const std::uint32_t seed = test::test_seed();
+  std::mt19937 rng(seed);
+  std::uniform_real_distribution<double> unit(-1, 1), angle(-CV_PI, CV_PI);
+  const std::vector<std::vector<double>> distortions = {{},
+                                                        std::vector<double>(4, 0.0),
+                                                        std::vector<double>(5, 0.0),
+                                                        std::vector<double>(8, 0.0),
+                                                        {-0.28, 0.07, 0.001, -0.0005}};
+  for (int trial = 0; trial < 70; ++trial) {
+    Camera cam = test_camera(distortions[trial % distortions.size()]);
+    cam.fx = 50 + 3000 * (0.5 + 0.5 * unit(rng));
+    cam.fy = cam.fx * (1 + 0.1 * unit(rng));
+    cam.cx = 320 + 300 * unit(rng);
+    cam.cy = 240 + 200 * unit(rng);
+    Pose pose;
+    pose.position = Eigen::Vector3d(100 * unit(rng), 100 * unit(rng), -50);
+    pose.yaw = angle(rng);
+    pose.pitch = 0.5 * unit(rng);
+    pose.roll = 0.5 * unit(rng);
+    Gimbal g;
+    g.azimuth = 0.3 * unit(rng);
+    g.offset = Eigen::Vector3d(unit(rng), unit(rng), unit(rng));
+    std::vector<cv::Point2d> pixels;
+    const bool distorted = !distortions[trial % distortions.size()].empty() &&
+                           distortions[trial % distortions.size()][0] != 0;
+    for (int i = 0; i < 300; ++i) {
+      const double scale = distorted ? 300 : (i % 10 == 0 ? 1e9 : i % 3 == 0 ? 1e4 : 700);
+      pixels.emplace_back(320 + scale * unit(rng), 240 + scale * unit(rng));
+    }
+    std::vector<cv::Point2d> normalised;
+    cv::undistortPoints(pixels, normalised, cam.matrix(),
+                        cam.distortion.empty() ? cv::Mat() : cv::Mat(cam.distortion, true).reshape(1, 1), cv::noArray(),
+                        cv::noArray(), cv::TermCriteria(cv::TermCriteria::COUNT | cv::TermCriteria::EPS, 200, 1e-14));
+    const std::vector<Ray> rays = pixels_to_rays(cam, pose, g, pixels);
+    const Eigen::Matrix3d r = camera_to_ned(pose, g);
+    for (std::size_t i = 0; i < pixels.size(); ++i) {
+      const Eigen::Vector3d expected = (r * Eigen::Vector3d(normalised[i].x, normalised[i].y, 1.0)).stableNormalized();
+      SCOPED_TRACE(::testing::Message() << "seed " << seed << " trial " << trial << " pixel (" << pixels[i].x << ", "
+                                        << pixels[i].y << ") distortion coefficients " << cam.distortion.size());
+      for (int k = 0; k < 3; ++k) ASSERT_EQ(rays[i].direction[k], expected[k]);
+      ASSERT_EQ(rays[i].origin, camera_centre(pose, g));
+      const Ray one = pixel_to_ray(cam, pose, g, pixels[i]);
+      ASSERT_EQ(one.direction, rays[i].direction);
+    }
+  }
 }
 
 TEST(Frames, RotationHomographyPredictsDistantPointsUnderRotation) {

@@ -93,13 +93,22 @@ class FeatureLocalizer {
   void reset();
 
  private:
-  LocalizationStatus locate(const Track& track, const Pose& pose, LocatedFeature& out) const;
+  // Locates a track that ends in the newest frame of the window.
+  LocalizationStatus locate(const Track& track, LocatedFeature& out) const;
 
   Camera camera_;
   Gimbal gimbal_;
   LocalizationOptions options_;
   FeatureMap map_;
-  std::deque<Pose> poses_;  // poses_[i] is frame first_pose_frame_ + i
+  // A pose of the window, and what every ray cast from it shares (computed once, when it arrives).
+  struct PoseFrame {
+    Pose pose;
+    Eigen::Matrix3d rotation;  // camera_to_ned(pose, gimbal)
+    Eigen::Vector3d origin;    // camera_centre(pose, gimbal)
+  };
+  const PoseFrame& frame_at(int frame) const;   // throws unless the window holds it
+  Ray ray(int frame, cv::Point2d pixel) const;  // pixel_to_ray(camera, pose(frame), gimbal, pixel), to the bit
+  std::deque<PoseFrame> poses_;  // poses_[i] is frame first_pose_frame_ + i
   int first_pose_frame_ = 0;
   std::vector<LocatedFeature> located_;
   std::vector<int> rejected_;

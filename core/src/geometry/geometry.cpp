@@ -9,6 +9,7 @@
 #include <Eigen/Eigenvalues>
 #include <opencv2/calib3d.hpp>
 
+#include "geometry/rays.hpp"
 #include "sightline/types.hpp"
 
 namespace sightline {
@@ -115,35 +116,70 @@ Eigen::Vector3d camera_centre(const Pose& pose, const Gimbal& gimbal) {
   return pose.position + body_to_ned(pose) * gimbal.offset;
 }
 
+void detail::check_pixel(cv::Point2d p) {
+  if (!std::isfinite(p.x) || !std::isfinite(p.y)) throw Error("pixel_to_ray: pixel has a NaN or infinite coordinate");
+  if (std::abs(p.x) > kMaxPixelCoordinate || std::abs(p.y) > kMaxPixelCoordinate)
+    throw Error("pixel_to_ray: pixel (" + std::to_string(p.x) + ", " + std::to_string(p.y) + ") lies beyond +-1e9 px");
+}
+
+namespace {
+
+bool without_distortion(const Camera& camera) {
+  return std::all_of(camera.distortion.begin(), camera.distortion.end(), [](double k) { return k == 0; });
+}
+
+// OpenCV's own arithmetic without distortion (cvUndistortPointsInternal: x = (u - cx) * ifx, ifx = 1. / fx,
+// then nothing changes it).
+cv::Point2d plane_point(const Camera& camera, cv::Point2d p) {
+  return {(p.x - camera.cx) * (1. / camera.fx), (p.y - camera.cy) * (1. / camera.fy)};
+}
+
+}  // namespace
+
+void detail::normalise_pixels(const Camera& camera, std::span<const cv::Point2d> pixels, std::vector<cv::Point2d>& out) {
+  out.resize(pixels.size());
+  if (without_distortion(camera)) {
+    for (std::size_t i = 0; i < pixels.size(); ++i) out[i] = plane_point(camera, pixels[i]);
+    return;
+  }
+  const std::vector<cv::Point2d> in(pixels.begin(), pixels.end());
+  cv::undistortPoints(in, out, camera.matrix(), distortion_of(camera), cv::noArray(), cv::noArray(),
+                      cv::TermCriteria(cv::TermCriteria::COUNT | cv::TermCriteria::EPS, 200, 1e-14));
+}
+
+cv::Point2d detail::normalise_pixel(const Camera& camera, cv::Point2d pixel) {
+  if (without_distortion(camera)) return plane_point(camera, pixel);
+  std::vector<cv::Point2d> out;
+  normalise_pixels(camera, {&pixel, 1}, out);
+  return out.front();
+}
+
+Ray detail::ray_through(const Eigen::Matrix3d& rotation, const Eigen::Vector3d& origin, cv::Point2d n,
+                        cv::Point2d pixel) {
+  // OpenCV's iterative undistortion diverges where a lens model does not invert: say so rather
+  // than return a NaN ray.
+  if (!std::isfinite(n.x) || !std::isfinite(n.y))
+    throw Error("pixel_to_ray: pixel (" + std::to_string(pixel.x) + ", " + std::to_string(pixel.y) +
+                ") cannot be undistorted: the camera's distortion model does not invert there");
+  // stableNormalized: a far pixel's (x, y, 1) would overflow the plain norm.
+  return {origin, (rotation * Eigen::Vector3d(n.x, n.y, 1.0)).stableNormalized()};
+}
+
 std::vector<Ray> pixels_to_rays(const Camera& camera, const Pose& pose, const Gimbal& gimbal,
                                 std::span<const cv::Point2d> pixels) {
   camera.validate();
   check_pose(pose, "pixel_to_ray");
   check_gimbal(gimbal, "pixel_to_ray");
-  for (const cv::Point2d& p : pixels) {
-    if (!std::isfinite(p.x) || !std::isfinite(p.y)) throw Error("pixel_to_ray: pixel has a NaN or infinite coordinate");
-    if (std::abs(p.x) > kMaxPixelCoordinate || std::abs(p.y) > kMaxPixelCoordinate)
-      throw Error("pixel_to_ray: pixel (" + std::to_string(p.x) + ", " + std::to_string(p.y) + ") lies beyond +-1e9 px");
-  }
+  for (const cv::Point2d& p : pixels) detail::check_pixel(p);
   std::vector<Ray> rays;
   if (pixels.empty()) return rays;
   std::vector<cv::Point2d> normalised;
-  const std::vector<cv::Point2d> in(pixels.begin(), pixels.end());
-  cv::undistortPoints(in, normalised, camera.matrix(), distortion_of(camera), cv::noArray(), cv::noArray(),
-                      cv::TermCriteria(cv::TermCriteria::COUNT | cv::TermCriteria::EPS, 200, 1e-14));
-  const Eigen::Matrix3d r = camera_to_ned(pose, gimbal);
+  detail::normalise_pixels(camera, pixels, normalised);
+  const Eigen::Matrix3d rotation = camera_to_ned(pose, gimbal);
   const Eigen::Vector3d origin = camera_centre(pose, gimbal);
   rays.reserve(pixels.size());
-  for (std::size_t i = 0; i < normalised.size(); ++i) {
-    const cv::Point2d& n = normalised[i];
-    // OpenCV's iterative undistortion diverges where a lens model does not invert: say so rather
-    // than return a NaN ray.
-    if (!std::isfinite(n.x) || !std::isfinite(n.y))
-      throw Error("pixel_to_ray: pixel (" + std::to_string(pixels[i].x) + ", " + std::to_string(pixels[i].y) +
-                  ") cannot be undistorted: the camera's distortion model does not invert there");
-    // stableNormalized: a far pixel's (x, y, 1) would overflow the plain norm.
-    rays.push_back({origin, (r * Eigen::Vector3d(n.x, n.y, 1.0)).stableNormalized()});
-  }
+  for (std::size_t i = 0; i < normalised.size(); ++i)
+    rays.push_back(detail::ray_through(rotation, origin, normalised[i], pixels[i]));
   return rays;
 }
 

@@ -8,6 +8,7 @@
 
 #include <Eigen/Eigenvalues>
 
+#include "geometry/rays.hpp"
 #include "sightline/types.hpp"
 
 namespace sightline {
@@ -58,7 +59,7 @@ void FeatureLocalizer::reset() {
   counts_ = totals_ = {};
 }
 
-const Pose& FeatureLocalizer::pose(int frame) const {
+const FeatureLocalizer::PoseFrame& FeatureLocalizer::frame_at(int frame) const {
   const long i = static_cast<long>(frame) - first_pose_frame_;
   if (i < 0 || i >= static_cast<long>(poses_.size()))
     throw Error("FeatureLocalizer.pose: frame " + std::to_string(frame) + " is not in the window [" +
@@ -66,12 +67,20 @@ const Pose& FeatureLocalizer::pose(int frame) const {
   return poses_[static_cast<std::size_t>(i)];
 }
 
+const Pose& FeatureLocalizer::pose(int frame) const { return frame_at(frame).pose; }
+
+Ray FeatureLocalizer::ray(int frame, cv::Point2d pixel) const {
+  detail::check_pixel(pixel);
+  const PoseFrame& f = frame_at(frame);
+  return detail::ray_through(f.rotation, f.origin, detail::normalise_pixel(camera_, pixel), pixel);
+}
+
 // The epipolar test compares the newest ray with the plane through the first ray and both camera
 // centres: a static point seen twice lies in it, whatever the rotation between the views; a match
 // that slid to another surface point leaves it. The angle is measured at the newest camera, so it is
 // about pixels / fx. Parallax is the angle between the first and newest rays: for a static point only
 // the baseline makes it, so it bounds the range error (sigma_range / range ~ sigma_angle / parallax).
-LocalizationStatus FeatureLocalizer::locate(const Track& track, const Pose& newest, LocatedFeature& out) const {
+LocalizationStatus FeatureLocalizer::locate(const Track& track, LocatedFeature& out) const {
   const LocalizationOptions& o = options_;
   // Observations whose poses are still known (a track may be older than the window when it began
   // before the localizer saw its first frame).
@@ -80,8 +89,8 @@ LocalizationStatus FeatureLocalizer::locate(const Track& track, const Pose& newe
   const int n = last - first + 1;
   if (n < o.min_observations) return LocalizationStatus::Waiting;
   const auto pixel = [&](int frame) { return track.history[static_cast<std::size_t>(frame - track.first_frame)]; };
-  const Ray r0 = pixel_to_ray(camera_, pose(first), gimbal_, pixel(first));
-  const Ray rn = pixel_to_ray(camera_, newest, gimbal_, pixel(last));
+  const Ray r0 = ray(first, pixel(first));
+  const Ray rn = ray(last, pixel(last));
   const Eigen::Vector3d baseline = rn.origin - r0.origin;
   if (baseline.norm() > o.min_baseline && o.max_epipolar_error > 0) {
     const Eigen::Vector3d normal = r0.direction.cross(baseline);
@@ -104,7 +113,7 @@ LocalizationStatus FeatureLocalizer::locate(const Track& track, const Pose& newe
     for (int k = 0; k < m; ++k) {
       // Evenly spread over [first, last], both ends included.
       const int frame = first + static_cast<int>(static_cast<long long>(k) * (n - 1) / (m - 1));
-      rays.push_back(frame == first ? r0 : frame == last ? rn : pixel_to_ray(camera_, pose(frame), gimbal_, pixel(frame)));
+      rays.push_back(frame == first ? r0 : frame == last ? rn : ray(frame, pixel(frame)));
     }
   }
   const Triangulation t = triangulate(rays, sigma_angle, 1e-6);
@@ -152,7 +161,7 @@ const std::vector<LocatedFeature>& FeatureLocalizer::update(int frame, double ti
     require(frame == expected, "update: frame " + std::to_string(frame) + " follows frame " + std::to_string(expected - 1) +
                                    " (poses must be given for consecutive frames)");
   }
-  poses_.push_back(pose);
+  poses_.push_back({pose, camera_to_ned(pose, gimbal_), camera_centre(pose, gimbal_)});
   located_.clear();
   rejected_.clear();
   counts_ = {};
@@ -162,7 +171,7 @@ const std::vector<LocatedFeature>& FeatureLocalizer::update(int frame, double ti
                   std::to_string(t.last_frame()) + ", not the given frame " + std::to_string(frame));
     }
     LocatedFeature f;
-    switch (locate(t, pose, f)) {
+    switch (locate(t, f)) {
       case LocalizationStatus::Located:
         map_.update({f.id, f.point, f.covariance, time});
         located_.push_back(f);
