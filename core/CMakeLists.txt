@@ -11,7 +11,8 @@ add_library(sightline SHARED ${SIGHTLINE_CORE_SOURCES}
   $<TARGET_OBJECTS:sightline_fallback> $<TARGET_OBJECTS:sightline_simd>)
 add_library(sightline::sightline ALIAS sightline)
 # The refinement is shared by every backend with a documented order of float operations.
-set_source_files_properties(src/tracking/refine.cpp PROPERTIES COMPILE_OPTIONS "${SIGHTLINE_EXACT_FLAGS}")
+set_source_files_properties(src/tracking/refine.cpp PROPERTIES COMPILE_OPTIONS "${SIGHTLINE_EXACT_FLAGS}"
+  COMPILE_DEFINITIONS "HWY_COMPILE_ALL_ATTAINABLE;HWY_WANT_AVX3_DL")
 # The public headers use C++20 (defaulted comparisons, std::span): consumers need it too.
 target_compile_features(sightline PUBLIC cxx_std_20)
 # sightline/types.hpp re-exports fallback/kernel_types.hpp: the project root finds it in the build

@@ -8,6 +8,15 @@
 
 #include "fallback/correlation.hpp"
 
+// One body compiled for every SIMD target (its loops vectorise for each); every lane is a column
+// of its own and every reduction has a fixed order, so every target gives the same bits.
+#undef HWY_TARGET_INCLUDE
+#define HWY_TARGET_INCLUDE "tracking/refine.cpp"
+#include <hwy/foreach_target.h>  // IWYU pragma: keep
+#include <hwy/highway.h>
+
+#ifndef SIGHTLINE_REFINE_SHARED
+#define SIGHTLINE_REFINE_SHARED
 namespace sightline::detail {
 namespace {
 
@@ -43,6 +52,14 @@ void lanczos3_weights(double f, float out[kTaps]) {
   for (int i = 0; i < kTaps; ++i) out[i] = static_cast<float>(w[i] / sum);
 }
 
+}  // namespace
+}  // namespace sightline::detail
+#endif
+
+HWY_BEFORE_NAMESPACE();
+namespace sightline::detail {
+namespace HWY_NAMESPACE {
+
 // The frame's pixels the filter reads for one window, as float rows of stride kLanes + kTaps - 1:
 // rows y0.., columns x0.., count of each, edges repeated; the columns beyond count are zero (read
 // by lanes >= w only). Each row goes through a byte buffer of fixed size so that the conversion
@@ -69,7 +86,7 @@ void load_frame(const GrayView& frame, int x0, int y0, int count, float* out) {
 // are computed and never summed), so that every inner loop has a fixed trip count and vectorises.
 // Each column is its own lane: the result does not depend on how the compiler vectorises.
 template <int kLanes>
-Refinement refine_lanes(const TemplatePatch& patch, const GrayView& frame, cv::Point centre,
+Refinement RefineLanes(const TemplatePatch& patch, const GrayView& frame, cv::Point centre,
                         cv::Point2d& displacement) noexcept {
   const int w = patch.size, half = w / 2, n = w * w;
   constexpr int kStride = kLanes + kTaps - 1;
@@ -218,7 +235,30 @@ Refinement refine_lanes(const TemplatePatch& patch, const GrayView& frame, cv::P
   return result;
 }
 
-}  // namespace
+// Lanes for templates up to 12 wide (the default 11): three SSE or NEON vectors, two AVX2 vectors or
+// one AVX-512 vector of 16.
+#if HWY_ARCH_X86 && HWY_TARGET <= HWY_AVX2
+constexpr int kNarrowLanes = 16;
+#else
+constexpr int kNarrowLanes = 12;
+#endif
+
+Refinement RefineTranslation(const TemplatePatch& patch, const GrayView& frame, cv::Point centre,
+                             cv::Point2d& displacement) {
+  static_assert(kMaxSize <= 32);
+  if (patch.size <= kNarrowLanes) return RefineLanes<kNarrowLanes>(patch, frame, centre, displacement);
+  return patch.size <= 16 ? RefineLanes<16>(patch, frame, centre, displacement)
+                          : RefineLanes<32>(patch, frame, centre, displacement);
+}
+
+}  // namespace HWY_NAMESPACE
+}  // namespace sightline::detail
+HWY_AFTER_NAMESPACE();
+
+#if HWY_ONCE
+namespace sightline::detail {
+
+HWY_EXPORT(RefineTranslation);
 
 TemplatePatch template_patch(const GrayView& image, cv::Point centre, int w, PatchStorage& storage) {
   const int half = w / 2, side = w + 2;
@@ -235,11 +275,8 @@ TemplatePatch template_patch(const GrayView& image, cv::Point centre, int w, Pat
 
 Refinement refine_translation(const TemplatePatch& patch, const GrayView& frame, cv::Point centre,
                               cv::Point2d& displacement) noexcept {
-  static_assert(kMaxSize <= 32);
-  // 12 lanes are three SSE vectors for the default 11 x 11 template.
-  if (patch.size <= 12) return refine_lanes<12>(patch, frame, centre, displacement);
-  return patch.size <= 16 ? refine_lanes<16>(patch, frame, centre, displacement)
-                          : refine_lanes<32>(patch, frame, centre, displacement);
+  return HWY_DYNAMIC_DISPATCH(RefineTranslation)(patch, frame, centre, displacement);
 }
 
 }  // namespace sightline::detail
+#endif
