@@ -9,6 +9,7 @@
 #include "fallback/harris.hpp"
 #include "kernels/simd/harris_simd.hpp"
 #include "parallel.hpp"
+#include "tracking/correlation_dispatch.hpp"
 #ifdef SIGHTLINE_HAVE_OPENCL
 #include "opencl/harris_opencl.hpp"
 #include "opencl/runtime.hpp"
@@ -53,12 +54,13 @@ harris_kernel::Params params_of(const HarrisOptions& o) { return {o.block_size, 
 
 // The CPU backends on plain views; arguments already checked.
 void run_cpu(Backend backend, GrayView src, Rect roi, const harris_kernel::Params& params,
-             FloatImageView dst) {
+             FloatImageView dst, bool cached_output = false) {
   if (backend == Backend::Scalar) {
     harris_kernel::response_reference(src, roi, params, dst);
     return;
   }
-  const harris_kernel::simd::Job job{src, roi, params, harris_kernel::response_scale(params.block_size), dst};
+  const harris_kernel::simd::Job job{src, roi, params, harris_kernel::response_scale(params.block_size), dst,
+                                     cached_output};
   const std::size_t scratch = harris_kernel::simd::workspace_bytes(job);
   // A strip recomputes block_size - 1 rows of warm-up; 32 rows keeps that overhead small.
   detail::parallel_strips(roi.height, 32, [&](int begin, int end) {
@@ -105,7 +107,9 @@ void harris(GrayView src, FloatImageView dst, const HarrisOptions& options) {
   run_cpu(backend, src, roi, params_of(options), dst);
 }
 
-void harris(cv::InputArray src, cv::OutputArray dst, const HarrisOptions& options) {
+namespace {
+
+void harris_any(cv::InputArray src, cv::OutputArray dst, const HarrisOptions& options, bool cached_output) {
   check_options(options);
   if (src.empty()) throw Error("harris: src is empty");
   const cv::Size size = src.size();
@@ -141,10 +145,20 @@ void harris(cv::InputArray src, cv::OutputArray dst, const HarrisOptions& option
     dst.create(roi.height, roi.width, CV_32FC1);
     cv::Mat mdst = dst.getMat();
     if (mdst.data == msrc.data) throw Error("harris: dst must not share memory with src");
-    run_cpu(backend, view_of(msrc), roi, params, view_of_float(mdst));
+    run_cpu(backend, view_of(msrc), roi, params, view_of_float(mdst), cached_output);
   } catch (const cv::Exception& e) {
     throw Error(std::string("harris: OpenCV error: ") + e.what());
   }
+}
+
+}  // namespace
+
+void harris(cv::InputArray src, cv::OutputArray dst, const HarrisOptions& options) {
+  harris_any(src, dst, options, false);
+}
+
+void detail::harris_for_selection(const cv::Mat& src, cv::Mat& dst, const HarrisOptions& options) {
+  harris_any(src, dst, options, true);
 }
 
 cv::Mat harris(const cv::Mat& src, const HarrisOptions& options) {

@@ -122,7 +122,8 @@ template <int kBlock>
 HWY_INLINE void ResponseRowsFor(const Job& job, int row_begin, int row_end, void* workspace) {
   const Layout L(job);
   const int block = kBlock > 0 ? kBlock : L.block;
-  [[maybe_unused]] const bool stream = static_cast<std::size_t>(job.roi.width) * job.roi.height * sizeof(float) >= kStreamBytes;
+  [[maybe_unused]] const bool stream =
+      !job.cached_output && static_cast<std::size_t>(job.roi.width) * job.roi.height * sizeof(float) >= kStreamBytes;
   const GrayView src = job.src;
   const Border border = job.params.border;
   const int cols = L.col_end - L.col_begin;

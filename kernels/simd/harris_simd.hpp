@@ -14,6 +14,9 @@ struct Job {
   Params params;
   double scale = 0;   // response_scale(params.block_size)
   FloatImageView out; // roi.width x roi.height
+  // The caller reads the response right away (feature selection): never bypass the caches, which a
+  // large output otherwise does with streaming stores. The bits are the same either way.
+  bool cached_output = false;
 };
 
 // Bytes of scratch one call of response_rows needs (each concurrent strip needs its own).

@@ -11,6 +11,7 @@
 #include <opencv2/imgproc.hpp>
 
 #include "sightline/harris.hpp"
+#include "tracking/correlation_dispatch.hpp"
 #include "test_backends.hpp"
 #include "test_images.hpp"
 
@@ -79,6 +80,21 @@ TEST_P(HarrisBackend, EqualsReferenceAtFullHdForEveryBlockSize) {
     o.block_size = block;
     SCOPED_TRACE(::testing::Message() << "seed " << seed << " block " << block);
     ASSERT_TRUE(same_bits(reference(img, o), run(img, o)));
+  }
+}
+
+// The Tracker's call writes through the caches (no streaming stores, which a response over 1 MiB
+// otherwise gets on the SIMD backend): the same bits as harris(), for frames above and below that size.
+TEST_P(HarrisBackend, TheTrackersCallEqualsHarris) {
+  const std::uint32_t seed = test::test_seed();
+  for (auto [w, h] : {std::pair{1280, 720}, std::pair{640, 480}, std::pair{320, 240}}) {
+    const cv::Mat img = make_image(w, h, Texture::Natural, seed + w);
+    HarrisOptions o;
+    o.backend = GetParam().backend;
+    cv::Mat cached;
+    detail::harris_for_selection(img, cached, o);
+    SCOPED_TRACE(::testing::Message() << "seed " << seed << " " << w << "x" << h);
+    ASSERT_TRUE(same_bits(reference(img, o), cached));
   }
 }
 

@@ -8,6 +8,7 @@
 #include "fallback/correlation.hpp"
 #include "sightline/backend.hpp"
 #include "sightline/features.hpp"
+#include "sightline/harris.hpp"
 #include "sightline/tracking.hpp"
 #include "sightline/types.hpp"
 
@@ -37,6 +38,11 @@ void cpu_surfaces(Backend backend, const GrayView& prev, const GrayView& curr,
 // The first `rows` rows of `storage` (cols CV_32FC1 each), which grows (to at least twice what it
 // held) only when too small: a surfaces buffer reused from frame to frame without allocating.
 cv::Mat reusable_rows(cv::Mat& storage, int rows, int cols);
+
+// harris() for a response that selection reads next: the same bits, written through the caches
+// (a response over 1 MiB otherwise goes out with streaming stores, and selection reads it back from
+// memory).
+void harris_for_selection(const cv::Mat& src, cv::Mat& dst, const HarrisOptions& options);
 
 // A caller's expectation, from frame to frame, of how strong the weakest pick will be. With one, a
 // CPU selection first lists only the candidates at least that strong (an absolute threshold, raised

@@ -307,7 +307,7 @@ void Tracker::top_up(const cv::Mat& frame) {
   f.max_features = wanted + static_cast<int>(tracks_.size());
   detail::TrackerWorkspace& ws = scratch_.get();
   Clock::time_point start = Clock::now();
-  harris(frame, ws.response, h);
+  detail::harris_for_selection(frame, ws.response, h);
   timings_.harris_ms = ms_since(start);
   start = Clock::now();
   f.backend = options_.tracking.backend;  // the candidate pass runs where tracking does, like harris
