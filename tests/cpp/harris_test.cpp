@@ -170,7 +170,9 @@ TEST_P(HarrisBackend, ExtremeValuesOfK) {
     o.k = k;
     SCOPED_TRACE(::testing::Message() << "seed " << seed << " k " << k);
     const cv::Mat expected = reference(img, o);
-    if (std::abs(k) >= 1e300) EXPECT_FALSE(cv::checkRange(expected)) << "the overflow was not exercised";
+    if (std::abs(k) >= 1e300) {
+      EXPECT_FALSE(cv::checkRange(expected)) << "the overflow was not exercised";
+    }
     ASSERT_TRUE(same_bits(expected, run(img, o)));
   }
 }
