@@ -631,6 +631,51 @@ TEST(Tracker, FollowsAPanDropsWhatLeavesAndTopsUp) {
   EXPECT_EQ(std::adjacent_find(ids.begin(), ids.end()), ids.end()) << "ids are unique";
 }
 
+// The frame call's top-up equals the separate calls: the new tracks of each update are the first
+// picks of select_features(harris(frame)) that lie more than min_distance from the tracks kept and
+// the picks before them, in that order. From the second frame on the Tracker selects through its
+// hint; at frame 6 the contrast drops to a sixth (strengths to 1/1300), so the hint is far too high
+// there and the selection starts over from every candidate, and at frame 7 it rises again.
+TEST(Tracker, TopUpEqualsTheSeparateCalls) {
+  auto frames = panning(cv::Point2d(1.7, -0.6), 10, 33);
+  frames[6].convertTo(frames[6], -1, 1.0 / 6, 20);
+  for (Backend backend : {Backend::Scalar, Backend::Simd}) {
+    TrackerOptions o;
+    o.target_count = 90;
+    o.features.min_relative_strength = 1e-4;
+    o.tracking.backend = backend;
+    Tracker tracker(o);
+    int topped_up = 0;
+    for (std::size_t k = 0; k < frames.size(); ++k) {
+      const std::vector<Track>& tracks = tracker.update(frames[k]);
+      HarrisOptions h = o.harris;
+      h.backend = backend;
+      FeatureOptions f = o.features;
+      f.max_features = o.target_count;
+      f.backend = backend;
+      const std::vector<Feature> picks = select_features(harris(frames[k], h), f);
+      std::vector<cv::Point2d> taken, added;
+      for (const Track& t : tracks) (t.age > 0 ? taken : added).push_back(t.position());
+      const std::size_t wanted = static_cast<std::size_t>(o.target_count) - taken.size();
+      std::vector<cv::Point2d> expected;
+      for (const Feature& c : picks) {
+        if (expected.size() == wanted) break;
+        const auto beside = [&](const cv::Point2d& p) {
+          return std::max(std::abs(p.x - c.x), std::abs(p.y - c.y)) <= f.min_distance;
+        };
+        if (std::any_of(taken.begin(), taken.end(), beside) || std::any_of(expected.begin(), expected.end(), beside))
+          continue;
+        expected.emplace_back(c.x, c.y);
+      }
+      SCOPED_TRACE(::testing::Message() << backend_name(backend) << " frame " << k << ": " << taken.size()
+                                        << " tracks kept");
+      ASSERT_EQ(added, expected);
+      topped_up += !added.empty();
+    }
+    EXPECT_GE(topped_up, 5) << "the top-up ran on most frames";
+  }
+}
+
 // Steady sub-pixel motion followed frame after frame: each frame's sub-pixel error must not add up
 // (the frame-to-frame matches alone drifted 0.3 px refined, 1-2 px biquadratic, in 30 frames).
 double median_drift(SubpixelMethod method, const cv::Point2d& step, int frames, std::uint32_t seed, int& started,
