@@ -13,8 +13,9 @@ using sightline::parallel_strips;
 // rows / count rows, rounded down or up.
 int strip_count(int rows, int min_rows);
 
-// Scratch memory owned by the calling thread, 64-byte aligned, reused across calls (grow only, by at
-// least doubling, from 1 MiB).
+// Scratch memory, 64-byte aligned, reused across calls (grow only, by at least doubling, from 1 MiB):
+// inside a strip of parallel_strips() that of the arena slot running it (whichever OS thread holds the
+// slot), elsewhere the calling thread's own.
 void* thread_scratch(std::size_t bytes);
 
 }  // namespace sightline::detail
