@@ -1,12 +1,12 @@
 // SIMD peak search of a correlation surface: one Highway body compiled for every target.
 //
 // The cells outside the exclusion box are, in row-major order, contiguous runs of the flat surface
-// (before the box, between its rows, after it: six for the tracker's 5 x 5 box). Two passes over those runs: the
-// highest value by lane-wise maxima (a run shorter than a vector by scalar maxima, the last partial
-// vector of a longer one overlapping the vector before it), then the first cell equal to it. With
-// no NaN the first equal cell is the reference's first strictly higher one, ties included; no
-// arithmetic happens, so the index is the same on every target. The branchy one-pass search it
-// replaces mispredicted at every new best score and cost more than the surface's refinement.
+// (before the box, between its rows, after it: six for the tracker's 5 x 5 box). Two passes over
+// those runs: the highest value by lane-wise maxima (a run shorter than a vector by scalar maxima,
+// the last partial vector of a longer one overlapping the vector before it), then the first cell
+// equal to it. With no NaN the first equal cell is the reference's first strictly higher one, ties
+// included; no arithmetic happens, so the index is the same on every target. The branchy one-pass
+// search it replaces mispredicted at every new best score and cost more than the refinement.
 #include "kernels/simd/peak_simd.hpp"
 
 #include <algorithm>
