@@ -52,23 +52,29 @@ struct Scratch {
 // the middle of a steady state (seen in CI, in the allocation test with two threads).
 thread_local Scratch* slot_scratch = nullptr;
 
+// A TBB arena and its slots' scratch. Each call holds the one it runs in: set_num_threads() from
+// another thread replaces the shared one for later calls without destroying it under this call.
+struct ArenaSlots {
+  tbb::task_arena arena;
+  std::unique_ptr<Scratch[]> scratch;  // one per slot of `arena`
+  explicit ArenaSlots(int n) : arena(n), scratch(std::make_unique<Scratch[]>(static_cast<std::size_t>(n))) {
+    // Every slot's floor now: a slot whose worker runs its first strip late (a loaded machine can
+    // keep it from the arena for a hundred frames) then still allocates nothing.
+    for (int i = 0; i < n; ++i) scratch[static_cast<std::size_t>(i)].get(Scratch::kFloor);
+  }
+};
+
 struct Arena {
   std::mutex mutex;
   int threads = 0;
-  std::unique_ptr<tbb::task_arena> arena;
-  std::unique_ptr<Scratch[]> scratch;  // one per slot of `arena`
-  tbb::task_arena& get(int n, Scratch*& slots) {
+  std::shared_ptr<ArenaSlots> current;
+  std::shared_ptr<ArenaSlots> get(int n) {
     std::lock_guard lock(mutex);
-    if (!arena || threads != n) {
-      arena = std::make_unique<tbb::task_arena>(n);
-      scratch = std::make_unique<Scratch[]>(static_cast<std::size_t>(n));
-      // Every slot's floor now: a slot whose worker runs its first strip late (a loaded machine can
-      // keep it from the arena for a hundred frames) then still allocates nothing.
-      for (int i = 0; i < n; ++i) scratch[static_cast<std::size_t>(i)].get(Scratch::kFloor);
+    if (!current || threads != n) {
+      current = std::make_shared<ArenaSlots>(n);
       threads = n;
     }
-    slots = scratch.get();
-    return *arena;
+    return current;
   }
 };
 
@@ -121,8 +127,8 @@ void parallel_strips(int rows, int min_rows, StripBody body) {
   // More strips than cores is allowed (and tested: the bits must not depend on the split), but the
   // arena never asks TBB for more workers than the machine has.
   const int slots = std::min(threads, hardware_threads());
-  Scratch* scratch = nullptr;
-  tbb::task_arena& arena = shared_arena().get(slots, scratch);
+  const std::shared_ptr<ArenaSlots> arena = shared_arena().get(slots);
+  Scratch* const scratch = arena->scratch.get();
   auto run = [&] {
     tbb::parallel_for(tbb::blocked_range<int>(0, strips, 1), [&](const tbb::blocked_range<int>& r) {
       const SlotScratch own(scratch, slots);
@@ -133,7 +139,7 @@ void parallel_strips(int rows, int min_rows, StripBody body) {
       }
     }, tbb::simple_partitioner());
   };
-  arena.execute(run);
+  arena->arena.execute(run);
 }
 
 namespace detail {

@@ -1,6 +1,7 @@
 // The edges of the input domain (issue 10): each case once crashed, hung or silently returned garbage.
 // Every one must now give either a correct result within the promised complexity or an Error that
 // names the argument.
+#include <atomic>
 #include <chrono>
 #include <cmath>
 #include <filesystem>
@@ -9,6 +10,7 @@
 #include <limits>
 #include <numbers>
 #include <string>
+#include <thread>
 #include <vector>
 
 #include <gtest/gtest.h>
@@ -23,6 +25,7 @@
 #include "sightline/terrain.hpp"
 #include "sightline/tracking.hpp"
 #include "sightline/types.hpp"
+#include "test_images.hpp"
 
 namespace sightline {
 namespace {
@@ -98,7 +101,7 @@ TEST(Hardening, MalformedMeshFilesAreRejectedQuickly) {
     obj += "v " + std::to_string(10 * std::cos(a)) + " " + std::to_string(10 * std::sin(a)) + " 0\n";
   }
   obj += "f";
-  for (int i = 1; i <= 300; ++i) obj += " " + std::to_string(i);
+  for (int i = 1; i <= 300; ++i) obj.append(" ").append(std::to_string(i));  // not " " + s: GCC 12's bogus -Wrestrict
   obj += "\nf 1 2 3\n";
   expect_error([&] { (void)Terrain::from_mesh(dir.file("big.obj", obj)); }, "more than 255 vertices");
   // 255 is still fine: the disc's centre is on the ground.
@@ -108,7 +111,7 @@ TEST(Hardening, MalformedMeshFilesAreRejectedQuickly) {
     ok += "v " + std::to_string(10 * std::cos(a)) + " " + std::to_string(10 * std::sin(a)) + " 2\n";
   }
   ok += "f";
-  for (int i = 1; i <= 255; ++i) ok += " " + std::to_string(i);
+  for (int i = 1; i <= 255; ++i) ok.append(" ").append(std::to_string(i));
   ok += "\n";
   const Terrain disc = Terrain::from_mesh(dir.file("ok.obj", ok));
   EXPECT_EQ(disc.triangle_count(), 253u);
@@ -317,6 +320,34 @@ TEST(Hardening, TrackerTopUpKeepsItsSpacingWithManyTracks) {
   TrackerOptions huge;
   huge.harris.k = 1e300;
   expect_error([&] { Tracker{huge}; }, "k (the Harris constant)");
+}
+
+// set_num_threads() from one thread while others run strips: the arena being replaced must outlive
+// the calls inside it (it was destroyed under them), and every result keeps its bits.
+TEST(Hardening, ChangingTheThreadCountWhileOthersRunIsSafe) {
+  const cv::Mat image = test::make_image(640, 480, test::Texture::Natural, 5);
+  HarrisOptions o;
+  o.backend = Backend::Simd;
+  set_num_threads(1);
+  const cv::Mat expected = harris(image, o);
+  std::atomic<bool> stop{false};
+  std::atomic<int> calls{0}, wrong{0};
+  std::vector<std::thread> workers;
+  for (int w = 0; w < 3; ++w)
+    workers.emplace_back([&] {
+      while (!stop.load()) {
+        const cv::Mat r = harris(image, o);
+        wrong += cv::norm(r, expected, cv::NORM_INF) != 0;
+        ++calls;
+      }
+    });
+  const auto until = std::chrono::steady_clock::now() + std::chrono::milliseconds(1500);
+  for (int k = 0; std::chrono::steady_clock::now() < until || calls.load() < 100; ++k) set_num_threads(1 + k % 3);
+  stop = true;
+  for (std::thread& t : workers) t.join();
+  set_num_threads(0);
+  EXPECT_EQ(wrong.load(), 0);
+  EXPECT_GE(calls.load(), 100);
 }
 
 }  // namespace
