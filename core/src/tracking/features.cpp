@@ -359,26 +359,26 @@ void select_cpu(Backend backend, const cv::Mat& response, const FeatureOptions& 
   const Rect area = selection_area(o, response.cols, response.rows);
   thread_local Pass pass_storage;
   Pass& pass = pass_storage;
-  out.clear();
+  const auto select = [&](const FeatureOptions& with) {
+    out.clear();
+    cpu_pass(backend, response, area, {with.min_strength, with.min_relative_strength}, pass);
+    if (!pass.finite) throw_non_finite(response);
+    if (!area.empty()) finish(pass, with, response.cols, response.rows, out);
+  };
   if (hint) hint->completed = false;
   // The hint as an absolute threshold, from the first row on: the pass's floor then starts there
   // instead of rising with the peak seen so far.
   if (hint && hint->strength > std::max(o.min_strength, 0.0) && o.max_features > 0 && !area.empty()) {
     FeatureOptions raised = o;
     raised.min_strength = hint->strength;
-    cpu_pass(backend, response, area, {raised.min_strength, o.min_relative_strength}, pass);
-    if (!pass.finite) throw_non_finite(response);
-    finish(pass, raised, response.cols, response.rows, out);
-    if (out.size() == static_cast<std::size_t>(o.max_features)) {
-      hint->completed = true;
+    select(raised);
+    hint->completed = out.size() == static_cast<std::size_t>(o.max_features);
+    if (hint->completed) {
       update_hint(*hint, out, o);
       return;
     }
-    out.clear();
   }
-  cpu_pass(backend, response, area, {o.min_strength, o.min_relative_strength}, pass);
-  if (!pass.finite) throw_non_finite(response);
-  if (!area.empty()) finish(pass, o, response.cols, response.rows, out);
+  select(o);
   if (hint) update_hint(*hint, out, o);
 }
 

@@ -51,9 +51,17 @@ cv::Point second_peak(const float* surface, int s, int px, int py) {
   return at < 0 ? cv::Point(-1, -1) : cv::Point(at % side, at / side);
 }
 
-float second_peak_score(const float* surface, int s, int px, int py) {
-  const cv::Point at = second_peak(surface, s, px, py);
+namespace {
+
+// The score at a second peak of second_peak()'s, 0 for none.
+float score_at(const float* surface, int s, cv::Point at) {
   return at.x < 0 ? 0.0f : std::max(0.0f, surface[at.y * (2 * s + 1) + at.x]);
+}
+
+}  // namespace
+
+float second_peak_score(const float* surface, int s, int px, int py) {
+  return score_at(surface, s, second_peak(surface, s, px, py));
 }
 
 bool ambiguous(float best, float second, double max_ambiguity) {
@@ -101,7 +109,7 @@ PeakResult find_peak(const float* surface, int s, const TrackOptions& o) {
   }
   r.second_at = second_peak(surface, s, px, py);
   r.second_searched = true;
-  r.second = r.second_at.x < 0 ? 0.0f : std::max(0.0f, surface[r.second_at.y * side + r.second_at.x]);
+  r.second = score_at(surface, s, r.second_at);
   r.status = ambiguous(r.score, r.second, o.max_ambiguity) ? TrackStatus::Ambiguous : TrackStatus::Tracked;
   return r;
 }
