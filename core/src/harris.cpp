@@ -161,6 +161,20 @@ void detail::harris_for_selection(const cv::Mat& src, cv::Mat& dst, const Harris
   harris_any(src, dst, options, true);
 }
 
+std::optional<harris_kernel::simd::Job> detail::harris_selection_job(const cv::Mat& src, cv::Mat& dst,
+                                                                     const HarrisOptions& options) {
+  if (options.roi || resolve_backend(options.backend) != Backend::Simd) return std::nullopt;
+  check_options(options);
+  if (src.empty()) throw Error("harris: src is empty");
+  check_source(src.type(), src.cols, src.rows);
+  dst.create(src.rows, src.cols, CV_32FC1);
+  if (dst.data == src.data) throw Error("harris: dst must not share memory with src");
+  const harris_kernel::Params params = params_of(options);
+  return harris_kernel::simd::Job{view_of(src), {0, 0, src.cols, src.rows}, params,
+                                  harris_kernel::response_scale(params.block_size), view_of_float(dst),
+                                  /*cached_output=*/true};
+}
+
 cv::Mat harris(const cv::Mat& src, const HarrisOptions& options) {
   cv::Mat dst;
   harris(cv::InputArray(src), cv::OutputArray(dst), options);

@@ -117,9 +117,13 @@ int strip_count(int rows, int min_rows) {
 }  // namespace detail
 
 void parallel_strips(int rows, int min_rows, StripBody body) {
+  detail::parallel_strips_of(rows, detail::strip_count(rows, min_rows), body);
+}
+
+void detail::parallel_strips_of(int rows, int strips, StripBody body) {
   if (rows <= 0) return;
+  strips = std::clamp(strips, 1, rows);
   const int threads = num_threads();
-  const int strips = detail::strip_count(rows, min_rows);
   if (strips == 1) {
     body(0, rows);
     return;

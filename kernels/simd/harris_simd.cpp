@@ -119,7 +119,7 @@ HWY_INLINE void Finish(DD dd, hn::Vec<DD> a, hn::Vec<DD> b, hn::Vec<DD> c, doubl
 // kBlock > 0 fixes the block size at compile time (the horizontal window sum unrolls); 0 reads it
 // from the job.
 template <int kBlock>
-HWY_INLINE void ResponseRowsFor(const Job& job, int row_begin, int row_end, void* workspace) {
+HWY_INLINE void ResponseRowsFor(const Job& job, int row_begin, int row_end, void* workspace, RowsWritten written) {
   const Layout L(job);
   const int block = kBlock > 0 ? kBlock : L.block;
   [[maybe_unused]] const bool stream =
@@ -279,15 +279,16 @@ HWY_INLINE void ResponseRowsFor(const Job& job, int row_begin, int row_end, void
              hn::PromoteTo(dd1, WindowSum(di1, sum_xy + x, block)),
              hn::PromoteTo(dd1, WindowSum(di1, sum_yy + x, block)), k, scale, out + x);
     }
+    if (written.call) written.call(written.context, j - L.radius - job.roi.y + 1);
   }
 }
 
-void ResponseRows(const Job& job, int row_begin, int row_end, void* workspace) {
+void ResponseRows(const Job& job, int row_begin, int row_end, void* workspace, RowsWritten written) {
   switch (job.params.block_size) {
-    case 3: return ResponseRowsFor<3>(job, row_begin, row_end, workspace);
-    case 5: return ResponseRowsFor<5>(job, row_begin, row_end, workspace);
-    case 7: return ResponseRowsFor<7>(job, row_begin, row_end, workspace);
-    default: return ResponseRowsFor<0>(job, row_begin, row_end, workspace);
+    case 3: return ResponseRowsFor<3>(job, row_begin, row_end, workspace, written);
+    case 5: return ResponseRowsFor<5>(job, row_begin, row_end, workspace, written);
+    case 7: return ResponseRowsFor<7>(job, row_begin, row_end, workspace, written);
+    default: return ResponseRowsFor<0>(job, row_begin, row_end, workspace, written);
   }
 }
 
@@ -304,9 +305,9 @@ std::size_t workspace_bytes(const Job& job) noexcept {
   return Layout(job).total_elements() * sizeof(std::int32_t);
 }
 
-void response_rows(const Job& job, int row_begin, int row_end, void* workspace) noexcept {
+void response_rows(const Job& job, int row_begin, int row_end, void* workspace, RowsWritten written) noexcept {
   if (row_begin >= row_end) return;
-  HWY_DYNAMIC_DISPATCH(ResponseRows)(job, row_begin, row_end, workspace);
+  HWY_DYNAMIC_DISPATCH(ResponseRows)(job, row_begin, row_end, workspace, written);
   hwy::FlushStream();  // streaming stores are visible to other threads after this fence
 }
 

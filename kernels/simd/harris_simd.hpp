@@ -22,9 +22,17 @@ struct Job {
 // Bytes of scratch one call of response_rows needs (each concurrent strip needs its own).
 std::size_t workspace_bytes(const Job& job) noexcept;
 
+// A caller's ear on a strip as it goes: after each output row, call(context, done) with output rows
+// [row_begin, done) written (ROI coordinates), so that the caller may read rows while they are still
+// in the caches (feature selection's candidate pass, fused with Harris). call must not throw.
+struct RowsWritten {
+  void (*call)(void* context, int done) noexcept = nullptr;
+  void* context = nullptr;
+};
+
 // Writes output rows [row_begin, row_end) of the ROI (ROI coordinates). Any split of the rows into
 // strips yields the same bits: the window sums are exact integers.
 // `workspace` must hold workspace_bytes(job) bytes, aligned to 64.
-void response_rows(const Job& job, int row_begin, int row_end, void* workspace) noexcept;
+void response_rows(const Job& job, int row_begin, int row_end, void* workspace, RowsWritten written = {}) noexcept;
 
 }  // namespace sightline::harris_kernel::simd

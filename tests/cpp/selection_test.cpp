@@ -5,6 +5,7 @@
 #include <bit>
 #include <cmath>
 #include <cstdint>
+#include <cstring>
 #include <limits>
 #include <optional>
 #include <random>
@@ -155,7 +156,7 @@ TEST(Selection, PartialSortRunsOutAndContinues) {
 
 // A hint changes how far the first pass looks, never the picks: for hints too high, too low, exact
 // and chained from the last call, every CPU backend returns the full selection's picks; and the
-// chained hint (half the weakest pick's strength) completes on the frame it came from, so the fast
+// chained hint (a margin below the weakest pick's strength) completes on the frame it came from, so the fast
 // path is what the test exercises.
 TEST(Selection, AHintNeverChangesThePicks) {
   const std::uint32_t seed = test::test_seed();
@@ -437,6 +438,106 @@ TEST_P(SelectionKernel, NonFiniteValuesAreFoundAnywhereInTheRows) {
 #ifdef SIGHTLINE_HAVE_OPENCL
 // The OpenCL pass (constant floor: relative = 0) against the reference pass, candidates in row-major
 // order after the host's sort.
+// The candidate pass fused into the Harris strips (the Tracker's top-up) gives the response of
+// harris() and the picks of select_features() on it, to the bit, on every SIMD target: images whose
+// sizes straddle the strips and vector widths, every block size class, random selection options and
+// the loop's, with and without a hint, at thread counts that make up to 12 strips (each boundary's
+// two rows are passed after the strips).
+TEST_P(SelectionKernel, FusedWithHarrisEqualsTheSeparateCalls) {
+  const std::uint32_t seed = test::test_seed();
+  std::mt19937 rng(seed);
+  const int special[] = {1, 2, 3, 5, 16, 17, 31, 32, 33, 34, 63, 64, 65, 66, 67, 95, 96, 97, 130};
+  const test::Texture textures[] = {test::Texture::Natural, test::Texture::Noise, test::Texture::Smooth,
+                                    test::Texture::Constant, test::Texture::Extremes};
+  int fused_picks = 0;
+  for (int i = 0; i < 60; ++i) {
+    const bool full = i < 2;  // the loop's frame and selection first
+    const int width = full ? 640 : rng() % 2 ? special[rng() % 19] : 1 + static_cast<int>(rng() % 300);
+    const int height = full ? 480 : rng() % 2 ? special[rng() % 19] : 1 + static_cast<int>(rng() % 260);
+    const cv::Mat image = test::make_image(width, height, textures[full ? i : rng() % 5], rng());
+    HarrisOptions h;
+    const int blocks[] = {3, 5, 7, 9};
+    h.block_size = blocks[rng() % 4];
+    const Border borders[] = {Border::Reflect101, Border::Replicate, Border::Reflect};
+    h.border = borders[rng() % 3];
+    h.backend = Backend::Simd;
+    FeatureOptions o = full ? FeatureOptions{} : random_options(width, height, rng);
+    if (full) {
+      o.max_features = 150;
+      o.min_relative_strength = 1e-4;
+    }
+    o.backend = Backend::Simd;
+    HarrisOptions reference = h;
+    reference.backend = Backend::Scalar;
+    const cv::Mat expected_response = harris(image, reference);
+    if (!full) {  // random_options' absolute thresholds are for unit-scale responses
+      double peak = 0;
+      cv::minMaxLoc(expected_response, nullptr, &peak);
+      const double fractions[] = {0.0, -1.0, 1e-4, 1e-2, 0.2};
+      o.min_strength = fractions[rng() % 5] * std::max(peak, 0.0);
+    }
+    FeatureOptions scalar = o;
+    scalar.backend = Backend::Scalar;
+    const std::vector<Feature> expected = select_features(expected_response, scalar);
+    fused_picks += static_cast<int>(expected.size());
+    for (int threads : {1, 2, 3}) {
+      set_num_threads(threads);
+      detail::SelectionHint hint, separate_hint;
+      for (int frame = 0; frame < 3; ++frame) {  // no hint, then the chained ones
+        SCOPED_TRACE(::testing::Message() << "seed " << seed << " case " << i << ": " << width << "x" << height
+                                          << " block " << h.block_size << " " << describe(o) << " threads "
+                                          << threads << " frame " << frame);
+        cv::Mat response(height, width, CV_32FC1, cv::Scalar(std::nanf("")));  // stale rows would show
+        std::vector<Feature> picks;
+        double harris_ms = -1;
+        detail::harris_and_select_into(image, h, o, response, picks, &hint, &harris_ms);
+        ASSERT_EQ(cv::norm(response, expected_response, cv::NORM_INF), 0.0);
+        ASSERT_EQ(0, std::memcmp(response.data, expected_response.data, response.total() * sizeof(float)));
+        ASSERT_TRUE(same_features(expected, picks));
+        EXPECT_GE(harris_ms, 0.0);
+        std::vector<Feature> separate;
+        detail::select_features_into(expected_response, o, separate, &separate_hint);
+        EXPECT_EQ(hint.completed, separate_hint.completed);  // the fused first pass is the unfused one's
+        EXPECT_EQ(hint.strength, separate_hint.strength);
+      }
+    }
+  }
+  set_num_threads(0);
+  EXPECT_GT(fused_picks, 200);  // the picks are not mostly empty
+}
+
+// With a non-finite response (an extreme k), the fused call is select_features()'s error, and the
+// response is still written whole.
+TEST_P(SelectionKernel, FusedWithHarrisReportsANonFiniteResponse) {
+  const cv::Mat image = test::make_image(200, 150, test::Texture::Natural, 5);
+  HarrisOptions h;
+  h.k = -1e300;
+  h.backend = Backend::Simd;
+  FeatureOptions o;
+  o.backend = Backend::Simd;
+  const cv::Mat expected_response = harris(image, h);
+  std::string expected;
+  try {
+    (void)select_features(expected_response, o);
+  } catch (const Error& e) {
+    expected = e.what();
+  }
+  ASSERT_NE(expected.find("NaN or infinite"), std::string::npos) << expected;
+  for (int threads : {1, 2}) {
+    set_num_threads(threads);
+    cv::Mat response;
+    std::vector<Feature> picks;
+    try {
+      detail::harris_and_select_into(image, h, o, response, picks);
+      ADD_FAILURE() << "no error at " << threads << " threads";
+    } catch (const Error& e) {
+      EXPECT_EQ(expected, e.what());
+    }
+    EXPECT_EQ(0, std::memcmp(response.data, expected_response.data, response.total() * sizeof(float)));
+  }
+  set_num_threads(0);
+}
+
 TEST(SelectionKernelOpenCL, CandidatesEqualTheReference) {
   if (!backend_available(Backend::OpenCL)) GTEST_SKIP() << opencl_unavailable_reason();
   // The UMats below must live on the backend's device, as select_features' own on_device() makes

@@ -1,11 +1,13 @@
 // Shared by the correlation API and the tracker: checks and the backend dispatch of the surfaces.
 #pragma once
 
+#include <optional>
 #include <span>
 #include <vector>
 #include <opencv2/core.hpp>
 
 #include "fallback/correlation.hpp"
+#include "kernels/simd/harris_simd.hpp"
 #include "sightline/backend.hpp"
 #include "sightline/features.hpp"
 #include "sightline/harris.hpp"
@@ -44,6 +46,12 @@ cv::Mat reusable_rows(cv::Mat& storage, int rows, int cols);
 // memory).
 void harris_for_selection(const cv::Mat& src, cv::Mat& dst, const HarrisOptions& options);
 
+// The SIMD job harris_for_selection runs for these options, after its checks, with dst made the
+// response's size: for a caller that runs the strips itself (selection's candidate pass fused with
+// them). nullopt, having checked nothing, unless the options select the SIMD backend without an ROI.
+std::optional<harris_kernel::simd::Job> harris_selection_job(const cv::Mat& src, cv::Mat& dst,
+                                                             const HarrisOptions& options);
+
 // A caller's expectation, from frame to frame, of how strong the weakest pick will be. With one, a
 // CPU selection first lists only the candidates at least that strong (an absolute threshold, raised
 // above min_strength); when max_features of them are picked, these are exactly the full selection's
@@ -59,6 +67,15 @@ struct SelectionHint {
 // `hint`'s strength when one is given (the same picks either way).
 void select_features_into(const cv::Mat& response, const FeatureOptions& options, std::vector<Feature>& picks,
                           SelectionHint* hint = nullptr);
+
+// harris_for_selection(frame, response, harris) then select_features_into(response, features, picks,
+// hint): the same response bits and picks, with the SIMD backend's candidate pass fused into the
+// Harris strips, each strip passing over its rows while they are still in the caches. Another
+// backend, or an ROI for Harris, runs the two calls. harris_ms, when given: the milliseconds of
+// Harris with the fused candidate pass (the finish, and a second pass where a hint fails, follow).
+void harris_and_select_into(const cv::Mat& frame, const HarrisOptions& harris, const FeatureOptions& features,
+                            cv::Mat& response, std::vector<Feature>& picks, SelectionHint* hint = nullptr,
+                            double* harris_ms = nullptr);
 
 // What track() works in, kept by a caller that tracks frame after frame (the Tracker) so that the
 // steady state allocates nothing: every buffer only grows.

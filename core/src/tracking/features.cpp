@@ -5,12 +5,14 @@
 
 #include <algorithm>
 #include <bit>
+#include <chrono>
 #include <cmath>
 #include <cstdint>
 #include <limits>
 #include <mutex>
 #include <string>
 #include <type_traits>
+#include <utility>
 
 #include "fallback/selection.hpp"
 #include "kernels/simd/selection_simd.hpp"
@@ -108,6 +110,7 @@ struct Pass {
   std::vector<int> begin_of;
   std::vector<kernel::StripResult> result_of;
   std::vector<int> order;
+  std::vector<std::pair<int, int>> passed;  // fused with Harris: the rows each strip passed
   std::size_t bound = 0;  // the most candidates the pass could have found (its buffers' size)
   double peak = 0;
   bool finite = true;
@@ -122,21 +125,90 @@ kernel::FloatView view_of(const cv::Mat& m) {
   return {m.ptr<float>(), static_cast<std::ptrdiff_t>(m.step), m.cols, m.rows};
 }
 
+// A strip's candidate arrays (the kernel's three, each of `capacity` elements) at `base`, which holds
+// candidate_bytes(capacity) bytes, aligned to 64.
+std::size_t candidate_stride(std::size_t capacity) { return (capacity + 15) / 16 * 16; }
+std::size_t candidate_bytes(std::size_t capacity) { return 3 * candidate_stride(capacity) * sizeof(std::int32_t); }
+kernel::CandidateBuffer candidate_arrays(void* base, std::size_t capacity) {
+  const std::size_t stride = candidate_stride(capacity);
+  kernel::CandidateBuffer buffer;
+  buffer.x = static_cast<std::int32_t*>(base);
+  buffer.y = buffer.x + stride;
+  buffer.value = reinterpret_cast<float*>(buffer.y + stride);
+  return buffer;
+}
+
+// The candidate arrays a strip of rows [begin, end) needs, its kernel's slack included.
+std::size_t strip_capacity(Rect area, int begin, int end) {
+  const int area_rows = std::max(0, std::min(end, area.y + area.height) - std::max(begin, area.y));
+  return kernel::max_candidates(area.width, area_rows) + kernel::kBufferSlack;
+}
+
 // A strip's candidate arrays in the calling thread's scratch (reused by its next strip, so the
 // candidates are copied out).
 struct StripBuffers {
   kernel::CandidateBuffer buffer;
-  explicit StripBuffers(std::size_t capacity) {
-    const std::size_t stride = (capacity + 15) / 16 * 16;
-    char* base = static_cast<char*>(detail::thread_scratch(3 * stride * sizeof(std::int32_t)));
-    buffer.x = reinterpret_cast<std::int32_t*>(base);
-    buffer.y = buffer.x + stride;
-    buffer.value = reinterpret_cast<float*>(buffer.y + stride);
-  }
+  explicit StripBuffers(std::size_t capacity)
+      : buffer(candidate_arrays(detail::thread_scratch(candidate_bytes(capacity)), capacity)) {}
 };
 
 // Rows per strip at least: a strip's cost is a few microseconds per 32 rows of 640 pixels.
 constexpr int kMinStripRows = 32;
+
+// The pass over one strip on the calling thread, its candidates left in the thread's scratch.
+void single_strip(Pass& pass, const kernel::StripResult& r, const kernel::CandidateBuffer& b) {
+  pass.spans.push_back({b.x, b.y, b.value, r.count, 1});
+  pass.peak = r.peak;
+  pass.finite = r.finite;
+}
+
+// The strips of a pass that several threads run: each strip's candidates, which its thread's scratch
+// holds only until that thread's next strip, are copied into the next of the pass's lists, and the
+// lists then read in row order. `lists` of them are used at most, each holding at most `room`
+// candidates: the lists then keep their memory from call to call and never grow again.
+class StripLists {
+ public:
+  StripLists(Pass& pass, std::size_t lists, std::size_t room) : pass_(pass), room_(room) {
+    pass.clear();
+    if (pass.owned.size() < lists) pass.owned.resize(lists);
+    pass.begin_of.resize(lists);
+    pass.result_of.resize(lists);
+  }
+  // A strip whose first row is `begin` (any thread).
+  void keep(int begin, const kernel::StripResult& r, const kernel::CandidateBuffer& b) {
+    std::size_t slot = 0;
+    {
+      const std::lock_guard lock(mutex_);
+      slot = used_++;
+    }
+    std::vector<Feature>& list = pass_.owned[slot];
+    list.reserve(room_);
+    list.resize(r.count);
+    for (std::size_t i = 0; i < r.count; ++i) list[i] = {b.x[i], b.y[i], b.value[i]};
+    pass_.begin_of[slot] = begin;
+    pass_.result_of[slot] = r;
+  }
+  // After every strip: the pass's spans in row order, its peak and finiteness.
+  void merge() {
+    pass_.order.resize(used_);
+    for (std::size_t k = 0; k < used_; ++k) pass_.order[k] = static_cast<int>(k);
+    std::sort(pass_.order.begin(), pass_.order.end(),
+              [&](int a, int b) { return pass_.begin_of[a] < pass_.begin_of[b]; });
+    float peak = 0;
+    for (const int k : pass_.order) {
+      pass_.finite = pass_.finite && pass_.result_of[k].finite;
+      peak = std::max(peak, pass_.result_of[k].peak);
+      pass_.spans.push_back(span_of(pass_.owned[k]));
+    }
+    pass_.peak = peak;
+  }
+
+ private:
+  Pass& pass_;
+  std::size_t room_;
+  std::mutex mutex_;
+  std::size_t used_ = 0;
+};
 
 void cpu_pass(Backend backend, const cv::Mat& response, Rect area, const kernel::Thresholds& thresholds, Pass& pass) {
   const kernel::FloatView view = view_of(response);
@@ -144,58 +216,126 @@ void cpu_pass(Backend backend, const cv::Mat& response, Rect area, const kernel:
     return backend == Backend::Scalar ? kernel::candidates_reference(view, area, begin, end, thresholds, buffer)
                                       : kernel::simd::candidates(view, area, begin, end, thresholds, buffer);
   };
-  const auto capacity = [&](int begin, int end) {
-    const int area_rows = std::max(0, std::min(end, area.y + area.height) - std::max(begin, area.y));
-    return kernel::max_candidates(area.width, area_rows) + kernel::kBufferSlack;
-  };
   pass.clear();
-  pass.bound = capacity(0, response.rows);
+  pass.bound = strip_capacity(area, 0, response.rows);
   // The scalar reference is the plain specification: one strip on the calling thread, as is any
   // pass on one thread; its candidates stay in the calling thread's scratch.
   if (backend == Backend::Scalar || num_threads() == 1) {
-    const StripBuffers b(capacity(0, response.rows));
-    const kernel::StripResult r = run(0, response.rows, b.buffer);
-    pass.spans.push_back({b.buffer.x, b.buffer.y, b.buffer.value, r.count, 1});
-    pass.peak = r.peak;
-    pass.finite = r.finite;
+    const StripBuffers b(pass.bound);
+    single_strip(pass, run(0, response.rows, b.buffer), b.buffer);
     return;
   }
-  // Each strip takes the next slot, whose list keeps its memory from call to call.
   const int strips = detail::strip_count(response.rows, kMinStripRows);
-  const std::size_t most = static_cast<std::size_t>(strips);
-  // Room for any strip of this partition, whichever a slot takes: its list then never grows again.
-  const std::size_t room =
-      kernel::max_candidates(area.width, (response.rows + strips - 1) / strips) + kernel::kBufferSlack;
-  if (pass.owned.size() < most) pass.owned.resize(most);
-  pass.begin_of.resize(most);
-  pass.result_of.resize(most);
-  std::mutex mutex;
-  std::size_t used = 0;
-  detail::parallel_strips(response.rows, kMinStripRows, [&](int begin, int end) {
-    const StripBuffers b(capacity(begin, end));
-    const kernel::StripResult r = run(begin, end, b.buffer);
-    std::size_t slot = 0;
-    {
-      const std::lock_guard lock(mutex);
-      slot = used++;
-    }
-    std::vector<Feature>& list = pass.owned[slot];
-    list.reserve(room);
-    list.resize(r.count);
-    for (std::size_t i = 0; i < r.count; ++i) list[i] = {b.buffer.x[i], b.buffer.y[i], b.buffer.value[i]};
-    pass.begin_of[slot] = begin;
-    pass.result_of[slot] = r;
+  // Room for any strip of this partition, whichever list takes it.
+  StripLists lists(pass, static_cast<std::size_t>(strips), strip_capacity(area, 0, (response.rows + strips - 1) / strips));
+  detail::parallel_strips_of(response.rows, strips, [&](int begin, int end) {
+    const StripBuffers b(strip_capacity(area, begin, end));
+    lists.keep(begin, run(begin, end, b.buffer), b.buffer);
   });
-  pass.order.resize(used);
-  for (std::size_t k = 0; k < used; ++k) pass.order[k] = static_cast<int>(k);
-  std::sort(pass.order.begin(), pass.order.end(), [&](int a, int b) { return pass.begin_of[a] < pass.begin_of[b]; });
-  float peak = 0;
-  for (const int k : pass.order) {
-    pass.finite = pass.finite && pass.result_of[k].finite;
-    peak = std::max(peak, pass.result_of[k].peak);
-    pass.spans.push_back(span_of(pass.owned[k]));
+  lists.merge();
+}
+
+// The candidate pass of one Harris strip of rows [begin, end), fused with it: Harris reports each row
+// it writes, and the rows whose neighbours the strip writes itself (all but its first and last row,
+// except at the image's top and bottom: rows [first, last)) are passed in runs of kFusedRows, each
+// while its rows are still in the caches. The runs make one strip of the pass: the peak so far, as
+// an absolute threshold, gives each run the floor that a single strip would have at its rows
+// (max(m, r p) = max(max(m, r p'), r p'') for the peaks p' before the run and p'' in it, p = max of
+// both: products by r >= 0 round monotonically), so the list is a single strip's over [first, last).
+constexpr int kFusedRows = 16;
+
+class FusedStrip {
+ public:
+  FusedStrip(kernel::FloatView response, Rect area, const kernel::Thresholds& thresholds, int begin, int end,
+             kernel::CandidateBuffer buffer)
+      : response_(response), area_(area), thresholds_(thresholds), buffer_(buffer),
+        first_(begin == 0 ? 0 : begin + 1), last_(end == response.height ? end : std::max(end - 1, first_)),
+        next_(first_) {}
+
+  harris_kernel::simd::RowsWritten listener() { return {&FusedStrip::written, this}; }
+  int first() const { return first_; }
+  int last() const { return last_; }
+  const kernel::StripResult& result() const { return result_; }
+
+ private:
+  static void written(void* self, int done) noexcept { static_cast<FusedStrip*>(self)->rows_written(done); }
+  void rows_written(int done) noexcept {
+    // Row y can be passed once row y + 1 is written (or y is the image's last row).
+    const int ready = std::min(done == response_.height ? done : done - 1, last_);
+    if (ready - next_ >= kFusedRows || (ready == last_ && ready > next_)) pass_to(ready);
   }
-  pass.peak = peak;
+  void pass_to(int y) noexcept {
+    const kernel::Thresholds raised{
+        std::max(thresholds_.min_strength, thresholds_.relative * static_cast<double>(result_.peak)),
+        thresholds_.relative};
+    const kernel::CandidateBuffer at{buffer_.x + result_.count, buffer_.y + result_.count,
+                                     buffer_.value + result_.count};
+    const kernel::StripResult r = kernel::simd::candidates(response_, area_, next_, y, raised, at);
+    result_.count += r.count;
+    result_.peak = std::max(result_.peak, r.peak);
+    result_.finite = result_.finite && r.finite;
+    next_ = y;
+  }
+
+  kernel::FloatView response_;
+  Rect area_;
+  kernel::Thresholds thresholds_;
+  kernel::CandidateBuffer buffer_;
+  int first_, last_, next_;
+  kernel::StripResult result_;
+};
+
+// Harris's strips (`job`, which writes `response`) with the candidate pass fused into them: the same
+// pass as cpu_pass over the response (a pass of other strips: the same picks, fallback/selection.hpp).
+// The rows beside another strip's are passed after all strips, in strips of their own.
+void fused_pass(const harris_kernel::simd::Job& job, const cv::Mat& response, Rect area,
+                const kernel::Thresholds& thresholds, Pass& pass) {
+  const kernel::FloatView view = view_of(response);
+  const std::size_t harris_bytes = (harris_kernel::simd::workspace_bytes(job) + 63) / 64 * 64;
+  const auto strip = [&](int begin, int end, auto&& keep) {
+    const std::size_t capacity = strip_capacity(area, begin, end);
+    char* scratch = static_cast<char*>(detail::thread_scratch(harris_bytes + candidate_bytes(capacity)));
+    const kernel::CandidateBuffer buffer = candidate_arrays(scratch + harris_bytes, capacity);
+    FusedStrip fused(view, area, thresholds, begin, end, buffer);
+    harris_kernel::simd::response_rows(job, begin, end, scratch, fused.listener());
+    keep(fused, buffer);
+  };
+  pass.clear();
+  pass.bound = strip_capacity(area, 0, response.rows);
+  const int rows = response.rows;
+  // A strip of Harris recomputes block_size - 1 rows of warm-up (as harris() splits them).
+  const int strips = detail::strip_count(rows, kMinStripRows);
+  if (strips == 1) {
+    strip(0, rows, [&](const FusedStrip& f, const kernel::CandidateBuffer& b) { single_strip(pass, f.result(), b); });
+    return;
+  }
+  // The strips' lists and, between each two strips, the two rows on their boundary.
+  StripLists lists(pass, 2 * static_cast<std::size_t>(strips) - 1,
+                   strip_capacity(area, 0, (rows + strips - 1) / strips));
+  std::vector<std::pair<int, int>>& passed = pass.passed;  // [first, last) of each strip
+  passed.resize(static_cast<std::size_t>(strips));
+  std::mutex mutex;
+  std::size_t count = 0;
+  detail::parallel_strips_of(rows, strips, [&](int begin, int end) {
+    strip(begin, end, [&](const FusedStrip& f, const kernel::CandidateBuffer& b) {
+      lists.keep(f.first(), f.result(), b);
+      const std::lock_guard lock(mutex);
+      passed[count++] = {f.first(), f.last()};
+    });
+  });
+  std::sort(passed.begin(), passed.begin() + static_cast<std::ptrdiff_t>(count));
+  int next = 0;  // every row before it has been passed
+  const auto pass_rows = [&](int begin, int end) {
+    if (begin >= end) return;
+    const StripBuffers b(strip_capacity(area, begin, end));
+    lists.keep(begin, kernel::simd::candidates(view, area, begin, end, thresholds, b.buffer), b.buffer);
+  };
+  for (std::size_t k = 0; k < count; ++k) {
+    pass_rows(next, passed[k].first);
+    next = std::max(next, passed[k].second);
+  }
+  pass_rows(next, rows);
+  lists.merge();
 }
 
 // Strongest first, then row-major: the key of a candidate with float strength s >= 0 at list index i
@@ -347,21 +487,41 @@ void finish(const Pass& pass, const FeatureOptions& o, int cols, int rows, std::
 }
 
 // The hint for the next frame: a margin below this selection's weakest pick, when its picks completed.
-constexpr double kHintMargin = 0.5;
+// The margin trades the first pass's candidates against the frames whose picks do not complete at
+// the hint and are selected again (the picks are the same either way). In the default flight
+// (`sightline fly`, 1721 top-ups): 0.5 lists 671 candidates a top-up and completes 99.4% of them,
+// 0.8 lists 381 and completes 99.2%, 0.9 lists 325 and completes 98.5%.
+constexpr double kHintMargin = 0.8;
 void update_hint(detail::SelectionHint& hint, const std::vector<Feature>& picks, const FeatureOptions& o) {
   const bool complete = o.max_features > 0 && picks.size() == static_cast<std::size_t>(o.max_features);
   // Picks come strongest first: the last is the weakest.
   hint.strength = complete ? kHintMargin * picks.back().strength : 0.0;
 }
 
+// The Harris job whose strips run the first candidate pass of a selection (fused_pass), and how long
+// that took.
+struct FusedHarris {
+  const harris_kernel::simd::Job& job;
+  double ms = 0;
+};
+
+// fused: the first pass runs fused with Harris, which writes the response then; later passes read it.
 void select_cpu(Backend backend, const cv::Mat& response, const FeatureOptions& o, std::vector<Feature>& out,
-                detail::SelectionHint* hint) {
+                detail::SelectionHint* hint, FusedHarris* fused = nullptr) {
   const Rect area = selection_area(o, response.cols, response.rows);
   thread_local Pass pass_storage;
   Pass& pass = pass_storage;
   const auto select = [&](const FeatureOptions& with) {
     out.clear();
-    cpu_pass(backend, response, area, {with.min_strength, with.min_relative_strength}, pass);
+    const kernel::Thresholds thresholds{with.min_strength, with.min_relative_strength};
+    if (fused) {
+      const auto start = std::chrono::steady_clock::now();
+      fused_pass(fused->job, response, area, thresholds, pass);
+      fused->ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count();
+      fused = nullptr;
+    } else {
+      cpu_pass(backend, response, area, thresholds, pass);
+    }
     if (!pass.finite) throw_non_finite(response);
     if (!area.empty()) finish(pass, with, response.cols, response.rows, out);
   };
@@ -459,6 +619,28 @@ std::vector<Feature> select_features(const cv::UMat& response, const FeatureOpti
 void detail::select_features_into(const cv::Mat& response, const FeatureOptions& o, std::vector<Feature>& picks,
                                   SelectionHint* hint) {
   select_any(response, o, picks, hint);
+}
+
+void detail::harris_and_select_into(const cv::Mat& frame, const HarrisOptions& harris, const FeatureOptions& features,
+                                    cv::Mat& response, std::vector<Feature>& picks, SelectionHint* hint,
+                                    double* harris_ms) {
+  const auto start = std::chrono::steady_clock::now();
+  const auto unfused = [&] {
+    detail::harris_for_selection(frame, response, harris);
+    if (harris_ms) *harris_ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count();
+    select_any(response, features, picks, hint);
+  };
+  if (resolve_backend(features.backend) != Backend::Simd) return unfused();
+  const std::optional<harris_kernel::simd::Job> job = detail::harris_selection_job(frame, response, harris);
+  if (!job) return unfused();
+  check_options(features, response.type(), response.cols, response.rows);
+  FusedHarris fused{*job};
+  try {
+    select_cpu(Backend::Simd, response, features, picks, hint, &fused);
+  } catch (const cv::Exception& e) {
+    throw Error(kWho + "OpenCV error: " + e.what());
+  }
+  if (harris_ms) *harris_ms = fused.ms;
 }
 
 }  // namespace sightline

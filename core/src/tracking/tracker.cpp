@@ -307,11 +307,11 @@ void Tracker::top_up(const cv::Mat& frame) {
   f.max_features = wanted + static_cast<int>(tracks_.size());
   detail::TrackerWorkspace& ws = scratch_.get();
   Clock::time_point start = Clock::now();
-  detail::harris_for_selection(frame, ws.response, h);
-  timings_.harris_ms = ms_since(start);
-  start = Clock::now();
   f.backend = options_.tracking.backend;  // the candidate pass runs where tracking does, like harris
-  detail::select_features_into(ws.response, f, ws.candidates, &ws.selection_hint);
+  // Harris's time includes the candidate pass where it is fused into the Harris strips (SIMD).
+  detail::harris_and_select_into(frame, h, f, ws.response, ws.candidates, &ws.selection_hint, &timings_.harris_ms);
+  timings_.select_ms = ms_since(start) - timings_.harris_ms;
+  start = Clock::now();
   const std::vector<Feature>& candidates = ws.candidates;
   // The tracks' positions in cells at least min_distance wide (and at most the frame's side): a
   // candidate can only be beside tracks in the 3 x 3 cells around its own, so the top-up is linear in
@@ -352,7 +352,7 @@ void Tracker::top_up(const cv::Mat& frame) {
     tracks_.push_back(std::move(t));
     ++added;
   }
-  timings_.select_ms = ms_since(start);
+  timings_.select_ms += ms_since(start);
 }
 
 // Each track tracked into this frame is matched again from its key template; a match that fails or
