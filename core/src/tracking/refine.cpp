@@ -95,20 +95,20 @@ Refinement RefineLanes(const TemplatePatch& patch, const GrayView& frame, cv::Po
   // quarter-integers below 2^23 in magnitude, which double holds exactly in any order: they are taken
   // here as exact int32 sums of the integer differences dx = 2 gx and dy = 2 gy, then scaled.
   alignas(64) float t[kLanes * kLanes], gx[kLanes * kLanes], gy[kLanes * kLanes];
-  std::int32_t sdx = 0, sdy = 0, sdxx = 0, sdxy = 0, sdyy = 0, stt_i = 0, st_i = 0;
-  for (int v = 0; v < kLanes; ++v) {
+  // Per-lane sums, reduced once after the rows (a reduction per row cost a quarter of the call).
+  alignas(64) std::int32_t lane_dx[kLanes] = {}, lane_dy[kLanes] = {}, lane_dxx[kLanes] = {}, lane_dxy[kLanes] = {},
+                           lane_dyy[kLanes] = {}, lane_tt[kLanes] = {}, lane_t[kLanes] = {};
+  for (int v = 0; v < w; ++v) {  // rows v >= w are never read
     // The template row and its differences as kLanes integer lanes, zero beyond w, so that every
     // loop below has a fixed trip count.
     std::int32_t p[kLanes] = {}, dx[kLanes] = {}, dy[kLanes] = {};
-    if (v < w) {
-      const std::uint8_t* up = patch.data + v * patch.stride + 1;
-      const std::uint8_t* row = up + patch.stride;
-      const std::uint8_t* down = row + patch.stride;
-      for (int u = 0; u < w; ++u) {
-        p[u] = row[u];
-        dx[u] = row[u + 1] - row[u - 1];
-        dy[u] = down[u] - up[u];
-      }
+    const std::uint8_t* up = patch.data + v * patch.stride + 1;
+    const std::uint8_t* row = up + patch.stride;
+    const std::uint8_t* down = row + patch.stride;
+    for (int u = 0; u < w; ++u) {
+      p[u] = row[u];
+      dx[u] = row[u + 1] - row[u - 1];
+      dy[u] = down[u] - up[u];
     }
     float* tv = t + v * kLanes;
     float* gxv = gx + v * kLanes;
@@ -117,14 +117,24 @@ Refinement RefineLanes(const TemplatePatch& patch, const GrayView& frame, cv::Po
       tv[u] = static_cast<float>(p[u]);
       gxv[u] = 0.5f * static_cast<float>(dx[u]);
       gyv[u] = 0.5f * static_cast<float>(dy[u]);
-      sdx += dx[u];
-      sdy += dy[u];
-      sdxx += dx[u] * dx[u];
-      sdxy += dx[u] * dy[u];
-      sdyy += dy[u] * dy[u];
-      stt_i += p[u] * p[u];
-      st_i += p[u];
+      lane_dx[u] += dx[u];
+      lane_dy[u] += dy[u];
+      lane_dxx[u] += dx[u] * dx[u];
+      lane_dxy[u] += dx[u] * dy[u];
+      lane_dyy[u] += dy[u] * dy[u];
+      lane_tt[u] += p[u] * p[u];
+      lane_t[u] += p[u];
     }
+  }
+  std::int32_t sdx = 0, sdy = 0, sdxx = 0, sdxy = 0, sdyy = 0, stt_i = 0, st_i = 0;
+  for (int u = 0; u < kLanes; ++u) {
+    sdx += lane_dx[u];
+    sdy += lane_dy[u];
+    sdxx += lane_dxx[u];
+    sdxy += lane_dxy[u];
+    sdyy += lane_dyy[u];
+    stt_i += lane_tt[u];
+    st_i += lane_t[u];
   }
   const double sgx = 0.5 * sdx, sgy = 0.5 * sdy;
   double hxx = 0.25 * sdxx, hxy = 0.25 * sdxy, hyy = 0.25 * sdyy;
