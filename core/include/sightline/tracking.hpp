@@ -221,7 +221,6 @@ class Tracker {
  private:
   const std::vector<Track>& advance(const cv::Mat& frame, std::span<const cv::Point2d> predicted);
   void top_up(const cv::Mat& frame);
-  void correct_drift(const cv::Mat& frame);
   void refresh_windows(const cv::Mat& frame);
   Track new_track();
   void retire(Track&& track);

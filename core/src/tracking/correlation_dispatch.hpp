@@ -84,6 +84,13 @@ struct TrackWorkspace {
   std::vector<correlation_kernel::Query> queries, back_queries;
   std::vector<std::size_t> owner, back_owner;
   cv::Mat surfaces, back_surfaces;
+  // When set, called on a strip's thread once its features' results are final, with their indices
+  // (into points and results; the features without a search are left out): the Tracker's key-template
+  // matches run there, while the strip's pixels are in cache, without a parallel call of their own.
+  struct ResultsReady {
+    void (*call)(void* context, std::span<const std::size_t> features) = nullptr;
+    void* context = nullptr;
+  } results_ready;
 };
 
 // track() into ws.results (same arguments, checks and bits).

@@ -269,6 +269,11 @@ void detail::track_into(const cv::Mat& prev, const cv::Mat& curr, std::span<cons
         for (int k = begin; k < end; ++k) take_match(k, surfaces.ptr<float>(k));
       });
       if (forward_backward) check_forward_backward(backend, prev, curr, points, params, o, ws);
+      if (ws.results_ready.call) {
+        detail::parallel_strips(count, kFeaturesPerStrip, [&](int begin, int end) {
+          ws.results_ready.call(ws.results_ready.context, {owner.data() + begin, static_cast<std::size_t>(end - begin)});
+        });
+      }
       return;
     }
     // On the CPU each strip of features goes the whole way at once (surfaces, matches, the way back
@@ -279,11 +284,8 @@ void detail::track_into(const cv::Mat& prev, const cv::Mat& curr, std::span<cons
     ws.back_owner.resize(queries.size());
     const TrackOptions back = back_options(o);
     const GrayView v1 = gray_view(prev), v2 = gray_view(curr);
-    detail::parallel_strips(count, kFeaturesPerStrip, [&](int begin, int end) {
-      const std::span<const correlation_kernel::Query> strip(queries.data() + begin, static_cast<std::size_t>(end - begin));
-      cpu_surfaces(backend, v1, v2, strip, params, surfaces.ptr<float>(begin));
-      for (int k = begin; k < end; ++k) take_match(k, surfaces.ptr<float>(k));
-      if (!forward_backward) return;
+    // The way back of features [begin, end), whose forward matches are made.
+    const auto way_back = [&](int begin, int end) {
       int n = begin;  // the strip's ways back, compacted into its own rows
       for (int k = begin; k < end; ++k) {
         TrackResult& r = results[owner[k]];
@@ -295,6 +297,14 @@ void detail::track_into(const cv::Mat& prev, const cv::Mat& curr, std::span<cons
       for (int k = begin; k < n; ++k)
         judge_back(results[ws.back_owner[k]], points[ws.back_owner[k]], back_surfaces.ptr<float>(k), ws.back_queries[k],
                    prev, curr, params, back, o.max_forward_backward);
+    };
+    detail::parallel_strips(count, kFeaturesPerStrip, [&](int begin, int end) {
+      const std::span<const correlation_kernel::Query> strip(queries.data() + begin, static_cast<std::size_t>(end - begin));
+      cpu_surfaces(backend, v1, v2, strip, params, surfaces.ptr<float>(begin));
+      for (int k = begin; k < end; ++k) take_match(k, surfaces.ptr<float>(k));
+      if (forward_backward) way_back(begin, end);
+      if (ws.results_ready.call)
+        ws.results_ready.call(ws.results_ready.context, {owner.data() + begin, static_cast<std::size_t>(end - begin)});
     });
   } catch (const cv::Exception& e) {
     throw Error(std::string(who) + ": OpenCV error: " + e.what());

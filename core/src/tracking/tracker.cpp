@@ -27,7 +27,8 @@ struct TrackerWorkspace {
   // The top-up's grid of track positions: a linked list per cell (head per cell, next per point).
   std::vector<int> cell_head, cell_next;
   std::vector<cv::Point2d> cell_points;
-  std::vector<char> rekey;  // per track, from correct_drift: its key template failed
+  std::vector<char> key_verdict;  // per track, from its key-template match: a KeyVerdict
+  std::vector<cv::Point2d> key_position;  // per track: where its key template put it (KeyVerdict::Corrected)
   std::vector<Track> spare;  // ended tracks, whose memory new tracks take over
   std::vector<cv::Mat> spare_windows, spare_keys;  // pixel buffers nobody else holds
 };
@@ -117,6 +118,40 @@ bool key_match(const Track& t, const cv::Mat& frame, const TrackOptions& o, cv::
   position = t.key_point + cv::Point2d(search - key_pixel) + peak.offset;
   return true;
 }
+
+// What the key template made of a track tracked into this frame: no match was made (no key, or
+// one from the last frame), a match corrected its position, or the match failed or disagreed with
+// the frame-to-frame one and the key is dropped (refresh_windows re-keys the track in this frame).
+enum KeyVerdict : char { kNoKeyMatch = 0, kCorrected = 1, kRekey = 2 };
+
+// The key-template matches of the tracks, run from track_into's strips as their results become final.
+struct KeyMatches {
+  const std::vector<Track>& tracks;
+  const std::vector<TrackResult>& results;
+  const cv::Mat& frame;
+  const TrackOptions& options;
+  int frame_index;
+  detail::TrackerWorkspace& ws;
+
+  static void run(void* self, std::span<const std::size_t> features) noexcept {
+    static_cast<KeyMatches*>(self)->match(features);
+  }
+  void match(std::span<const std::size_t> features) const noexcept {
+    for (const std::size_t i : features) {
+      const Track& t = tracks[i];
+      if (!results[i].ok() || t.key_window.empty() || t.key_frame >= frame_index - 1) continue;
+      const cv::Point2d tracked = results[i].point;
+      cv::Point2d p = tracked;
+      if (key_match(t, frame, options, p) && std::abs(p.x - tracked.x) <= kMaxKeyCorrection &&
+          std::abs(p.y - tracked.y) <= kMaxKeyCorrection) {
+        ws.key_verdict[i] = kCorrected;
+        ws.key_position[i] = p;
+      } else {
+        ws.key_verdict[i] = kRekey;
+      }
+    }
+  }
+};
 
 }  // namespace
 
@@ -251,7 +286,19 @@ const std::vector<Track>& Tracker::advance(const cv::Mat& frame, std::span<const
   if (!previous_.empty() && !tracks_.empty()) {
     ws.points.clear();
     for (const Track& t : tracks_) ws.points.push_back(t.position());
-    detail::track_into(previous_, frame, ws.points, predicted, options_.tracking, ws.track);
+    // Each tracked track is matched again from its key template where its result is final, in the
+    // same strips: a match that fails or disagrees with the frame-to-frame one drops the key.
+    ws.key_verdict.assign(tracks_.size(), kNoKeyMatch);
+    ws.key_position.resize(tracks_.size());
+    KeyMatches key_matches{tracks_, ws.track.results, frame, options_.tracking, frame_index_, ws};
+    ws.track.results_ready = {&KeyMatches::run, &key_matches};
+    try {
+      detail::track_into(previous_, frame, ws.points, predicted, options_.tracking, ws.track);
+    } catch (...) {
+      ws.track.results_ready = {};
+      throw;
+    }
+    ws.track.results_ready = {};
     const std::vector<TrackResult>& results = ws.track.results;
     std::size_t kept = 0;
     for (std::size_t i = 0; i < tracks_.size(); ++i) {
@@ -260,7 +307,9 @@ const std::vector<Track>& Tracker::advance(const cv::Mat& frame, std::span<const
         lost_.push_back({std::move(t), results[i].status});
         continue;
       }
-      t.history.push_back(results[i].point);
+      t.history.push_back(ws.key_verdict[i] == kCorrected ? ws.key_position[i] : results[i].point);
+      // A dropped key (refresh_windows re-keys the track): copies of the track keep the old pixels.
+      if (ws.key_verdict[i] == kRekey) spare_buffer(t.key_window, ws.spare_keys, spare_limit());
       if (static_cast<int>(t.history.size()) > options_.max_history) {
         t.history.erase(t.history.begin());
         ++t.first_frame;
@@ -272,7 +321,6 @@ const std::vector<Track>& Tracker::advance(const cv::Mat& frame, std::span<const
     }
     tracks_.resize(kept);
   }
-  correct_drift(frame);
   timings_.track_ms = ms_since(start);
   if (static_cast<int>(tracks_.size()) < options_.target_count) top_up(frame);
   if (!next_.empty() && frame.data == next_.data && frame.size() == next_.size() && frame.step == next_.step) {
@@ -353,30 +401,6 @@ void Tracker::top_up(const cv::Mat& frame) {
     ++added;
   }
   timings_.select_ms += ms_since(start);
-}
-
-// Each track tracked into this frame is matched again from its key template; a match that fails or
-// disagrees with the frame-to-frame one drops the key (refresh_windows re-keys the track here).
-void Tracker::correct_drift(const cv::Mat& frame) {
-  const TrackOptions& o = options_.tracking;
-  detail::TrackerWorkspace& ws = scratch_.get();
-  ws.rekey.assign(tracks_.size(), 0);
-  detail::parallel_strips(static_cast<int>(tracks_.size()), 8, [&](int begin, int end) {
-    for (int i = begin; i < end; ++i) {
-      Track& t = tracks_[i];
-      if (t.key_window.empty() || t.key_frame >= frame_index_ - 1) continue;
-      cv::Point2d p = t.position();
-      if (key_match(t, frame, o, p) && std::abs(p.x - t.position().x) <= kMaxKeyCorrection &&
-          std::abs(p.y - t.position().y) <= kMaxKeyCorrection) {
-        t.history.back() = p;
-      } else {
-        ws.rekey[static_cast<std::size_t>(i)] = 1;
-      }
-    }
-  });
-  // Dropped keys (refresh_windows re-keys those tracks): copies of a track keep the old pixels.
-  for (std::size_t i = 0; i < tracks_.size(); ++i)
-    if (ws.rekey[i]) spare_buffer(tracks_[i].key_window, ws.spare_keys, spare_limit());
 }
 
 void Tracker::refresh_windows(const cv::Mat& frame) {
