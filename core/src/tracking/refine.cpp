@@ -68,6 +68,29 @@ template <int kLanes>
 void load_frame(const GrayView& frame, int x0, int y0, int count, float* out) {
   constexpr int stride = kLanes + kTaps - 1;
   const bool inside_x = x0 >= 0 && x0 + count <= frame.width;
+#if HWY_TARGET <= HWY_AVX3
+  if constexpr (kLanes == 16) {
+    // Masked loads and stores (which never fault beyond the mask) convert each row in two vectors,
+    // without the byte buffer, whose small stores stalled the vector loads that read them back.
+    static_assert(stride > 16 && stride <= 32);
+    namespace hn = hwy::HWY_NAMESPACE;
+    if (inside_x) {
+      const hn::Full128<std::uint8_t> d8;
+      const hn::Rebind<float, decltype(d8)> df;
+      const hn::Rebind<std::int32_t, decltype(d8)> di;
+      const auto first = hn::FirstN(d8, static_cast<std::size_t>(std::min(count, 16)));
+      const auto second = hn::FirstN(d8, static_cast<std::size_t>(std::max(count - 16, 0)));
+      const auto tail = hn::FirstN(df, stride - 16);
+      for (int r = 0; r < count; ++r) {
+        const std::uint8_t* row = frame.row(std::clamp(y0 + r, 0, frame.height - 1)) + x0;
+        float* o = out + r * stride;
+        hn::StoreU(hn::ConvertTo(df, hn::PromoteTo(di, hn::MaskedLoad(first, d8, row))), df, o);
+        hn::BlendedStore(hn::ConvertTo(df, hn::PromoteTo(di, hn::MaskedLoad(second, d8, row + 16))), tail, df, o + 16);
+      }
+      return;
+    }
+  }
+#endif
   for (int r = 0; r < count; ++r) {
     const std::uint8_t* row = frame.row(std::clamp(y0 + r, 0, frame.height - 1));
     std::uint8_t bytes[stride];
@@ -82,23 +105,56 @@ void load_frame(const GrayView& frame, int x0, int y0, int count, float* out) {
   }
 }
 
-// refine_translation with the window's columns as kLanes lanes (w <= kLanes; the columns beyond w
-// are computed and never summed), so that every inner loop has a fixed trip count and vectorises.
-// Each column is its own lane: the result does not depend on how the compiler vectorises.
+// The template's exact integer sums: of dx = 2 gx, dy = 2 gy, their products, T^2 and T.
+struct TemplateSums {
+  std::int32_t dx = 0, dy = 0, dxx = 0, dxy = 0, dyy = 0, tt = 0, t = 0;
+};
+
+// The template T and its gradients gx, gy as rows of kLanes lanes (lanes u >= w zero; rows v >= w
+// are not written, and never read), and their sums. Integer sums are exact in any order, so every
+// way of computing them gives the same bits.
 template <int kLanes>
-Refinement RefineLanes(const TemplatePatch& patch, const GrayView& frame, cv::Point centre,
-                        cv::Point2d& displacement) noexcept {
-  const int w = patch.size, half = w / 2, n = w * w;
-  constexpr int kStride = kLanes + kTaps - 1;
-  Refinement result;
-  // The template and its gradients, lanes u >= w zero. The normative double sums (row-major) are of
-  // quarter-integers below 2^23 in magnitude, which double holds exactly in any order: they are taken
-  // here as exact int32 sums of the integer differences dx = 2 gx and dy = 2 gy, then scaled.
-  alignas(64) float t[kLanes * kLanes], gx[kLanes * kLanes], gy[kLanes * kLanes];
+TemplateSums PrepareTemplate(const TemplatePatch& patch, float* t, float* gx, float* gy) {
+  const int w = patch.size;
+  TemplateSums sums;
+#if HWY_TARGET <= HWY_AVX3
+  if constexpr (kLanes == 16) {
+    // Masked byte loads (which never fault beyond the mask) straight into 16 int32 lanes: staging
+    // the bytes in arrays of scalar stores stalled every vector load that read them back.
+    namespace hn = hwy::HWY_NAMESPACE;
+    const hn::Full128<std::uint8_t> d8;
+    const hn::Rebind<std::int32_t, decltype(d8)> di;
+    const hn::Rebind<float, decltype(d8)> df;
+    const auto in = hn::FirstN(d8, static_cast<std::size_t>(w));
+    const auto load = [&](const std::uint8_t* p) { return hn::PromoteTo(di, hn::MaskedLoad(in, d8, p)); };
+    auto sdx = hn::Zero(di), sdy = sdx, sdxx = sdx, sdxy = sdx, sdyy = sdx, stt = sdx, st = sdx;
+    const auto half = hn::Set(df, 0.5f);
+    for (int v = 0; v < w; ++v) {
+      const std::uint8_t* up = patch.data + v * patch.stride + 1;
+      const std::uint8_t* row = up + patch.stride;
+      const std::uint8_t* down = row + patch.stride;
+      const auto p = load(row);
+      const auto dx = hn::Sub(load(row + 1), load(row - 1));
+      const auto dy = hn::Sub(load(down), load(up));
+      hn::Store(hn::ConvertTo(df, p), df, t + v * kLanes);
+      hn::Store(hn::Mul(half, hn::ConvertTo(df, dx)), df, gx + v * kLanes);
+      hn::Store(hn::Mul(half, hn::ConvertTo(df, dy)), df, gy + v * kLanes);
+      sdx = hn::Add(sdx, dx);
+      sdy = hn::Add(sdy, dy);
+      sdxx = hn::Add(sdxx, hn::Mul(dx, dx));
+      sdxy = hn::Add(sdxy, hn::Mul(dx, dy));
+      sdyy = hn::Add(sdyy, hn::Mul(dy, dy));
+      stt = hn::Add(stt, hn::Mul(p, p));
+      st = hn::Add(st, p);
+    }
+    const auto total = [&](auto v) { return hn::GetLane(hn::SumOfLanes(di, v)); };
+    return {total(sdx), total(sdy), total(sdxx), total(sdxy), total(sdyy), total(stt), total(st)};
+  }
+#endif
   // Per-lane sums, reduced once after the rows (a reduction per row cost a quarter of the call).
   alignas(64) std::int32_t lane_dx[kLanes] = {}, lane_dy[kLanes] = {}, lane_dxx[kLanes] = {}, lane_dxy[kLanes] = {},
                            lane_dyy[kLanes] = {}, lane_tt[kLanes] = {}, lane_t[kLanes] = {};
-  for (int v = 0; v < w; ++v) {  // rows v >= w are never read
+  for (int v = 0; v < w; ++v) {
     // The template row and its differences as kLanes integer lanes, zero beyond w, so that every
     // loop below has a fixed trip count.
     std::int32_t p[kLanes] = {}, dx[kLanes] = {}, dy[kLanes] = {};
@@ -126,16 +182,34 @@ Refinement RefineLanes(const TemplatePatch& patch, const GrayView& frame, cv::Po
       lane_t[u] += p[u];
     }
   }
-  std::int32_t sdx = 0, sdy = 0, sdxx = 0, sdxy = 0, sdyy = 0, stt_i = 0, st_i = 0;
   for (int u = 0; u < kLanes; ++u) {
-    sdx += lane_dx[u];
-    sdy += lane_dy[u];
-    sdxx += lane_dxx[u];
-    sdxy += lane_dxy[u];
-    sdyy += lane_dyy[u];
-    stt_i += lane_tt[u];
-    st_i += lane_t[u];
+    sums.dx += lane_dx[u];
+    sums.dy += lane_dy[u];
+    sums.dxx += lane_dxx[u];
+    sums.dxy += lane_dxy[u];
+    sums.dyy += lane_dyy[u];
+    sums.tt += lane_tt[u];
+    sums.t += lane_t[u];
   }
+  return sums;
+}
+
+// refine_translation with the window's columns as kLanes lanes (w <= kLanes; the columns beyond w
+// are computed and never summed), so that every inner loop has a fixed trip count and vectorises.
+// Each column is its own lane: the result does not depend on how the compiler vectorises.
+template <int kLanes>
+Refinement RefineLanes(const TemplatePatch& patch, const GrayView& frame, cv::Point centre,
+                        cv::Point2d& displacement) noexcept {
+  const int w = patch.size, half = w / 2, n = w * w;
+  constexpr int kStride = kLanes + kTaps - 1;
+  Refinement result;
+  // The template and its gradients, lanes u >= w zero. The normative double sums (row-major) are of
+  // quarter-integers below 2^23 in magnitude, which double holds exactly in any order: they are taken
+  // here as exact int32 sums of the integer differences dx = 2 gx and dy = 2 gy, then scaled.
+  alignas(64) float t[kLanes * kLanes], gx[kLanes * kLanes], gy[kLanes * kLanes];
+  const TemplateSums sums = PrepareTemplate<kLanes>(patch, t, gx, gy);
+  const std::int32_t sdx = sums.dx, sdy = sums.dy, sdxx = sums.dxx, sdxy = sums.dxy, sdyy = sums.dyy,
+                     stt_i = sums.tt, st_i = sums.t;
   const double sgx = 0.5 * sdx, sgy = 0.5 * sdy;
   double hxx = 0.25 * sdxx, hxy = 0.25 * sdxy, hyy = 0.25 * sdyy;
   const double stt = stt_i, st = st_i;
