@@ -139,7 +139,10 @@ void BM_selection(benchmark::State& state, SelectionVariant variant, Backend bac
     FeatureOptions o;
     o.backend = backend;
     const std::vector<Feature> expected = test::former_select_features(response, o);
-    if (expected.size() != 200) state.SkipWithError("fewer than 200 features");
+    // The image's strongest 200 at the default options (min_distance 8, 1% of the peak): fewer where
+    // fewer clear the threshold (640x480 has 185), which is counted, not an error.
+    if (expected.empty()) state.SkipWithError("no features");
+    state.counters["features"] = static_cast<double>(expected.size());
     if (variant == SelectionVariant::Former) {
       for (auto _ : state) benchmark::DoNotOptimize(test::former_select_features(response, o));
     } else if (variant == SelectionVariant::OpenCLUMat) {
