@@ -163,6 +163,8 @@ struct TrackerOptions {
 // error of surviving tracks stays at 0.006-0.012 px Refined, 0.05-0.09 px Biquadratic, where the
 // frame-to-frame matches alone drift to 0.3 px and 1.2-2.4 px (chained calcOpticalFlowPyrLK: 0.05-0.15).
 // Wall-clock milliseconds the last update spent in each stage (for reports; results never depend on it).
+// On the SIMD backend selection's candidate pass runs inside the Harris strips, and counts in harris_ms;
+// select_ms is then the rest of the top-up (the picks, and a second pass where the hint fails).
 struct TrackerTimings {
   double harris_ms = 0, select_ms = 0, track_ms = 0;
 };
