@@ -133,10 +133,10 @@ struct KeyMatches {
   int frame_index;
   detail::TrackerWorkspace& ws;
 
-  static void run(void* self, std::span<const std::size_t> features) noexcept {
+  static void run(void* self, std::span<const std::size_t> features) {
     static_cast<KeyMatches*>(self)->match(features);
   }
-  void match(std::span<const std::size_t> features) const noexcept {
+  void match(std::span<const std::size_t> features) const {
     for (const std::size_t i : features) {
       const Track& t = tracks[i];
       if (!results[i].ok() || t.key_window.empty() || t.key_frame >= frame_index - 1) continue;
