@@ -10,6 +10,7 @@
 #include <cstdint>
 #include <limits>
 #include <mutex>
+#include <span>
 #include <string>
 #include <type_traits>
 #include <utility>
@@ -106,11 +107,10 @@ CandidateSpan span_of(const std::vector<Feature>& list) {
 // frame allocates nothing.
 struct Pass {
   std::vector<CandidateSpan> spans;
-  std::vector<std::vector<Feature>> owned;  // with strips: slot k's candidates, from row begin_of[k]
-  std::vector<int> begin_of;
+  std::vector<std::vector<Feature>> owned;  // with strips: slot k's candidates, of rows rows_of[k]
+  std::vector<std::pair<int, int>> rows_of;  // [first, last) of the rows each slot's strip passed
   std::vector<kernel::StripResult> result_of;
   std::vector<int> order;
-  std::vector<std::pair<int, int>> passed;  // fused with Harris: the rows each strip passed
   std::size_t bound = 0;  // the most candidates the pass could have found (its buffers' size)
   double peak = 0;
   bool finite = true;
@@ -171,11 +171,11 @@ class StripLists {
   StripLists(Pass& pass, std::size_t lists, std::size_t room) : pass_(pass), room_(room) {
     pass.clear();
     if (pass.owned.size() < lists) pass.owned.resize(lists);
-    pass.begin_of.resize(lists);
+    pass.rows_of.resize(lists);
     pass.result_of.resize(lists);
   }
-  // A strip whose first row is `begin` (any thread).
-  void keep(int begin, const kernel::StripResult& r, const kernel::CandidateBuffer& b) {
+  // The pass over rows [begin, end) (any thread).
+  void keep(int begin, int end, const kernel::StripResult& r, const kernel::CandidateBuffer& b) {
     std::size_t slot = 0;
     {
       const std::lock_guard lock(mutex_);
@@ -185,17 +185,22 @@ class StripLists {
     list.reserve(room_);
     list.resize(r.count);
     for (std::size_t i = 0; i < r.count; ++i) list[i] = {b.x[i], b.y[i], b.value[i]};
-    pass_.begin_of[slot] = begin;
+    pass_.rows_of[slot] = {begin, end};
     pass_.result_of[slot] = r;
   }
-  // After every strip: the pass's spans in row order, its peak and finiteness.
-  void merge() {
+  // The rows of the strips kept so far, in row order (once every running strip is kept).
+  std::span<const int> in_row_order() {
     pass_.order.resize(used_);
     for (std::size_t k = 0; k < used_; ++k) pass_.order[k] = static_cast<int>(k);
     std::sort(pass_.order.begin(), pass_.order.end(),
-              [&](int a, int b) { return pass_.begin_of[a] < pass_.begin_of[b]; });
+              [&](int a, int b) { return pass_.rows_of[a].first < pass_.rows_of[b].first; });
+    return pass_.order;
+  }
+  std::pair<int, int> rows(int k) const { return pass_.rows_of[static_cast<std::size_t>(k)]; }
+  // After every strip: the pass's spans in row order, its peak and finiteness.
+  void merge() {
     float peak = 0;
-    for (const int k : pass_.order) {
+    for (const int k : in_row_order()) {
       pass_.finite = pass_.finite && pass_.result_of[k].finite;
       peak = std::max(peak, pass_.result_of[k].peak);
       pass_.spans.push_back(span_of(pass_.owned[k]));
@@ -230,7 +235,7 @@ void cpu_pass(Backend backend, const cv::Mat& response, Rect area, const kernel:
   StripLists lists(pass, static_cast<std::size_t>(strips), strip_capacity(area, 0, (response.rows + strips - 1) / strips));
   detail::parallel_strips_of(response.rows, strips, [&](int begin, int end) {
     const StripBuffers b(strip_capacity(area, begin, end));
-    lists.keep(begin, run(begin, end, b.buffer), b.buffer);
+    lists.keep(begin, end, run(begin, end, b.buffer), b.buffer);
   });
   lists.merge();
 }
@@ -292,13 +297,14 @@ void fused_pass(const harris_kernel::simd::Job& job, const cv::Mat& response, Re
                 const kernel::Thresholds& thresholds, Pass& pass) {
   const kernel::FloatView view = view_of(response);
   const std::size_t harris_bytes = (harris_kernel::simd::workspace_bytes(job) + 63) / 64 * 64;
-  const auto strip = [&](int begin, int end, auto&& keep) {
+  // One fused strip: its pass's result and candidates (in the thread's scratch).
+  const auto strip = [&](int begin, int end) {
     const std::size_t capacity = strip_capacity(area, begin, end);
     char* scratch = static_cast<char*>(detail::thread_scratch(harris_bytes + candidate_bytes(capacity)));
     const kernel::CandidateBuffer buffer = candidate_arrays(scratch + harris_bytes, capacity);
     FusedStrip fused(view, area, thresholds, begin, end, buffer);
     harris_kernel::simd::response_rows(job, begin, end, scratch, fused.listener());
-    keep(fused, buffer);
+    return std::pair{fused, buffer};
   };
   pass.clear();
   pass.bound = strip_capacity(area, 0, response.rows);
@@ -306,33 +312,26 @@ void fused_pass(const harris_kernel::simd::Job& job, const cv::Mat& response, Re
   // A strip of Harris recomputes block_size - 1 rows of warm-up (as harris() splits them).
   const int strips = detail::strip_count(rows, kMinStripRows);
   if (strips == 1) {
-    strip(0, rows, [&](const FusedStrip& f, const kernel::CandidateBuffer& b) { single_strip(pass, f.result(), b); });
+    const auto [fused, buffer] = strip(0, rows);
+    single_strip(pass, fused.result(), buffer);
     return;
   }
   // The strips' lists and, between each two strips, the two rows on their boundary.
   StripLists lists(pass, 2 * static_cast<std::size_t>(strips) - 1,
                    strip_capacity(area, 0, (rows + strips - 1) / strips));
-  std::vector<std::pair<int, int>>& passed = pass.passed;  // [first, last) of each strip
-  passed.resize(static_cast<std::size_t>(strips));
-  std::mutex mutex;
-  std::size_t count = 0;
   detail::parallel_strips_of(rows, strips, [&](int begin, int end) {
-    strip(begin, end, [&](const FusedStrip& f, const kernel::CandidateBuffer& b) {
-      lists.keep(f.first(), f.result(), b);
-      const std::lock_guard lock(mutex);
-      passed[count++] = {f.first(), f.last()};
-    });
+    const auto [fused, buffer] = strip(begin, end);
+    lists.keep(fused.first(), fused.last(), fused.result(), buffer);
   });
-  std::sort(passed.begin(), passed.begin() + static_cast<std::ptrdiff_t>(count));
   int next = 0;  // every row before it has been passed
   const auto pass_rows = [&](int begin, int end) {
     if (begin >= end) return;
     const StripBuffers b(strip_capacity(area, begin, end));
-    lists.keep(begin, kernel::simd::candidates(view, area, begin, end, thresholds, b.buffer), b.buffer);
+    lists.keep(begin, end, kernel::simd::candidates(view, area, begin, end, thresholds, b.buffer), b.buffer);
   };
-  for (std::size_t k = 0; k < count; ++k) {
-    pass_rows(next, passed[k].first);
-    next = std::max(next, passed[k].second);
+  for (const int k : lists.in_row_order()) {  // keep() appends lists; the order is refreshed by merge()
+    pass_rows(next, lists.rows(k).first);
+    next = std::max(next, lists.rows(k).second);
   }
   pass_rows(next, rows);
   lists.merge();
@@ -489,7 +488,7 @@ void finish(const Pass& pass, const FeatureOptions& o, int cols, int rows, std::
 // The hint for the next frame: a margin below this selection's weakest pick, when its picks completed.
 // The margin trades the first pass's candidates against the frames whose picks do not complete at
 // the hint and are selected again (the picks are the same either way). In the default flight
-// (`sightline fly`, 1721 top-ups): 0.5 lists 671 candidates a top-up and completes 99.4% of them,
+// (`sightline fly`, 1721 top-ups; counted once with a temporary counter): 0.5 lists 671 candidates a top-up and completes 99.4% of them,
 // 0.8 lists 381 and completes 99.2%, 0.9 lists 325 and completes 98.5%.
 constexpr double kHintMargin = 0.8;
 void update_hint(detail::SelectionHint& hint, const std::vector<Feature>& picks, const FeatureOptions& o) {
