@@ -2,6 +2,8 @@
 // terrain and the feature map.
 #include <algorithm>
 #include <cmath>
+#include <cstdint>
+#include <cstring>
 #include <filesystem>
 #include <fstream>
 #include <limits>
@@ -9,6 +11,8 @@
 #include <random>
 #include <vector>
 
+#include <cstring>
+#include <cstdint>
 #include <gtest/gtest.h>
 #include <opencv2/imgcodecs.hpp>
 
@@ -233,6 +237,45 @@ TEST(Terrain, HeightmapFlatAndMeshesAgree) {
   nan_map.at<float>(3, 3) = NAN;
   EXPECT_THROW(Terrain::from_heightmap(nan_map, g), Error);
   EXPECT_THROW(Terrain::from_heightmap(cv::Mat(), g), Error);
+  {
+    // A TIFF whose header claims 60000 x 60000 pixels, more than imread allows: OpenCV throws, and
+    // the caller gets an Error naming the file (found by heightmap_fuzz; it escaped as cv::Exception).
+    cv::imwrite((dir / "huge.tiff").string(), h16);
+    std::fstream tiff(dir / "huge.tiff", std::ios::in | std::ios::out | std::ios::binary);
+    char header[8];
+    tiff.read(header, 8);
+    ASSERT_EQ(std::string(header, 4), std::string("II*\0", 4));
+    std::uint32_t ifd = 0;
+    std::memcpy(&ifd, header + 4, 4);
+    tiff.seekg(ifd);
+    std::uint16_t entries = 0;
+    tiff.read(reinterpret_cast<char*>(&entries), 2);
+    int patched = 0;
+    for (std::uint16_t e = 0; e < entries; ++e) {
+      const std::streamoff at = static_cast<std::streamoff>(ifd) + 2 + 12 * e;
+      std::uint16_t tag_type[2];
+      tiff.seekg(at);
+      tiff.read(reinterpret_cast<char*>(tag_type), 4);
+      if (tag_type[0] != 256 && tag_type[0] != 257) continue;  // ImageWidth, ImageLength
+      tiff.seekp(at + 8);
+      if (tag_type[1] == 3) {
+        const std::uint16_t v = 60000;
+        tiff.write(reinterpret_cast<const char*>(&v), 2);
+      } else {
+        const std::uint32_t v = 60000;
+        tiff.write(reinterpret_cast<const char*>(&v), 4);
+      }
+      ++patched;
+    }
+    tiff.close();
+    ASSERT_EQ(patched, 2);
+    try {
+      (void)Terrain::from_heightmap_file((dir / "huge.tiff").string(), g16);
+      ADD_FAILURE() << "no error for a TIFF of 60000 x 60000 pixels";
+    } catch (const Error& e) {
+      EXPECT_NE(std::string(e.what()).find("huge.tiff"), std::string::npos) << e.what();
+    }
+  }
   EXPECT_THROW(flat.raycast(std::vector<Ray>{{Eigen::Vector3d(0, 0, 0), Eigen::Vector3d(0, 0, 0)}}), Error);
   std::filesystem::remove_all(dir);
 }

@@ -322,7 +322,12 @@ Terrain Terrain::from_heightmap_file(const std::string& path, const HeightmapGeo
   const bool png = std::memcmp(head, "\x89PNG\r\n\x1a\n", 8) == 0;
   const bool tiff = std::memcmp(head, "II*\0", 4) == 0 || std::memcmp(head, "MM\0*", 4) == 0;
   if (!png && !tiff) throw Error("Terrain.from_heightmap: " + path + " is not a PNG or TIFF file");
-  const cv::Mat img = cv::imread(path, cv::IMREAD_ANYDEPTH | cv::IMREAD_GRAYSCALE);
+  cv::Mat img;
+  try {
+    img = cv::imread(path, cv::IMREAD_ANYDEPTH | cv::IMREAD_GRAYSCALE);
+  } catch (const cv::Exception& e) {  // e.g. a header claiming more pixels than imread allows (heightmap_fuzz)
+    throw Error("Terrain.from_heightmap: " + path + " cannot be decoded: " + e.err);
+  }
   if (img.empty()) throw Error("Terrain.from_heightmap: " + path + " is not an image OpenCV can read");
   return from_heightmap(img, g);
 }
