@@ -37,7 +37,12 @@ double median_ms(int repeat, const std::function<void()>& fn) {
 
 cv::Mat load_image(const std::string& path) {
   if (!std::filesystem::exists(path)) throw Error("image " + path + " does not exist");
-  cv::Mat img = cv::imread(path, cv::IMREAD_GRAYSCALE);
+  cv::Mat img;
+  try {
+    img = cv::imread(path, cv::IMREAD_GRAYSCALE);
+  } catch (const cv::Exception& e) {  // e.g. a header claiming more pixels than imread allows
+    throw Error("image " + path + " cannot be decoded: " + e.err);
+  }
   if (img.empty()) throw Error("image " + path + " cannot be read (not an image OpenCV can decode)");
   return img;
 }

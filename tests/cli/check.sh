@@ -23,6 +23,17 @@ expect_failure "not one of" harris --backends cuda -o "$scratch/none.png"
 expect_failure "no image writer" harris -o "$scratch/none.txt"
 echo "not an image" > "$scratch/bad.png"
 expect_failure "cannot be read" harris "$scratch/bad.png" -o "$scratch/none.png"
+# A TIFF header claiming 60000 x 60000 pixels, more than OpenCV's imread allows (it throws).
+python3 - "$scratch/huge.tiff" <<'PY'
+import struct, sys
+tags = [(256, 4, 60000), (257, 4, 60000), (258, 3, 8), (259, 3, 1), (262, 3, 1), (273, 4, 8), (277, 3, 1),
+        (278, 4, 60000), (279, 4, 3600000000)]
+data = b"II*\x00" + struct.pack("<IH", 8, len(tags))
+for tag, kind, value in tags:
+    data += struct.pack("<HHI", tag, kind, 1) + (struct.pack("<HH", value, 0) if kind == 3 else struct.pack("<I", value))
+open(sys.argv[1], "wb").write(data + struct.pack("<I", 0))
+PY
+expect_failure "cannot be decoded" harris "$scratch/huge.tiff" -o "$scratch/none.png"
 test ! -e "$scratch/none.png" && test ! -e "$scratch/none.txt"
 
 # `sightline campaign` hands its arguments to the Python package: its help and its errors come back.
