@@ -1,5 +1,6 @@
-// Camera, gimbal and vehicle frames (DESIGN.md "Frames and units"), rays through pixels, and the
-// localisation of a feature from its rays (reference paper, II.E, eqs. 7-12, and beyond it, N rays).
+// Camera, gimbal and vehicle frames (docs/architecture.md, "Frames and units"), rays through pixels,
+// and the localisation of a feature from its rays (reference paper, II.E, eqs. 7-12, and beyond it,
+// N rays).
 //
 // Metres, radians. Inertial frame north-east-down (NED). Body attitude yaw psi, pitch theta, roll
 // phi (Z-Y-X): R_body_to_ned = Rz(psi) Ry(theta) Rx(phi). Gimbal azimuth (about body z, positive to

@@ -1,6 +1,7 @@
-// Guidance (reference paper, IV; DESIGN.md "Guidance"): a kinematic fixed-wing model, straight-line
-// waypoint following, and avoidance by the sliding-mode orbit law around the nearest cylinder that
-// crosses the path. Metres, radians, seconds; NED; course from north, clockwise positive.
+// Guidance (reference paper, IV; docs/architecture.md, "Guidance"): a kinematic fixed-wing model,
+// straight-line waypoint following, and avoidance by the sliding-mode orbit law around the nearest
+// cylinder that crosses the path. Metres, radians, seconds; NED; course from north, clockwise
+// positive.
 #pragma once
 
 #include <optional>

@@ -52,16 +52,10 @@ enum class TrackStatus : std::uint8_t {
 };
 std::string_view status_name(TrackStatus status) noexcept;
 
-// Measured on eight photographs from Debian packages (matplotlib's grace_hopper, python3-skimage's
-// astronaut, camera, coffee, chelsea, brick, grass, gravel) under band-limited shifts of up to 3.5 px,
-// Harris features, defaults (tests/python/test_tracking.py): Refined median 0.007-0.015 px, p95
-// 0.014-0.046, none over 0.5 px, 97.6-100% kept (the repetitive brick 91%: rivals as good after
-// refinement are Ambiguous); OpenCV's calcOpticalFlowPyrLK (11 x 11, 3
-// levels, 30 iterations, eps 0.001) from the same features: median 0.025-0.041, p95 0.046-0.125, all
-// kept. Biquadratic: median about 0.06 px (photo_like frames), pixel-locked. Cost of track() for 200
-// features (640 x 480, s = 8, SIMD, forward-backward check, AMD EPYC Zen 5): biquadratic 0.43-0.56 ms
-// on 1 thread, 0.29-0.30 on 2; Refined 1.3-1.65x that; calcOpticalFlowPyrLK on the same features
-// 1.0-1.4 ms (bench/README.md).
+// How track() finds a match's position between pixels, starting from the integer peak of its
+// surface: one piece of code after every backend's surfaces. The accuracy of each method on
+// photographs (held by tests/python/test_tracking.py) and its cost are measured in bench/README.md
+// ("Sub-pixel refinement and drift").
 enum class SubpixelMethod {
   Biquadratic,  // the paper's: least-squares quadric over the 3x3 neighbourhood of the peak (eqs. 4-6)
   // Beyond the paper: from the quadric's peak (the integer peak where the quadric is no maximum,
@@ -93,15 +87,8 @@ struct TrackOptions {
   // peak search (Refined: the quadric's peak, or the integer peak where the quadric fails); Inconsistent
   // when the way back fails the paper's checks or lands more than max_forward_backward pixels from
   // the start. One more batched surface call (the way back is not refined: the quadric's or the
-  // integer peak answers within the pixel asked): it about doubles track()'s cost (0.41 -> 0.85 ms
-  // for 50 features of a 640 x 480 pair, SIMD, AMD EPYC).
-  // Measured (photo_like frames, 11 x 11, radius 8; before the Lanczos refinement, whose tests of
-  // these cases still hold) with the defaults 0.4 / 1.0: of the wrong tracks
-  // the paper's checks let through, 23/23 are caught under a 1 deg yaw (60 deg fov, identity
-  // prediction), 67/71 under 1.5 deg, 38/40 under 9-14 px shifts without prediction (95.5% in all;
-  // the ambiguity test alone 95%, forward-backward alone 79%); of the correct tracks, 7/804 (0.9%) are
-  // lost under sub-pixel shifts of up to 3.5 px and 1/455 (0.2%) under a predicted 1 deg yaw. A
-  // looser max_ambiguity of 0.5 (alone) loses 0.25% of correct tracks but catches only 91%.
+  // integer peak answers within the pixel asked). bench/README.md ("Figures formerly in the headers")
+  // gives its cost and what share of wrong and correct tracks the two checks catch and lose.
   double max_forward_backward = 1.0;
   Backend backend = Backend::Auto;
 };
@@ -153,15 +140,6 @@ struct TrackerOptions {
   int max_history = 64;                // positions kept per track (>= 1)
 };
 
-// Follows features frame to frame: tracks the live set, drops lost ones with their status, and tops
-// the set up with new features away from existing tracks when it falls under the target count.
-// Each tracked position is then corrected by the track's key template (Track::key_window): matched
-// against the new frame from the frame-to-frame position (Refined: Lucas-Kanade, taken when the
-// windows' zero-mean correlation is >= 0.98; Biquadratic: the reference correlation within radius 2
-// and the paper's fit) and taken when within 0.5 px of it; otherwise the track is re-keyed in the new
-// frame. Under steady sub-pixel motion (0.37, -0.23 px a frame, 30 frames, photographs) the median
-// error of surviving tracks stays at 0.006-0.012 px Refined, 0.05-0.09 px Biquadratic, where the
-// frame-to-frame matches alone drift to 0.3 px and 1.2-2.4 px (chained calcOpticalFlowPyrLK: 0.05-0.15).
 // Wall-clock milliseconds the last update spent in each stage (for reports; results never depend on it).
 // On the SIMD backend selection's candidate pass runs inside the Harris strips, and counts in harris_ms;
 // select_ms is then the rest of the top-up (the picks, and a second pass where the hint fails).
@@ -188,6 +166,16 @@ class TrackerScratch {
 };
 }  // namespace detail
 
+// Follows features frame to frame: tracks the live set, drops lost ones with their status, and tops
+// the set up with new features away from existing tracks when it falls under the target count.
+// Each tracked position is then corrected by the track's key template (Track::key_window): matched
+// against the new frame from the frame-to-frame position (Refined: Lucas-Kanade, taken when the
+// windows' zero-mean correlation is >= 0.98; Biquadratic: the reference correlation within radius 2
+// and the paper's fit) and taken when within 0.5 px of it; otherwise the track is re-keyed in the new
+// frame. A track's error is thus that of one match between its key frame and the current frame,
+// however many frames lie between, instead of the sum of every frame-to-frame match's error
+// (bench/README.md, "Sub-pixel refinement and drift", measures both).
+//
 // Frame after frame on a CPU backend, an update allocates no memory once the track set and the
 // buffers have grown to the scene's needs (lost tracks' memory serves new ones; bench/README.md
 // counts it). It copies the frame once, into a buffer of its own; a frame written into
