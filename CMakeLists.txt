@@ -39,7 +39,8 @@ if(SIGHTLINE_FUZZ)
   add_compile_options(-fsanitize=fuzzer-no-link)
 endif()
 
-# Bit-exactness across backends (DESIGN.md): no floating-point contraction anywhere a kernel lives.
+# Bit-exactness across backends (docs/architecture.md, "Bit-exactness across backends"): no
+# floating-point contraction anywhere a kernel lives.
 # GCC fuses by default on AArch64 as on x86 with FMA: the flag matters on every architecture.
 set(SIGHTLINE_EXACT_FLAGS -ffp-contract=off -fno-fast-math)
 

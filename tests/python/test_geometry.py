@@ -1,6 +1,6 @@
-"""Camera, Pose, Gimbal, rays and projection: the frames of DESIGN.md, pixel -> ray -> pixel round
-trips with distortion, the rotation homography, ray intersection and triangulation, errors that
-name the argument."""
+"""Camera, Pose, Gimbal, rays and projection: the frames of docs/architecture.md ("Frames and
+units"), pixel -> ray -> pixel round trips with distortion, the rotation homography, ray
+intersection and triangulation, errors that name the argument."""
 
 import math
 

@@ -1,5 +1,5 @@
 // sightline.VehicleModel, VehicleState, VehicleCommand, Waypoint, WaypointFollower,
-// OrbitController and AvoidanceManager (guidance.hpp; reference paper, IV; DESIGN.md "Guidance").
+// OrbitController and AvoidanceManager (guidance.hpp; paper, IV; docs/architecture.md "Guidance").
 //
 // Plain value classes whose fields validate themselves (core); waypoints are Waypoint objects or
 // (north, east, altitude) triples. Everything here is cheap, so the GIL is kept.

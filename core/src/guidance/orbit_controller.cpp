@@ -19,8 +19,8 @@ OrbitController::OrbitController(OrbitParams p) : params_(p) {
   require(p.alpha > 0 && std::isfinite(p.alpha), "OrbitController: alpha must be positive");
 }
 
-// The vector field (Beard & McLain's form, DESIGN.md): with gamma the angle from the centre to the
-// vehicle and delta the distance,
+// The vector field (Beard & McLain's form; docs/architecture.md, "Guidance"): with gamma the angle
+// from the centre to the vehicle and delta the distance,
 //   chi_d = gamma + c (pi/2 + atan(k (delta - r)))
 // points at the centre far away (chi_d -> gamma + c pi), is tangent on the circle (gamma + c pi/2:
 // clockwise seen from above for c = +1), and points outward inside it (-> gamma at the centre).
