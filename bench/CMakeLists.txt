@@ -1,5 +1,6 @@
 # Google Benchmark programs: every Sightline backend side by side with OpenCV in one binary.
-# Run them with scripts/bench.sh (JSON to bench/results/latest.json, a markdown table on stdout).
+# Run them with scripts/bench.sh (JSON to build/bench-results/ or --out DIR, a markdown table on
+# stdout).
 find_package(benchmark REQUIRED)
 
 add_executable(sightline_bench harris_bench.cpp)

@@ -1,6 +1,6 @@
 """Draws how the front end's cost grows (docs/figures/scaling.png) from sightline_bench_scaling's JSON.
 
-Usage: python3 bench/plot_scaling.py bench/results/scaling.json [docs/figures/scaling.png]
+Usage: python3 bench/plot_scaling.py build/bench-results/scaling.json [docs/figures/scaling.png]
 Left: Harris and selection (ms) against pixels, beside OpenCV's cornerHarris and goodFeaturesToTrack.
 Right: tracking (ms) against features, refined and biquadratic, beside calcOpticalFlowPyrLK. Dotted
 lines of slope 1 show what linear growth looks like.
