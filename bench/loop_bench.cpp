@@ -29,8 +29,7 @@
 #include "allocation_counter.hpp"
 #include "sightline/backend.hpp"
 #include "sightline/geometry.hpp"
-#include "sightline/localization.hpp"
-#include "sightline/mapping.hpp"
+#include "sightline/pipeline.hpp"
 #include "sightline/sim/renderer.hpp"
 #include "sightline/sim/scenario.hpp"
 #include "sightline/terrain.hpp"
@@ -85,74 +84,62 @@ struct FrontEndResult {
   double mapping_ms = 0;  // per frame in localisation, clustering and cylinders
 };
 
-// The stages both front ends share: localisation of the tracks, the map into cylinders.
-class Mapping {
- public:
-  explicit Mapping(const Sequence& s)
-      : seq_(s), localizer_(s.scenario.camera.camera, s.scenario.camera.gimbal, s.scenario.pipeline.localization) {}
-
-  const std::vector<int>& update(int frame, std::span<const Track> tracks) {
-    const auto start = std::chrono::steady_clock::now();
-    const double time = frame / seq_.scenario.camera.frame_rate;
-    result_.tracks += static_cast<double>(tracks.size()) / static_cast<double>(seq_.frames.size());
-    result_.located += static_cast<int>(localizer_.update(frame, time, seq_.poses[frame], tracks).size());
-    const std::vector<MapPoint> points = localizer_.map().points();
-    positions_.clear();
-    for (const MapPoint& p : points) positions_.push_back(p.position);
-    const sim::PipelineSpec& pipe = seq_.scenario.pipeline;
-    const std::vector<int> labels = cluster(positions_, pipe.cluster_threshold, pipe.linkage, pipe.min_cluster_size);
-    const std::vector<Cylinder> cylinders = bounding_cylinders(positions_, labels, &seq_.terrain);
-    result_.map_points = static_cast<int>(points.size());
-    result_.cylinders = static_cast<int>(cylinders.size());
-    benchmark::DoNotOptimize(cylinders.data());
-    result_.mapping_ms += std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count() /
-                          static_cast<double>(seq_.frames.size());
-    return localizer_.rejected();
-  }
-  const FrontEndResult& result() const noexcept { return result_; }
-
- private:
-  const Sequence& seq_;
-  FeatureLocalizer localizer_;
-  std::vector<Eigen::Vector3d> positions_;
-  FrontEndResult result_;
-};
+// What both kinds of front end report about the mapping they feed (the Mapper of sightline/pipeline.hpp).
+void count_mapping(const MapUpdate& map, std::size_t tracks, std::size_t frames, FrontEndResult& r) {
+  r.tracks += static_cast<double>(tracks) / static_cast<double>(frames);
+  r.located += static_cast<int>(map.located.size());
+  r.map_points = static_cast<int>(map.points.size());
+  r.cylinders = static_cast<int>(map.cylinders.size());
+  r.mapping_ms += (map.locate_ms + map.cluster_ms) / static_cast<double>(frames);
+  benchmark::DoNotOptimize(map.cylinders.data());
+}
 
 std::optional<cv::Matx33d> prediction(const Sequence& s, int frame) {
   if (frame == 0) return std::nullopt;
   return rotation_homography(s.scenario.camera.camera, s.poses[frame - 1], s.poses[frame], s.scenario.camera.gimbal);
 }
 
-// Sightline: Tracker (Harris, selection, correlation search with its checks) and the mapping.
+// Sightline: the FramePipeline without waypoints (Tracker: Harris, selection, correlation search with
+// its checks; then the Mapper), fed the poses the frames were rendered from.
 struct SightlineTimes {
   double harris_ms = 0, select_ms = 0, track_ms = 0;
-  double allocations = 0;  // per frame in the front end's calls, after the first second (steady state)
+  double allocations = 0;  // per frame in the whole pipeline's calls, after the first second (steady state)
 };
 
 // Frames before this one are the warm-up: the tracker fills its set and its workspaces grow.
 int steady_from(const Sequence& s) { return static_cast<int>(s.frames.size()) / 5; }
+
+PipelineConfig pipeline_config(const Sequence& s, Backend backend) {
+  PipelineConfig c;
+  c.camera = s.scenario.camera.camera;
+  c.gimbal = s.scenario.camera.gimbal;
+  c.spec = s.scenario.pipeline;
+  c.backend = backend;
+  return c;
+}
+
 FrontEndResult run_sightline(const Sequence& s, Backend backend, SightlineTimes* times = nullptr) {
-  TrackerOptions options = s.scenario.pipeline.tracker;
-  options.tracking.backend = backend;
-  Tracker tracker(options);
-  Mapping mapping(s);
+  FramePipeline pipeline(pipeline_config(s, backend), &s.terrain);
+  FrontEndResult r;
+  const double rate = s.scenario.camera.frame_rate;
   for (int frame = 0; frame < static_cast<int>(s.frames.size()); ++frame) {
-    const std::optional<cv::Matx33d> h = prediction(s, frame);
+    const double time = frame / rate;
     if (times && frame >= steady_from(s)) {
       const bench::AllocationScope allocations;
-      tracker.update(s.frames[frame], h);
+      pipeline.process(s.frames[frame], time, s.poses[frame]);
       times->allocations += static_cast<double>(allocations.count());
     } else {
-      tracker.update(s.frames[frame], h);
+      pipeline.process(s.frames[frame], time, s.poses[frame]);
     }
-    tracker.drop(mapping.update(tracker.frame_index(), tracker.tracks()));
+    const FrameResult& result = pipeline.last();
+    count_mapping(result.map, result.tracks.size() + result.map.rejected.size(), s.frames.size(), r);
     if (times) {
-      times->harris_ms += tracker.timings().harris_ms;
-      times->select_ms += tracker.timings().select_ms;
-      times->track_ms += tracker.timings().track_ms;
+      times->harris_ms += result.times.harris;
+      times->select_ms += result.times.select;
+      times->track_ms += result.times.track;
     }
   }
-  return mapping.result();
+  return r;
 }
 
 // The OpenCV-built front end. Tracks are kept as sightline::Track (id, history, first frame) so the
@@ -165,7 +152,9 @@ class OpenCvFrontEnd {
   OpenCvFrontEnd(const Sequence& s, OpenCvTracking method) : seq_(s), method_(method), options_(s.scenario.pipeline.tracker) {}
 
   FrontEndResult run(double* allocations_per_frame = nullptr) {
-    Mapping mapping(seq_);
+    const sim::Scenario& scenario = seq_.scenario;
+    Mapper mapper(scenario.camera.camera, scenario.camera.gimbal, scenario.pipeline, &seq_.terrain);
+    FrontEndResult result;
     double allocations = 0;
     for (int frame = 0; frame < static_cast<int>(seq_.frames.size()); ++frame) {
       const cv::Mat& image = seq_.frames[frame];
@@ -175,12 +164,13 @@ class OpenCvFrontEnd {
         top_up(image, frame);
         if (frame >= steady_from(seq_)) allocations += static_cast<double>(counting.count());
       }
-      const std::vector<int>& rejected = mapping.update(frame, tracks_);
-      std::erase_if(tracks_, [&](const Track& t) { return std::ranges::find(rejected, t.id) != rejected.end(); });
+      const MapUpdate& map = mapper.update(frame, frame / scenario.camera.frame_rate, seq_.poses[frame], tracks_);
+      count_mapping(map, tracks_.size(), seq_.frames.size(), result);
+      std::erase_if(tracks_, [&](const Track& t) { return std::ranges::find(map.rejected, t.id) != map.rejected.end(); });
       previous_ = image;
     }
     if (allocations_per_frame) *allocations_per_frame = allocations / (static_cast<double>(seq_.frames.size()) - steady_from(seq_));
-    return mapping.result();
+    return result;
   }
 
  private:

@@ -93,6 +93,12 @@ target_link_libraries(sightline_sim_renderer_tests PRIVATE sightline_sim_world s
   GTest::gtest GTest::gtest_main)
 gtest_discover_tests(sightline_sim_renderer_tests PROPERTIES ENVIRONMENT "${SIGHTLINE_TEST_ENV}" DISCOVERY_TIMEOUT 60)
 
+# The per-frame pipeline (sightline/pipeline.hpp) on rendered frames: its stages run by hand give the
+# same bits, and a refused frame changes nothing.
+add_executable(sightline_pipeline_tests cpp/sim/pipeline_test.cpp)
+target_link_libraries(sightline_pipeline_tests PRIVATE sightline_sim GTest::gtest GTest::gtest_main)
+gtest_discover_tests(sightline_pipeline_tests PROPERTIES ENVIRONMENT "${SIGHTLINE_TEST_ENV}" DISCOVERY_TIMEOUT 60)
+
 # The simulator's scenario loader (YAML, errors, overrides, JSON round trip).
 add_executable(sightline_sim_scenario_tests cpp/sim/scenario_test.cpp)
 target_link_libraries(sightline_sim_scenario_tests PRIVATE sightline_sim_world sightline_sim_scenario yaml-cpp

@@ -3,7 +3,6 @@
 #include "sightline/sim/flight.hpp"
 
 #include <algorithm>
-#include <chrono>
 #include <cmath>
 #include <map>
 #include <numbers>
@@ -11,24 +10,20 @@
 #include <system_error>
 
 #include "outputs.hpp"
-#include "pipeline.hpp"
 #include "recording.hpp"
+#include "run_writer.hpp"
 #include "scoring.hpp"
 #include "sightline/geometry.hpp"
 #include "sightline/guidance.hpp"
-#include "sightline/io.hpp"
-#include "sightline/localization.hpp"
-#include "sightline/mapping.hpp"
+#include "sightline/pipeline.hpp"
 #include "sightline/sim/renderer.hpp"
-#include "sightline/tracking.hpp"
+#include "sightline/stopwatch.hpp"
+#include "thread_scope.hpp"
 
 namespace sightline::sim {
 namespace {
 
-using Clock = std::chrono::steady_clock;
 constexpr double kDeg = 180.0 / std::numbers::pi;
-
-double ms_since(Clock::time_point start) { return std::chrono::duration<double, std::milli>(Clock::now() - start).count(); }
 
 // The stages of summary.json's stages_ms, in loop order.
 enum Stage { kRender, kHarris, kSelect, kTrack, kLocate, kCluster, kGuidance, kStageCount };
@@ -43,35 +38,34 @@ class Flight {
   bool step(int frame);
   Pose reported_pose(const Pose& truth);
   VehicleState reported_state(const VehicleState& truth) const;
-  void record_new_tracks(const Tracker& tracker, const Pose& truth);
+  void score(const FrameResult& result, const Pose& truth, const detail::RunEvent& event);
   void record_trajectory(int frame, const VehicleState& truth, const VehicleCommand& command, double clearance);
-  void write_outputs(const FlightSummary& summary) const;
 
   const Scenario& scenario_;
   const FlightOptions& options_;
   Backend backend_;
   Terrain terrain_;
   Renderer renderer_;
-  detail::FramePipeline pipeline_;
+  FramePipeline pipeline_;
   VehicleModel model_;
   std::mt19937_64 telemetry_rng_;
   VehicleState state_;
   Pose reported_ = {};
   VehicleState reported_state_ = {};
   detail::Scorer scorer_;
-  std::unique_ptr<detail::OverlayVideo> video_;
+  detail::RunWriter writer_;
   std::unique_ptr<detail::FlightRecorder> recorder_;
-  detail::CsvTable trajectory_, cylinders_csv_, decisions_csv_;
-  double stage_ms_[kStageCount] = {};
-  bool was_avoiding_ = false;
+  detail::CsvTable trajectory_;
+  double render_ms_ = 0;
+  StageTimes pipeline_ms_;
   RenderedFrame rendered_;
 };
 
-detail::PipelineSetup pipeline_setup(const Scenario& s, Backend backend) {
-  detail::PipelineSetup p;
+PipelineConfig pipeline_config(const Scenario& s, Backend backend) {
+  PipelineConfig p;
   p.camera = s.camera.camera;
   p.gimbal = s.camera.gimbal;
-  p.pipeline = s.pipeline;
+  p.spec = s.pipeline;
   p.backend = backend;
   p.waypoints = s.waypoints;
   p.vehicle = s.vehicle.model;
@@ -85,21 +79,17 @@ Flight::Flight(const Scenario& s, const FlightOptions& o)
       backend_(resolve_backend(o.backend)),
       terrain_(make_terrain(s)),
       renderer_(s),
-      pipeline_(pipeline_setup(s, backend_), &terrain_),
+      pipeline_(pipeline_config(s, backend_), &terrain_),
       model_(s.vehicle.model),
       telemetry_rng_(s.seed ^ 0x7e1e3e7a9ULL),
       scorer_(s, terrain_),
+      writer_({o.out_dir, o.video, cv::Size(s.camera.camera.width, s.camera.camera.height), s.camera.frame_rate, o.progress}),
       trajectory_({"frame", "time", "north", "east", "altitude", "course", "heading", "roll", "pitch", "airspeed",
                    "ground_speed", "reported_north", "reported_east", "reported_altitude", "reported_yaw",
                    "reported_pitch", "reported_roll", "command_course", "command_altitude", "command_airspeed",
-                   "mode", "clearance"}),
-      cylinders_csv_(detail::FramePipeline::cylinder_columns()),
-      decisions_csv_(detail::FramePipeline::decision_columns()) {
+                   "mode", "clearance"}) {
   VehicleCommand hold{s.vehicle.start.course, s.vehicle.start.altitude, s.vehicle.airspeed};
   state_ = model_.derive(s.vehicle.start, hold);
-  if (!o.out_dir.empty() && o.video)
-    video_ = std::make_unique<detail::OverlayVideo>(o.out_dir / "overlay.mp4", cv::Size(s.camera.camera.width, s.camera.camera.height),
-                                                    s.camera.frame_rate);
   if (!o.record_dir.empty()) recorder_ = std::make_unique<detail::FlightRecorder>(o.record_dir, s);
 }
 
@@ -129,9 +119,17 @@ VehicleState Flight::reported_state(const VehicleState& truth) const {
   return s;
 }
 
-void Flight::record_new_tracks(const Tracker& tracker, const Pose& truth) {
-  for (const Track& t : tracker.tracks())
-    if (t.first_frame == tracker.frame_index() && t.history.size() == 1) scorer_.add_truth(t.id, renderer_.trace(truth, t.history.front()));
+// The truth enters here and only here: each new track's true 3D point, each localisation's error,
+// the avoidance events and the avoided cylinder against the true points of its features.
+void Flight::score(const FrameResult& r, const Pose& truth, const detail::RunEvent& event) {
+  scorer_.count_lost(r.lost);
+  for (const StartedTrack& t : r.started) scorer_.add_truth(t.id, renderer_.trace(truth, t.pixel));
+  scorer_.count_localizer(r.map.counts);
+  for (const LocatedFeature& f : r.map.located) scorer_.located(f, r.frame, truth.position);
+  const AvoidanceStatus& status = *r.avoidance;
+  if (event.changed && status.avoiding) scorer_.avoidance_began(r.time, status);
+  if (event.changed && !status.avoiding) scorer_.avoidance_ended(r.time);
+  if (status.avoiding && status.obstacle) scorer_.avoided_cylinder(*status.obstacle, r.map.points, r.map.labels, status.orbit_radius);
 }
 
 void Flight::record_trajectory(int frame, const VehicleState& s, const VehicleCommand& c, double clearance) {
@@ -149,44 +147,19 @@ void Flight::record_trajectory(int frame, const VehicleState& s, const VehicleCo
 bool Flight::step(int frame) {
   const double time = frame / scenario_.camera.frame_rate;
   const Pose truth = state_.pose();
-  Clock::time_point start = Clock::now();
+  const Stopwatch render;
   renderer_.render(truth, static_cast<std::uint64_t>(frame), rendered_);
-  stage_ms_[kRender] += ms_since(start);
+  render_ms_ += render.ms();
 
   reported_ = reported_pose(truth);
   reported_state_ = reported_state(state_);
   if (recorder_) recorder_->frame(time, rendered_.image, reported_, reported_state_);
-  pipeline_.process(rendered_.image, time, reported_, reported_state_, [&](const Tracker& tracker) {
-    scorer_.count_lost(tracker.lost());
-    record_new_tracks(tracker, truth);
-  });
-  const FeatureLocalizer& localizer = pipeline_.localizer();
-  scorer_.count_localizer(localizer.counts());
-  for (const LocatedFeature& f : localizer.located()) scorer_.located(f, frame, truth.position);
-  const VehicleCommand command = *pipeline_.command();
-
-  const AvoidanceStatus& status = pipeline_.manager().status();
-  const bool event = status.avoiding != was_avoiding_;
-  if (event && status.avoiding) scorer_.avoidance_began(time, status);
-  if (event && !status.avoiding) scorer_.avoidance_ended(time);
-  was_avoiding_ = status.avoiding;
-  if (status.avoiding && status.obstacle)
-    scorer_.avoided_cylinder(*status.obstacle, pipeline_.points(), pipeline_.labels(), status.orbit_radius);
-  pipeline_.cylinder_rows(cylinders_csv_, time);
-  pipeline_.decision_row(decisions_csv_, time);
-  const double clearance = scorer_.clearance(state_);
-  record_trajectory(frame, state_, command, clearance);
-
-  if (video_ && video_->available()) video_->write(pipeline_.overlay(rendered_.image, time));
-  if (options_.progress) {
-    FlightProgress p;
-    p.frame = frame;
-    p.time = time;
-    p.avoiding = status.avoiding;
-    p.event = event;
-    p.message = status.avoiding ? status.message : frame > 0 && event ? "path clear: resumed waypoint following" : "following the waypoint path";
-    options_.progress(p);
-  }
+  const FrameResult& result = pipeline_.process(rendered_.image, time, reported_, reported_state_);
+  pipeline_ms_ += result.times;
+  const detail::RunEvent event = writer_.frame(pipeline_, rendered_.image);
+  score(result, truth, event);
+  const VehicleCommand command = *result.command;
+  record_trajectory(frame, state_, command, scorer_.clearance(state_));
   if (scorer_.collided() || pipeline_.manager().finished()) return false;
   state_ = model_.step(state_, command, 1.0 / scenario_.camera.frame_rate);
   return true;
@@ -194,43 +167,30 @@ bool Flight::step(int frame) {
 
 FlightSummary Flight::run() {
   const int max_frames = std::max(1, static_cast<int>(std::ceil(scenario_.duration * scenario_.camera.frame_rate)));
-  const Clock::time_point start = Clock::now();
+  const Stopwatch wall;
   int frames = 0;
   while (frames < max_frames) {
     const bool go_on = step(frames);
     ++frames;
     if (!go_on) break;
   }
-  const double wall_s = ms_since(start) / 1000;
+  const double wall_s = wall.ms() / 1000;
   FlightSummary summary = scorer_.summary(frames, frames / scenario_.camera.frame_rate, pipeline_.manager().finished());
   summary.fps = wall_s > 0 ? frames / wall_s : 0;
-  const detail::StageTimes& t = pipeline_.times();
-  stage_ms_[kHarris] = t.harris;
-  stage_ms_[kSelect] = t.select;
-  stage_ms_[kTrack] = t.track;
-  stage_ms_[kLocate] = t.locate;
-  stage_ms_[kCluster] = t.cluster;
-  stage_ms_[kGuidance] = t.guidance;
-  for (int i = 0; i < kStageCount; ++i) summary.stages_ms.emplace_back(kStageNames[i], stage_ms_[i] / frames);
+  const StageTimes& t = pipeline_ms_;
+  const double stage_ms[kStageCount] = {render_ms_, t.harris, t.select, t.track, t.locate, t.cluster, t.guidance};
+  for (int i = 0; i < kStageCount; ++i) summary.stages_ms.emplace_back(kStageNames[i], stage_ms[i] / frames);
   detail::JsonObject meta;
   meta.add_string("backend", backend_name(backend_));
   meta.add("threads", num_threads());
-  meta.add_string("video", !video_ ? "off" : video_->available() ? "overlay.mp4" : video_->reason());
+  meta.add_string("video", writer_.video_state());
   summary.json = detail::summary_json(summary, scenario_, meta, SIGHTLINE_VERSION);
   if (recorder_) recorder_->finish();
-  if (!options_.out_dir.empty()) write_outputs(summary);
+  writer_.finish({{"trajectory.csv", trajectory_.text()},
+                  {"features.csv", scorer_.features_csv()},
+                  {"obstacles.csv", scorer_.obstacles_csv()}},
+                 summary.json);
   return summary;
-}
-
-void Flight::write_outputs(const FlightSummary& summary) const {
-  const std::filesystem::path& dir = options_.out_dir;
-  write_file_atomically(dir / "trajectory.csv", trajectory_.text());
-  write_file_atomically(dir / "cylinders.csv", cylinders_csv_.text());
-  write_file_atomically(dir / "decisions.csv", decisions_csv_.text());
-  write_file_atomically(dir / "features.csv", scorer_.features_csv());
-  write_file_atomically(dir / "obstacles.csv", scorer_.obstacles_csv());
-  if (video_) video_->finish();
-  write_file_atomically(dir / "summary.json", summary.json);  // last: its presence marks a complete run
 }
 
 }  // namespace

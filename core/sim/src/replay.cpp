@@ -3,7 +3,6 @@
 // frame), then the frames go through the same FramePipeline the live loop runs.
 #include "sightline/sim/replay.hpp"
 
-#include <chrono>
 #include <cmath>
 #include <map>
 #include <numbers>
@@ -14,17 +13,18 @@
 
 #include "overhead_map.hpp"
 #include "outputs.hpp"
-#include "pipeline.hpp"
 #include "recording.hpp"
-#include "sightline/io.hpp"
+#include "run_writer.hpp"
+#include "sightline/pipeline.hpp"
 #include "sightline/sim/scenario.hpp"
+#include "sightline/stopwatch.hpp"
 #include "telemetry.hpp"
+#include "thread_scope.hpp"
 
 namespace sightline::sim {
 namespace {
 
 namespace fs = std::filesystem;
-using Clock = std::chrono::steady_clock;
 constexpr double kDeg = 180.0 / std::numbers::pi;
 
 std::string seconds(double t) {
@@ -132,7 +132,7 @@ void apply_terrain(const std::string& terrain, Scenario& s) {
 // Everything replay needs, read and checked before the first frame.
 struct Prepared {
   Scenario settings;
-  detail::PipelineSetup setup;
+  PipelineConfig setup;
   detail::Telemetry telemetry;
   VideoTimes video;
   bool guided = false;
@@ -145,10 +145,10 @@ Prepared prepare(const ReplayInputs& in, Backend backend) {
   if (in.origin) origin = detail::GeodeticOrigin{(*in.origin)[0], (*in.origin)[1], (*in.origin)[2]};
   Prepared p{settings_of(in), {}, detail::Telemetry::read(in.telemetry, origin), {}, false};
   apply_terrain(in.terrain, p.settings);
-  detail::PipelineSetup& setup = p.setup;
+  PipelineConfig& setup = p.setup;
   setup.camera = detail::read_calibration(in.calibration);
   if (!in.mount.empty()) setup.gimbal = detail::read_mount(in.mount);
-  setup.pipeline = p.settings.pipeline;
+  setup.spec = p.settings.pipeline;
   setup.backend = backend;
   setup.vehicle = p.settings.vehicle.model;
   setup.airspeed = p.settings.vehicle.airspeed;
@@ -194,24 +194,28 @@ class Replayer {
 
  private:
   void frame(int index, const cv::Mat& image);
-  void write_outputs(const ReplayResult& result) const;
+  std::string features_csv() const;
 
   const ReplayInputs& in_;
   const ReplayOptions& options_;
   Prepared p_;
   Gimbal mount_;
   Terrain terrain_;
-  detail::FramePipeline pipeline_;
+  FramePipeline pipeline_;
+  detail::RunWriter writer_;
   std::map<int, ReplayResult::Feature> latest_;
   ReplayResult result_;
-  detail::CsvTable cylinders_csv_, decisions_csv_, trajectory_csv_;
-  std::unique_ptr<detail::OverlayVideo> video_;
-  bool was_avoiding_ = false;
+  detail::CsvTable trajectory_csv_;
 };
 
-detail::PipelineSetup fixed_mount(detail::PipelineSetup setup, bool moving_gimbal) {
+PipelineConfig fixed_mount(PipelineConfig setup, bool moving_gimbal) {
   if (moving_gimbal) setup.gimbal.azimuth = setup.gimbal.elevation = 0;
   return setup;
+}
+
+// The overlay video's rate: the video's own mean frame rate.
+double frame_rate(const VideoTimes& video) {
+  return video.times.size() > 1 ? (video.times.size() - 1) / (video.times.back() - video.times.front()) : 30.0;
 }
 
 Replayer::Replayer(const ReplayInputs& in, const ReplayOptions& options, Prepared prepared)
@@ -221,14 +225,9 @@ Replayer::Replayer(const ReplayInputs& in, const ReplayOptions& options, Prepare
       mount_(p_.setup.gimbal),
       terrain_(make_terrain(p_.settings)),
       pipeline_(fixed_mount(p_.setup, p_.telemetry.has_gimbal()), &terrain_),
-      cylinders_csv_(detail::FramePipeline::cylinder_columns()),
-      decisions_csv_(detail::FramePipeline::decision_columns()),
-      trajectory_csv_({"frame", "time", "video_time", "north", "east", "altitude", "yaw", "pitch", "roll"}) {
-  if (!options.out_dir.empty() && options.video) {
-    const double rate = p_.video.times.size() > 1 ? (p_.video.times.size() - 1) / (p_.video.times.back() - p_.video.times.front()) : 30.0;
-    video_ = std::make_unique<detail::OverlayVideo>(options.out_dir / "overlay.mp4", p_.video.size, rate);
-  }
-}
+      writer_({options.out_dir, options.video, p_.video.size, frame_rate(p_.video), options.progress,
+               "path clear: would resume waypoint following"}),
+      trajectory_csv_({"frame", "time", "video_time", "north", "east", "altitude", "yaw", "pitch", "roll"}) {}
 
 void Replayer::frame(int index, const cv::Mat& image) {
   using detail::number;
@@ -244,44 +243,26 @@ void Replayer::frame(int index, const cv::Mat& image) {
   state.course = sample.course.value_or(sample.pose.yaw);
   state.ground_speed = sample.ground_speed;
   state.airspeed = sample.airspeed;
-  pipeline_.process(image, time, pose, state);
+  const FrameResult& r = pipeline_.process(image, time, pose, state);
 
-  for (const LocatedFeature& f : pipeline_.localizer().located())
-    latest_[f.id] = {f.id, f.point, f.range, f.track_length, f.observations, index};
-  const std::optional<int> avoided = pipeline_.avoided_label();
-  for (const Cylinder& c : pipeline_.cylinders()) result_.cylinders.push_back({index, time, c, avoided && c.label == *avoided});
-  pipeline_.cylinder_rows(cylinders_csv_, time);
-  bool avoiding = false, event = false;
-  std::string message = "no waypoints: mapping only";
+  for (const LocatedFeature& f : r.map.located) latest_[f.id] = {f.id, f.point, f.range, f.track_length, f.observations, index};
+  for (const Cylinder& c : r.map.cylinders)
+    result_.cylinders.push_back({index, time, c, r.avoided_label && c.label == *r.avoided_label});
   if (p_.guided) {
-    pipeline_.decision_row(decisions_csv_, time);
-    const AvoidanceStatus& s = pipeline_.manager().status();
-    const VehicleCommand& c = *pipeline_.command();
+    const AvoidanceStatus& s = *r.avoidance;
+    const VehicleCommand& c = *r.command;
     result_.decisions.push_back({index, time, s.avoiding, c.course, c.altitude, c.airspeed,
                                  static_cast<int>(pipeline_.manager().follower().target_index()), s.avoiding ? s.obstacle : std::nullopt,
                                  s.avoiding ? s.direction : 0, s.avoiding ? s.orbit_radius : 0.0, s.cannot_avoid});
-    avoiding = s.avoiding;
-    event = avoiding != was_avoiding_;
-    was_avoiding_ = avoiding;
-    message = avoiding ? s.message : index > 0 && event ? "path clear: would resume waypoint following" : "following the waypoint path";
   }
   result_.trajectory.push_back({time, video_time, pose});
   trajectory_csv_.row({std::to_string(index), number(time), number(video_time), number(pose.position.x()), number(pose.position.y()),
                        number(-pose.position.z()), number(pose.yaw * kDeg), number(pose.pitch * kDeg), number(pose.roll * kDeg)});
-  if (video_ && video_->available()) video_->write(pipeline_.overlay(image, time));
-  if (options_.progress) {
-    FlightProgress progress;
-    progress.frame = index;
-    progress.time = time;
-    progress.avoiding = avoiding;
-    progress.event = event;
-    progress.message = message;
-    options_.progress(progress);
-  }
+  writer_.frame(pipeline_, image);
 }
 
 ReplayResult Replayer::run() {
-  const Clock::time_point start = Clock::now();
+  const Stopwatch wall;
   cv::VideoCapture capture = open_video(in_.video);
   cv::Mat raw;
   const int frames = static_cast<int>(p_.video.times.size());
@@ -294,14 +275,14 @@ ReplayResult Replayer::run() {
   for (const auto& [id, f] : latest_) result_.features.push_back(f);
   result_.frames = frames;
   result_.duration = p_.video.times.back() - p_.video.times.front();
-  const double wall_s = std::chrono::duration<double>(Clock::now() - start).count();
+  const double wall_s = wall.ms() / 1000;
 
   detail::JsonObject json;
   json.add("frames", frames);
   json.add("duration_s", result_.duration);
   json.add("fps", wall_s > 0 ? frames / wall_s : 0.0);
   json.add("localized", static_cast<int>(result_.features.size()));
-  json.add("cylinders_last_frame", static_cast<int>(pipeline_.cylinders().size()));
+  json.add("cylinders_last_frame", static_cast<int>(pipeline_.last().map.cylinders.size()));
   int avoidances = 0;
   for (std::size_t i = 0; i < result_.decisions.size(); ++i)
     avoidances += result_.decisions[i].avoiding && (i == 0 || !result_.decisions[i - 1].avoiding);
@@ -315,27 +296,24 @@ ReplayResult Replayer::run() {
   inputs.add_string("settings", in_.settings.empty() ? "<built-in>" : in_.settings.string());
   inputs.add("time_offset_s", in_.time_offset);
   json.add("inputs", std::string_view(inputs.str(2)));
-  json.add_string("backend", backend_name(p_.setup.backend));
+  json.add_string("backend", backend_name(pipeline_.backend()));
   json.add_string("version", SIGHTLINE_VERSION);
   result_.json = json.str() + "\n";
-  if (!options_.out_dir.empty()) write_outputs(result_);
+  if (!options_.out_dir.empty())
+    writer_.finish({{"features.csv", features_csv()},
+                    {"trajectory.csv", trajectory_csv_.text()},
+                    {"overhead.png", detail::overhead_map_png(result_, p_.setup.waypoints)}},
+                   result_.json);
   return result_;
 }
 
-void Replayer::write_outputs(const ReplayResult& result) const {
+std::string Replayer::features_csv() const {
   using detail::number;
-  const fs::path& dir = options_.out_dir;
   detail::CsvTable features({"id", "north", "east", "down", "range", "track_length", "observations", "frame"});
-  for (const ReplayResult::Feature& f : result.features)
+  for (const ReplayResult::Feature& f : result_.features)
     features.row({std::to_string(f.id), number(f.point.x()), number(f.point.y()), number(f.point.z()), number(f.range),
                   std::to_string(f.track_length), std::to_string(f.observations), std::to_string(f.frame)});
-  write_file_atomically(dir / "features.csv", features.text());
-  write_file_atomically(dir / "cylinders.csv", cylinders_csv_.text());
-  if (p_.guided) write_file_atomically(dir / "decisions.csv", decisions_csv_.text());
-  write_file_atomically(dir / "trajectory.csv", trajectory_csv_.text());
-  write_file_atomically(dir / "overhead.png", detail::overhead_map_png(result, p_.setup.waypoints));
-  if (video_) video_->finish();
-  write_file_atomically(dir / "summary.json", result.json);
+  return features.text();
 }
 
 }  // namespace

@@ -1,5 +1,4 @@
 #include <algorithm>
-#include <chrono>
 #include <cmath>
 #include <string>
 #include <utility>
@@ -8,6 +7,7 @@
 #include "fallback/correlation.hpp"
 #include "fallback/harris.hpp"
 #include "parallel.hpp"
+#include "sightline/stopwatch.hpp"
 #include "sightline/tracking.hpp"
 #include "sightline/types.hpp"
 #include "tracking/correlation_dispatch.hpp"
@@ -76,11 +76,6 @@ void own_buffer(cv::Mat& m, int side, std::vector<cv::Mat>& spares) {
 void spare_buffer(cv::Mat& m, std::vector<cv::Mat>& spares, std::size_t limit) {
   if (sole_owner(m) && spares.size() < limit) spares.push_back(std::move(m));
   m.release();
-}
-
-using Clock = std::chrono::steady_clock;
-double ms_since(Clock::time_point start) {
-  return std::chrono::duration<double, std::milli>(Clock::now() - start).count();
 }
 
 // The key template's match may move a track by at most this much from the frame-to-frame match
@@ -282,7 +277,7 @@ const std::vector<Track>& Tracker::advance(const cv::Mat& frame, std::span<const
   lost_.clear();
   ++frame_index_;
   timings_ = {};
-  const Clock::time_point start = Clock::now();
+  const Stopwatch watch;
   if (!previous_.empty() && !tracks_.empty()) {
     ws.points.clear();
     for (const Track& t : tracks_) ws.points.push_back(t.position());
@@ -321,7 +316,7 @@ const std::vector<Track>& Tracker::advance(const cv::Mat& frame, std::span<const
     }
     tracks_.resize(kept);
   }
-  timings_.track_ms = ms_since(start);
+  timings_.track_ms = watch.ms();
   if (static_cast<int>(tracks_.size()) < options_.target_count) top_up(frame);
   if (!next_.empty() && frame.data == next_.data && frame.size() == next_.size() && frame.step == next_.step) {
     std::swap(previous_, next_);  // written into next_frame(): kept without a copy (`frame` is next_ now)
@@ -354,12 +349,11 @@ void Tracker::top_up(const cv::Mat& frame) {
   // Ask for more than needed: some candidates fall beside existing tracks and are skipped.
   f.max_features = wanted + static_cast<int>(tracks_.size());
   detail::TrackerWorkspace& ws = scratch_.get();
-  Clock::time_point start = Clock::now();
+  Stopwatch watch;
   f.backend = options_.tracking.backend;  // the candidate pass runs where tracking does, like harris
   // Harris's time includes the candidate pass where it is fused into the Harris strips (SIMD).
   detail::harris_and_select_into(frame, h, f, ws.response, ws.candidates, &ws.selection_hint, &timings_.harris_ms);
-  timings_.select_ms = ms_since(start) - timings_.harris_ms;
-  start = Clock::now();
+  timings_.select_ms = watch.lap() - timings_.harris_ms;
   const std::vector<Feature>& candidates = ws.candidates;
   // The tracks' positions in cells at least min_distance wide (and at most the frame's side): a
   // candidate can only be beside tracks in the 3 x 3 cells around its own, so the top-up is linear in
@@ -400,7 +394,7 @@ void Tracker::top_up(const cv::Mat& frame) {
     tracks_.push_back(std::move(t));
     ++added;
   }
-  timings_.select_ms += ms_since(start);
+  timings_.select_ms += watch.ms();
 }
 
 void Tracker::refresh_windows(const cv::Mat& frame) {

@@ -21,6 +21,7 @@
 #include "sightline/guidance.hpp"
 #include "sightline/localization.hpp"
 #include "sightline/mapping.hpp"
+#include "sightline/pipeline.hpp"
 #include "sightline/terrain.hpp"
 #include "sightline/tracking.hpp"
 #include "sightline/types.hpp"
@@ -102,15 +103,9 @@ struct Lighting {
   double sky = 200;                    // grey level of the sky
 };
 
-struct PipelineSpec {
-  TrackerOptions tracker;              // tracking, harris, features, target_count, max_history
-  LocalizationOptions localization;
-  double cluster_threshold = 12;       // metres (agglomerative cut)
-  Linkage linkage = Linkage::Single;
-  int min_cluster_size = 8;            // smaller clusters are ignored as noise
-  bool terrain_floors = true;          // cylinders stand on the known terrain (else open)
-  AvoidanceParams avoidance;
-};
+// The pipeline's parameters are sightline::PipelineSpec (sightline/pipeline.hpp): the scenario's
+// `pipeline:` section, the same for a simulated and a replayed flight.
+using sightline::PipelineSpec;
 
 struct Scenario {
   std::string name = "paper";          // used for the default output folder
