@@ -1,7 +1,7 @@
 # The Python package `sightline`: the pybind11 extension `_sightline` plus pure-Python helpers, laid
 # out in ${CMAKE_BINARY_DIR}/python/sightline so that PYTHONPATH=<build>/python imports it in place.
 
-# Debian's /usr/bin/python3 has numpy and cv2 (the top-level cache default); see TOOLCHAIN.md.
+# Debian's /usr/bin/python3 has numpy and cv2 (the top-level cache default); see CONTRIBUTING.md ("Build").
 find_package(Python3 REQUIRED COMPONENTS Interpreter Development.Module NumPy)
 set(PYBIND11_FINDPYTHON ON)
 find_package(pybind11 CONFIG REQUIRED)
@@ -23,7 +23,7 @@ pybind11_add_module(sightline_python MODULE
   src/bind_mapping.cpp
   src/bind_guidance.cpp
   src/bind_sim.cpp
-  src/bind_replay.cpp)
+  src/bind_replay.cpp src/bind_pipeline.cpp)
 target_link_libraries(sightline_python PRIVATE sightline::sightline sightline_sim)
 target_include_directories(sightline_python PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src)
 target_compile_definitions(sightline_python PRIVATE SIGHTLINE_VERSION="${PROJECT_VERSION}")
@@ -42,7 +42,7 @@ set_target_properties(sightline_python PROPERTIES
   INSTALL_RPATH "$ORIGIN/${_sightline_py_to_lib}")
 
 # The pure-Python part, copied on every build so that edits are picked up.
-set(SIGHTLINE_PYTHON_FILES __init__.py __main__.py campaign.py cv2compat.py figures.py replay.py simulate.py __init__.pyi py.typed)
+set(SIGHTLINE_PYTHON_FILES __init__.py __main__.py campaign.py cv2compat.py figures.py pipeline.py replay.py simulate.py __init__.pyi py.typed)
 set(_sightline_py_copies)
 foreach(file IN LISTS SIGHTLINE_PYTHON_FILES)
   add_custom_command(

@@ -16,6 +16,10 @@ Simulation (sightline/sim): ``simulate`` flies a scenario in closed loop and ret
 campaign of sampled scenarios on Dask (``load_campaign`` reads and checks its file,
 ``campaign_figures`` draws its figures); ``python3 -m sightline campaign`` is ``sightline campaign``.
 
+The pipeline itself: ``Pipeline`` runs fly's and replay's per-frame pipeline (tracking, localisation,
+the map's cylinders, the avoidance decision) on frames and poses a program holds, returning a
+``PipelineFrame`` per frame; ``FeatureLocalizer`` is its localisation stage alone (``LocatedFeature``).
+
 ``sightline.cv2compat`` holds drop-in replacements for OpenCV functions; it imports ``cv2`` and is
 loaded on first use (``import sightline.cv2compat`` or ``sightline.cv2compat``).
 
@@ -85,7 +89,13 @@ from ._sightline import (
     WaypointFollower,
     min_turn_radius,
     wrap_angle,
+    FeatureLocalizer,
+    LocatedFeature,
+    PipelineFrame,
 )
+
+# The per-frame pipeline (sightline/pipeline.hpp) on frames and poses held in memory.
+from .pipeline import Pipeline
 
 # The closed-loop simulator (sightline/sim); figures are loaded on first use (they need matplotlib).
 from .simulate import scenario, simulate
@@ -155,6 +165,11 @@ __all__ = [
     "WaypointFollower",
     "min_turn_radius",
     "wrap_angle",
+    # The per-frame pipeline.
+    "FeatureLocalizer",
+    "LocatedFeature",
+    "Pipeline",
+    "PipelineFrame",
     # Simulation.
     "campaign",
     "campaign_figures",

@@ -757,3 +757,109 @@ def load_campaign(path_or_text: _Union[str, _os.PathLike[str]]) -> _Any:
 def campaign_figures(out_dir: _Union[str, _os.PathLike[str]], records: Optional[Sequence[dict[str, _Any]]] = None,
                      spec: _Any = None) -> list[_pathlib.Path]:
     """Draws success.png, clearance.png, cylinder_error.png and paths.png into <out_dir>/figures/."""
+
+# The per-frame pipeline (sightline/pipeline.hpp; sightline/pipeline.py).
+class LocatedFeature:
+    """A track localised by a FeatureLocalizer in one frame."""
+
+    id: int
+    @property
+    def point(self) -> npt.NDArray[np.float64]: ...
+    @property
+    def covariance(self) -> npt.NDArray[np.float64]: ...
+    range: float
+    observations: int
+    track_length: int
+    first_frame: int
+
+class FeatureLocalizer:
+    """From tracks to 3D points: epipolar and ray checks, triangulation, the FeatureMap. The keyword
+    defaults are the library's (sightline/localization.hpp)."""
+
+    def __init__(
+        self,
+        camera: Camera,
+        gimbal: Gimbal = ...,
+        *,
+        min_parallax: float = ...,
+        min_observations: int = ...,
+        max_rays: int = ...,
+        two_ray: bool = ...,
+        pixel_sigma: float = ...,
+        max_epipolar_error: float = ...,
+        min_baseline: float = ...,
+        max_reprojection_error: float = ...,
+        max_relative_sigma: float = ...,
+        min_range: float = ...,
+        max_range: float = ...,
+        map_max_age: float = ...,
+    ) -> None: ...
+    def update(self, frame: int, time: float, pose: Pose, tracks: Sequence[Track]) -> list[LocatedFeature]: ...
+    @property
+    def located(self) -> list[LocatedFeature]: ...
+    @property
+    def rejected(self) -> npt.NDArray[np.int32]: ...
+    @property
+    def counts(self) -> dict[str, int]: ...
+    @property
+    def totals(self) -> dict[str, int]: ...
+    @property
+    def map(self) -> FeatureMap: ...
+    def pose(self, frame: int) -> Pose: ...
+    def reset(self) -> None: ...
+
+class PipelineFrame:
+    """One frame's result of Pipeline.process() (copies)."""
+
+    frame: int
+    time: float
+    tracks: list[Track]
+    lost: list[LostTrack]
+    @property
+    def started(self) -> npt.NDArray[np.float64]: ...  # (N, 3) id, x, y
+    located: list[LocatedFeature]
+    @property
+    def rejected(self) -> npt.NDArray[np.int32]: ...
+    @property
+    def counts(self) -> dict[str, int]: ...
+    points: list[MapPoint]
+    @property
+    def positions(self) -> npt.NDArray[np.float64]: ...
+    @property
+    def labels(self) -> npt.NDArray[np.int32]: ...
+    cylinders: list[Cylinder]
+    command: Optional[VehicleCommand]
+    avoidance: Optional[AvoidanceStatus]
+    avoided_label: Optional[int]
+    @property
+    def times_ms(self) -> dict[str, float]: ...
+
+class Pipeline:
+    """fly's and replay's per-frame pipeline on frames and poses held in memory; every parameter from a
+    scenario (as simulate() takes one) and its overrides."""
+
+    def __init__(
+        self,
+        scenario: ScenarioSource = None,
+        *,
+        camera: Optional[Camera] = None,
+        gimbal: Optional[Gimbal] = None,
+        waypoints: Optional[Sequence[Waypoint]] = None,
+        terrain: Optional[Terrain] = None,
+        backend: BackendName = "auto",
+        overrides: Optional[_Union[_Mapping[str, _Any], Sequence[str]]] = None,
+        **keyword_overrides: _Any,
+    ) -> None: ...
+    def process(
+        self, frame: npt.ArrayLike, time: float, pose: Pose, state: Optional[VehicleState] = None
+    ) -> PipelineFrame: ...
+    @property
+    def backend(self) -> str: ...
+    @property
+    def guided(self) -> bool: ...
+    @property
+    def camera(self) -> Camera: ...
+    @property
+    def gimbal(self) -> Gimbal: ...
+    @property
+    def waypoints(self) -> list[Waypoint]: ...
