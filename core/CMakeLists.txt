@@ -1,6 +1,6 @@
 # libsightline: the public API, the backend registry and the pipeline, with the kernels linked in.
 set(SIGHTLINE_CORE_SOURCES src/backend.cpp src/parallel.cpp src/harris.cpp src/io.cpp src/pipeline.cpp
-    src/geometry/geometry.cpp src/geometry/localization.cpp src/guidance/vehicle_model.cpp src/guidance/waypoint_follower.cpp src/guidance/orbit_controller.cpp src/guidance/avoidance_manager.cpp src/mapping/clustering.cpp src/mapping/cylinders.cpp src/mapping/terrain.cpp
+    src/geometry/geometry.cpp src/geometry/localization.cpp src/guidance/vehicle_model.cpp src/guidance/waypoint_follower.cpp src/guidance/orbit_controller.cpp src/guidance/avoidance_manager.cpp src/mapping/clustering.cpp src/mapping/cylinders.cpp src/mapping/mesh_io.cpp src/mapping/terrain.cpp src/embree/embree_scene.cpp
     src/tracking/correlation.cpp src/tracking/features.cpp src/tracking/refine.cpp src/tracking/subpixel.cpp src/tracking/track.cpp src/tracking/tracker.cpp)
 if(SIGHTLINE_OPENCL)
   list(APPEND SIGHTLINE_CORE_SOURCES src/opencl/runtime.cpp src/opencl/harris_opencl.cpp src/opencl/correlation_opencl.cpp src/opencl/selection_opencl.cpp

@@ -7,7 +7,9 @@ find_package(OpenCV 4.5 REQUIRED COMPONENTS videoio imgcodecs)
 set(_sim_include $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include> $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
 function(sightline_sim_part name)
   add_library(${name} OBJECT ${ARGN})
-  target_include_directories(${name} PUBLIC ${_sim_include} PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src)
+  # core/src/embree: the library's Embree owners (internal to the library and this simulator).
+  target_include_directories(${name} PUBLIC ${_sim_include} PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src
+                             ${PROJECT_SOURCE_DIR}/core/src/embree)
   target_link_libraries(${name} PUBLIC sightline PRIVATE yaml-cpp embree TBB::tbb)
 endfunction()
 

@@ -13,7 +13,7 @@
 #include <opencv2/calib3d.hpp>
 
 #include "scene.hpp"
-#include "sightline/embree_packet.hpp"
+#include "embree_scene.hpp"
 #include "sightline/parallel.hpp"
 #include "texture.hpp"
 
@@ -129,7 +129,7 @@ void Renderer::Impl::render_tile(const Frame& f, int x0, int y0, float* grey, Re
     tile.valid[k] = x < camera.width && y < camera.height ? -1 : 0;
     const Eigen::Vector3d& n = directions[static_cast<std::size_t>(std::min(y, camera.height - 1)) * camera.width + std::min(x, camera.width - 1)];
     tile.rays[k] = {f.origin, f.rotation * n};
-    set_packet_lane(packet, k, f.origin, tile.rays[k].direction);
+    embree::set_packet_lane(packet, k, f.origin, tile.rays[k].direction);
   }
   RTCIntersectContext context;
   rtcInitIntersectContext(&context);

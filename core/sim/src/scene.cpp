@@ -1,11 +1,11 @@
-// The renderer's Embree scene: small steps (terrain, box, cylinder), an error callback turned into
-// exceptions, and the analytic cylinder that gives exact truth points.
+// The renderer's Embree scene: small steps (terrain, box, cylinder) on the library's Embree owners
+// (embree_scene.hpp: one device, its error sink, the scene), and the analytic cylinder that gives
+// exact truth points.
 #include "scene.hpp"
 
 #include <algorithm>
 #include <cmath>
 #include <limits>
-#include <mutex>
 #include <numbers>
 #include <string>
 
@@ -13,18 +13,7 @@
 
 namespace sightline::sim::detail {
 
-struct Scene::Errors {
-  std::mutex mutex;
-  std::string message;
-};
-
 namespace {
-
-void on_embree_error(void* user, RTCError code, const char* text) {
-  auto* sink = static_cast<Scene::Errors*>(user);
-  std::lock_guard lock(sink->mutex);
-  if (sink->message.empty()) sink->message = "Embree error " + std::to_string(static_cast<int>(code)) + ": " + (text ? text : "");
-}
 
 constexpr double kInf = std::numeric_limits<double>::infinity();
 
@@ -130,33 +119,9 @@ void cylinder_intersect(const RTCIntersectFunctionNArguments* args) {
   }
 }
 
-RTCGeometry triangles(RTCDevice device, const std::vector<float>& vertices, const std::vector<unsigned>& indices) {
-  RTCGeometry g = rtcNewGeometry(device, RTC_GEOMETRY_TYPE_TRIANGLE);
-  const std::size_t nv = vertices.size() / 3, nt = indices.size() / 3;
-  auto* v = static_cast<float*>(rtcSetNewGeometryBuffer(g, RTC_BUFFER_TYPE_VERTEX, 0, RTC_FORMAT_FLOAT3, 3 * sizeof(float), nv));
-  auto* t = static_cast<unsigned*>(rtcSetNewGeometryBuffer(g, RTC_BUFFER_TYPE_INDEX, 0, RTC_FORMAT_UINT3, 3 * sizeof(unsigned), nt));
-  if (v && t) {
-    std::copy(vertices.begin(), vertices.end(), v);
-    std::copy(indices.begin(), indices.end(), t);
-  }
-  return g;
-}
-
-void attach(RTCScene scene, RTCGeometry g, unsigned id) {
-  rtcCommitGeometry(g);
-  rtcAttachGeometryByID(scene, g, id);
-  rtcReleaseGeometry(g);
-}
-
 }  // namespace
 
-Scene::Scene(const Scenario& scenario) : errors_(std::make_unique<Errors>()) {
-  // Default configuration: a thread count here would make Embree cap TBB for the whole process.
-  device_ = rtcNewDevice(nullptr);
-  if (!device_) throw Error("Renderer: cannot create an Embree device (error " + std::to_string(rtcGetDeviceError(nullptr)) + ")");
-  rtcSetDeviceErrorFunction(device_, on_embree_error, errors_.get());
-  scene_ = rtcNewScene(device_);
-  rtcSetSceneFlags(scene_, RTC_SCENE_FLAG_ROBUST);
+Scene::Scene(const Scenario& scenario) : device_("Renderer"), scene_(device_) {
   const Terrain terrain = make_terrain(scenario);
   add_terrain(scenario, terrain);
   for (std::size_t i = 0; i < scenario.obstacles.size(); ++i) {
@@ -165,29 +130,17 @@ Scene::Scene(const Scenario& scenario) : errors_(std::make_unique<Errors>()) {
     if (o.shape == Obstacle::Shape::Box) add_box(scenario, i, base);
     else add_cylinder(scenario, i, base);
   }
-  rtcCommitScene(scene_);
-  check("building the scene");
+  scene_.commit("building the scene");
 }
 
-Scene::~Scene() {
-  if (scene_) rtcReleaseScene(scene_);
-  if (device_) rtcReleaseDevice(device_);
-}
-
-void Scene::check(const char* what) const {
-  std::lock_guard lock(errors_->mutex);
-  if (errors_->message.empty()) return;
-  std::string m = std::move(errors_->message);
-  errors_->message.clear();
-  throw Error(std::string("Renderer: ") + what + ": " + m);
-}
+Scene::~Scene() = default;
 
 void Scene::add_terrain(const Scenario& scenario, const Terrain& terrain) {
   const std::span<const float> v = terrain.mesh_vertices();
   const std::span<const unsigned> t = terrain.mesh_indices();
   terrain_vertices_.assign(v.begin(), v.end());
   terrain_indices_.assign(t.begin(), t.end());
-  attach(scene_, triangles(device_, {v.begin(), v.end()}, terrain_indices_), static_cast<unsigned>(kTerrainGeometry));
+  scene_.attach(embree::triangle_mesh(device_, v, t), kTerrainGeometry);
   const TerrainSpec& s = scenario.terrain;
   terrain_texture_ = texture_of(s.texture, s.texture_scale, s.albedo, seed_of(scenario.seed, 0, 0));
 }
@@ -227,7 +180,7 @@ void Scene::add_box(const Scenario& scenario, std::size_t index, double base) {
     Face f{Eigen::Vector3d(0, 0, k == 0 ? -1 : 1), c, x, false, texture_of(roof_kind, o.texture_scale, o.albedo, seed_of(scenario.seed, index + 1, 4 + k))};
     add_quad({c - hx * x - hy * y, c + hx * x - hy * y, c + hx * x + hy * y, c - hx * x + hy * y}, f);
   }
-  attach(scene_, triangles(device_, vertices, indices), static_cast<unsigned>(index + 1));
+  scene_.attach(embree::triangle_mesh(device_, vertices, indices), static_cast<unsigned>(index + 1));
   bodies_.push_back(std::move(body));
 }
 
@@ -246,12 +199,12 @@ void Scene::add_cylinder(const Scenario& scenario, std::size_t index, double bas
   body->side.wrap = static_cast<std::int32_t>(cells);
   body->side.frequency = static_cast<float>(cells / circumference);
   body->top = texture_of(top_kind, o.texture_scale, o.albedo, seed_of(scenario.seed, index + 1, 1));
-  RTCGeometry g = rtcNewGeometry(device_, RTC_GEOMETRY_TYPE_USER);
+  RTCGeometry g = rtcNewGeometry(device_.get(), RTC_GEOMETRY_TYPE_USER);
   rtcSetGeometryUserPrimitiveCount(g, 1);
   rtcSetGeometryUserData(g, body.get());
   rtcSetGeometryBoundsFunction(g, cylinder_bounds, nullptr);
   rtcSetGeometryIntersectFunction(g, cylinder_intersect);
-  attach(scene_, g, static_cast<unsigned>(index + 1));
+  scene_.attach(g, static_cast<unsigned>(index + 1));
   bodies_.push_back(std::move(body));
 }
 

@@ -10,6 +10,7 @@
 #include <Eigen/Core>
 #include <embree3/rtcore.h>
 
+#include "embree_scene.hpp"
 #include "sightline/geometry.hpp"
 #include "sightline/sim/scenario.hpp"
 
@@ -37,29 +38,27 @@ struct Surface {
 class Scene {
  public:
   explicit Scene(const Scenario& scenario);
-  ~Scene();
+  ~Scene();  // where Body is complete
   Scene(const Scene&) = delete;
   Scene& operator=(const Scene&) = delete;
 
-  RTCScene handle() const noexcept { return scene_; }
+  RTCScene handle() const noexcept { return scene_.get(); }
   // The surface at point p of primitive `prim` of geometry `geom` (p on it).
   void describe(unsigned geom, unsigned prim, const Eigen::Vector3d& p, Surface& out) const;
   // The hit distance recomputed in double along `ray` (unit direction) from Embree's float one.
   double refine(unsigned geom, unsigned prim, const Ray& ray, double t) const;
   // Throws the first Embree error reported since the last check, naming `what` was being done.
-  void check(const char* what) const;
+  void check(const char* what) const { device_.check(what); }
 
-  struct Body;    // one obstacle
-  struct Errors;  // the first Embree error, from its callback
+  struct Body;  // one obstacle
 
  private:
   void add_terrain(const Scenario& scenario, const Terrain& terrain);
   void add_box(const Scenario& scenario, std::size_t index, double base);
   void add_cylinder(const Scenario& scenario, std::size_t index, double base);
 
-  std::unique_ptr<Errors> errors_;
-  RTCDevice device_ = nullptr;
-  RTCScene scene_ = nullptr;
+  embree::Device device_;
+  embree::Scene scene_;  // after device_: released before it
   std::vector<double> terrain_vertices_;  // (north, east, down) triples
   std::vector<unsigned> terrain_indices_;
   FaceTexture terrain_texture_;
