@@ -42,7 +42,7 @@ set_target_properties(sightline_python PROPERTIES
   INSTALL_RPATH "$ORIGIN/${_sightline_py_to_lib}")
 
 # The pure-Python part, copied on every build so that edits are picked up.
-set(SIGHTLINE_PYTHON_FILES __init__.py __main__.py campaign.py cv2compat.py figures.py pipeline.py replay.py simulate.py __init__.pyi py.typed)
+set(SIGHTLINE_PYTHON_FILES __init__.py __main__.py campaign.py cv2compat.py figures.py pipeline.py replay.py _atomic.py simulate.py __init__.pyi py.typed)
 set(_sightline_py_copies)
 foreach(file IN LISTS SIGHTLINE_PYTHON_FILES)
   add_custom_command(

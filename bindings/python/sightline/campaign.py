@@ -57,6 +57,7 @@ import time
 import numpy as np
 
 from . import _sightline
+from ._atomic import save_figure_atomically, write_atomically
 from .simulate import scenario as _scenario
 from .simulate import simulate as _simulate
 
@@ -536,31 +537,6 @@ def runs_csv_text(records, variable_names):
     return out.getvalue()
 
 
-def _umask_mode():
-    """The mode a plainly created file gets (mkstemp's files are 0600)."""
-    mask = os.umask(0)
-    os.umask(mask)
-    return 0o666 & ~mask
-
-
-def _write_atomically(path, text):
-    path = pathlib.Path(path)
-    fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", dir=path.parent)
-    try:
-        with os.fdopen(fd, "w", encoding="utf-8", newline="") as f:
-            f.write(text)
-            f.flush()
-            os.fsync(f.fileno())
-        os.chmod(tmp, _umask_mode())
-        os.replace(tmp, path)
-    except BaseException:
-        try:
-            os.unlink(tmp)
-        except FileNotFoundError:
-            pass
-        raise
-
-
 class _Journal:
     """runs.jsonl: one JSON line per finished run, appended and synced; a torn last line (a crash
     while writing) is ignored on reading."""
@@ -695,11 +671,11 @@ def campaign(campaign_file, out_dir=None, *, runs=None, scheduler=None, workers=
         # Also on Ctrl-C or a lost scheduler: runs.csv then holds every run the journal has.
         journal.close()
         records = [journal.records[i] for i in range(count) if i in journal.records]
-        _write_atomically(out / "runs.csv", runs_csv_text(records, names))
+        write_atomically(out / "runs.csv", runs_csv_text(records, names))
     elapsed = time.perf_counter() - started
     result = totals(records, elapsed, engine or {"name": "none: every run was already done"}, worker_count, ran)
     result["campaign"], result["out_dir"] = spec.source, str(out)
-    _write_atomically(out / "campaign.json", json.dumps(result, indent=2) + "\n")
+    write_atomically(out / "campaign.json", json.dumps(result, indent=2) + "\n")
     if figures:
         try:
             result["figures"] = [str(p) for p in campaign_figures(out, records, spec)]
@@ -751,7 +727,7 @@ def _run_on_dask(spec, todo, journal, names, out, scheduler, workers, keep_runs,
                 now = time.perf_counter()
                 if now - last_csv > 2.0:  # runs.csv follows the journal, at most every 2 s
                     records = [journal.records[i] for i in range(count) if i in journal.records]
-                    _write_atomically(out / "runs.csv", runs_csv_text(records, names))
+                    write_atomically(out / "runs.csv", runs_csv_text(records, names))
                     last_csv = now
             future.release()
     finally:
@@ -803,15 +779,7 @@ def campaign_figures(out_dir, records=None, spec=None):
 
     def save(fig, name):
         path = out / "figures" / name
-        fd, tmp = tempfile.mkstemp(prefix=f".{name}.", suffix=".png", dir=path.parent)
-        os.close(fd)
-        try:
-            fig.savefig(tmp, dpi=110)
-            os.chmod(tmp, _umask_mode())
-            os.replace(tmp, path)
-        except BaseException:
-            os.unlink(tmp)
-            raise
+        save_figure_atomically(fig, path, dpi=110)
         paths.append(path)
 
     # Success against each variable: the share of runs without collision (and clear by half the

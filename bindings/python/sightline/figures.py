@@ -20,12 +20,13 @@ whole or not at all. ``python3 -m sightline.figures RUN_DIR`` does the same from
 import csv
 import json
 import math
-import os
 import pathlib
 import sys
 import types
 
 import numpy as np
+
+from ._atomic import save_figure_atomically
 
 __all__ = ["figures", "main"]
 
@@ -249,17 +250,6 @@ def _error_range(Figure, run):
     return fig
 
 
-def _save_atomically(fig, path):
-    """Writes the PNG beside its target under a hidden name, then renames it into place."""
-    temporary = path.with_name(f".{path.stem}.{os.getpid()}.partial{path.suffix}")
-    try:
-        fig.savefig(temporary, format="png")
-        os.replace(temporary, path)
-    except BaseException:
-        temporary.unlink(missing_ok=True)
-        raise
-
-
 def figures(run_dir):
     """figures(run_dir) -> list[pathlib.Path]
 
@@ -277,7 +267,7 @@ def figures(run_dir):
     written = []
     for name, draw in (("overhead", _overhead), ("features_face", _features_face), ("error_range", _error_range)):
         path = out / f"{name}.png"
-        _save_atomically(draw(Figure, run), path)
+        save_figure_atomically(draw(Figure, run), path)
         written.append(path)
     return written
 
