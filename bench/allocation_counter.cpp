@@ -73,7 +73,9 @@ namespace sightline::bench {
 
 std::uint64_t allocations() noexcept { return counted.load(std::memory_order_relaxed); }
 
-AllocationScope::AllocationScope() noexcept : start_(allocations()) { scopes.fetch_add(1, std::memory_order_relaxed); }
+AllocationScope::AllocationScope() noexcept : start_(allocations()) {
+  scopes.fetch_add(1, std::memory_order_relaxed);
+}
 AllocationScope::~AllocationScope() { scopes.fetch_sub(1, std::memory_order_relaxed); }
 
 }  // namespace sightline::bench

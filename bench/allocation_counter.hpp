@@ -1,7 +1,8 @@
 // Counts the heap allocations a stretch of code makes, on every thread: malloc, calloc, realloc,
 // posix_memalign, aligned_alloc and memalign are interposed (glibc; operator new and OpenCV's
-// fastMalloc both end there) and forwarded to glibc's own allocator. Link allocation_counter.cpp into
-// the executable itself (never into a library, nor beside a sanitizer, which interposes them too).
+// fastMalloc both end there) and forwarded to glibc's own allocator. Link allocation_counter.cpp
+// into the executable itself (never into a library, nor beside a sanitizer, which interposes them
+// too).
 #pragma once
 
 #include <cstdint>

@@ -117,8 +117,7 @@ inline std::string check_bit_exact(const Case& c, const cv::Mat& actual) {
       const float a = actual.at<float>(y, x), r = c.reference.at<float>(y, x);
       if (std::memcmp(&a, &r, sizeof(float)) != 0) {
         return "not bit-exact with the scalar reference at (x=" + std::to_string(x) +
-               ", y=" + std::to_string(y) + "): " + std::to_string(a) + " vs " +
-               std::to_string(r);
+               ", y=" + std::to_string(y) + "): " + std::to_string(a) + " vs " + std::to_string(r);
       }
     }
   }
@@ -139,9 +138,9 @@ inline std::string check_near(const Case& c, const cv::Mat& actual, double relat
   cv::Point where;
   cv::minMaxLoc(diff, nullptr, &worst, nullptr, &where);
   if (!(worst <= tolerance)) {  // also catches NaN
-    return "differs from the scalar reference by " + std::to_string(worst) + " at (x=" +
-           std::to_string(where.x) + ", y=" + std::to_string(where.y) + "), tolerance " +
-           std::to_string(tolerance);
+    return "differs from the scalar reference by " + std::to_string(worst) +
+           " at (x=" + std::to_string(where.x) + ", y=" + std::to_string(where.y) +
+           "), tolerance " + std::to_string(tolerance);
   }
   return {};
 }

@@ -1,9 +1,10 @@
 // Harris corner response: every Sightline backend (scalar, each SIMD target, OpenCL with Mat and
 // UMat) and cv::cornerHarris (Mat, and UMat on OpenCV's own OpenCL path), over sizes x threads.
 //
-// Names: <family>/<variant>/<width>x<height>/threads:<n>, e.g. harris/simd:avx3_dl/640x480/threads:1
-// or opencv/cornerHarris:umat/1280x720/threads:2 (Google Benchmark appends /real_time to the
-// OpenCL ones, which are timed by the wall clock: the work happens on the device's threads).
+// Names: <family>/<variant>/<width>x<height>/threads:<n>, e.g.
+// harris/simd:avx3_dl/640x480/threads:1 or opencv/cornerHarris:umat/1280x720/threads:2 (Google
+// Benchmark appends /real_time to the OpenCL ones, which are timed by the wall clock: the work
+// happens on the device's threads).
 //
 // Each benchmark checks its output once before it times: Sightline backends must equal the scalar
 // reference bit for bit, OpenCV within 1e-5 * max|R|. A failed check, or a backend this machine
@@ -77,7 +78,8 @@ void guarded(benchmark::State& state, const std::function<void()>& body) {
 }
 
 std::string opencl_problem() {
-  if (!backend_available(Backend::OpenCL)) return "OpenCL unavailable: " + opencl_unavailable_reason();
+  if (!backend_available(Backend::OpenCL))
+    return "OpenCL unavailable: " + opencl_unavailable_reason();
   return {};
 }
 
@@ -88,7 +90,8 @@ std::string opencv_opencl_problem() {
   return {};
 }
 
-// "" when the UMat lives in OpenCL device memory; otherwise a UMat benchmark would time host copies.
+// "" when the UMat lives in OpenCL device memory; otherwise a UMat benchmark would time host
+// copies.
 std::string device_resident(const cv::UMat& m) {
   if (m.handle(cv::ACCESS_READ) != nullptr) return {};
   return "the input UMat is in host memory (OpenCV has no OpenCL context here; "
@@ -223,18 +226,18 @@ void register_all() {
       auto device = [](benchmark::internal::Benchmark* b) {
         b->Unit(benchmark::kMicrosecond)->UseRealTime();
       };
-      cpu(benchmark::RegisterBenchmark(("harris/scalar" + tail).c_str(), bench_cpu,
-                                       Backend::Scalar, std::string(), size, threads));
+      cpu(benchmark::RegisterBenchmark(("harris/scalar" + tail).c_str(), bench_cpu, Backend::Scalar,
+                                       std::string(), size, threads));
       for (const std::string& target : targets) {
         cpu(benchmark::RegisterBenchmark(("harris/simd:" + target + tail).c_str(), bench_cpu,
                                          Backend::Simd, target, size, threads));
       }
       device(benchmark::RegisterBenchmark(("harris/opencl:mat" + tail).c_str(), bench_opencl_mat,
                                           size, threads));
-      device(benchmark::RegisterBenchmark(("harris/opencl:umat" + tail).c_str(),
-                                          bench_opencl_umat, size, threads));
-      cpu(benchmark::RegisterBenchmark(("opencv/cornerHarris:mat" + tail).c_str(),
-                                       bench_opencv_mat, size, threads));
+      device(benchmark::RegisterBenchmark(("harris/opencl:umat" + tail).c_str(), bench_opencl_umat,
+                                          size, threads));
+      cpu(benchmark::RegisterBenchmark(("opencv/cornerHarris:mat" + tail).c_str(), bench_opencv_mat,
+                                       size, threads));
       device(benchmark::RegisterBenchmark(("opencv/cornerHarris:umat" + tail).c_str(),
                                           bench_opencv_umat, size, threads));
     }

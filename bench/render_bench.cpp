@@ -35,7 +35,8 @@ void BM_render(benchmark::State& state) {
   const sim::Renderer& renderer = default_renderer();
   sim::RenderedFrame frame;
   renderer.render(pose, 0, frame);
-  if (frame.object.at<int>(240, 320) != 1) state.SkipWithError("the centre pixel does not show the building");
+  if (frame.object.at<int>(240, 320) != 1)
+    state.SkipWithError("the centre pixel does not show the building");
   std::uint64_t index = 0;
   for (auto _ : state) {
     renderer.render(pose, ++index, frame);
@@ -44,8 +45,14 @@ void BM_render(benchmark::State& state) {
   state.SetItemsProcessed(state.iterations() * frame.image.total());
   set_num_threads(0);
 }
-BENCHMARK(BM_render)->ArgNames({"range_m", "threads"})->Args({300, 1})->Args({300, 2})->Args({60, 1})->Args({60, 2})
-    ->Unit(benchmark::kMillisecond)->UseRealTime();
+BENCHMARK(BM_render)
+    ->ArgNames({"range_m", "threads"})
+    ->Args({300, 1})
+    ->Args({300, 2})
+    ->Args({60, 1})
+    ->Args({60, 2})
+    ->Unit(benchmark::kMillisecond)
+    ->UseRealTime();
 
 }  // namespace
 

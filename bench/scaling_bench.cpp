@@ -52,7 +52,8 @@ void pixels(benchmark::State& state, int w, int h) {
 void BM_harris(benchmark::State& state, int w, int h) {
   one_thread();
   const bench::Case& c = bench::test_case(w, h);
-  if (const std::string e = bench::check_bit_exact(c, harris(c.image, simd_harris())); !e.empty()) state.SkipWithError(e.c_str());
+  if (const std::string e = bench::check_bit_exact(c, harris(c.image, simd_harris())); !e.empty())
+    state.SkipWithError(e.c_str());
   cv::Mat out;  // reused, as cornerHarris's is: a fresh 33 MB output would time page faults
   for (auto _ : state) {
     harris(c.image, out, simd_harris());
@@ -123,13 +124,15 @@ void BM_track(benchmark::State& state, SubpixelMethod method, int n) {
   one_thread();
   const Pair& p = pair();
   if (p.points.size() < static_cast<std::size_t>(n)) state.SkipWithError("too few features");
-  const std::vector<cv::Point2d> points(p.points.begin(), p.points.begin() + std::min<std::size_t>(n, p.points.size()));
+  const std::vector<cv::Point2d> points(
+      p.points.begin(), p.points.begin() + std::min<std::size_t>(n, p.points.size()));
   TrackOptions o;
   o.subpixel = method;
   o.backend = Backend::Simd;
   int ok = 0;
   for (const TrackResult& r : track(p.prev, p.curr, points, {}, o)) ok += r.ok();
-  if (ok < static_cast<int>(points.size()) / 2) state.SkipWithError("fewer than half the features tracked");
+  if (ok < static_cast<int>(points.size()) / 2)
+    state.SkipWithError("fewer than half the features tracked");
   for (auto _ : state) benchmark::DoNotOptimize(track(p.prev, p.curr, points, {}, o));
   state.SetItemsProcessed(state.iterations() * static_cast<long>(points.size()));
   state.counters["features"] = static_cast<double>(points.size());
@@ -141,14 +144,18 @@ void BM_pyrlk(benchmark::State& state, int n) {
   one_thread();
   const Pair& p = pair();
   if (p.points.size() < static_cast<std::size_t>(n)) state.SkipWithError("too few features");
-  std::vector<cv::Point2f> points(p.points.begin(), p.points.begin() + std::min<std::size_t>(n, p.points.size())), next;
+  std::vector<cv::Point2f> points(p.points.begin(),
+                                  p.points.begin() + std::min<std::size_t>(n, p.points.size())),
+      next;
   std::vector<unsigned char> status;
   std::vector<float> error;
   const cv::TermCriteria criteria(cv::TermCriteria::COUNT | cv::TermCriteria::EPS, 30, 0.01);
   // Once untimed: OpenCV's first call in a process sets itself up (tens of milliseconds).
-  cv::calcOpticalFlowPyrLK(p.prev, p.curr, points, next, status, error, cv::Size(11, 11), 0, criteria);
+  cv::calcOpticalFlowPyrLK(p.prev, p.curr, points, next, status, error, cv::Size(11, 11), 0,
+                           criteria);
   for (auto _ : state) {
-    cv::calcOpticalFlowPyrLK(p.prev, p.curr, points, next, status, error, cv::Size(11, 11), 0, criteria);
+    cv::calcOpticalFlowPyrLK(p.prev, p.curr, points, next, status, error, cv::Size(11, 11), 0,
+                             criteria);
     benchmark::DoNotOptimize(next.data());
   }
   state.SetItemsProcessed(state.iterations() * static_cast<long>(points.size()));
@@ -163,19 +170,26 @@ int main(int argc, char** argv) {
   if (benchmark::ReportUnrecognizedArguments(argc, argv)) return 1;
   for (const auto& [w, h] : kSizes) {
     const std::string size = "/" + std::to_string(w) + "x" + std::to_string(h);
-    benchmark::RegisterBenchmark(("scaling/harris" + size).c_str(), BM_harris, w, h)->Unit(benchmark::kMillisecond);
-    benchmark::RegisterBenchmark(("scaling/cornerHarris" + size).c_str(), BM_corner_harris, w, h)->Unit(benchmark::kMillisecond);
-    benchmark::RegisterBenchmark(("scaling/select" + size).c_str(), BM_select, w, h)->Unit(benchmark::kMillisecond);
-    benchmark::RegisterBenchmark(("scaling/goodFeaturesToTrack" + size).c_str(), BM_good_features, w, h)
+    benchmark::RegisterBenchmark(("scaling/harris" + size).c_str(), BM_harris, w, h)
+        ->Unit(benchmark::kMillisecond);
+    benchmark::RegisterBenchmark(("scaling/cornerHarris" + size).c_str(), BM_corner_harris, w, h)
+        ->Unit(benchmark::kMillisecond);
+    benchmark::RegisterBenchmark(("scaling/select" + size).c_str(), BM_select, w, h)
+        ->Unit(benchmark::kMillisecond);
+    benchmark::RegisterBenchmark(("scaling/goodFeaturesToTrack" + size).c_str(), BM_good_features,
+                                 w, h)
         ->Unit(benchmark::kMillisecond);
   }
   for (const int n : kFeatureCounts) {
     const std::string count = "/" + std::to_string(n);
-    benchmark::RegisterBenchmark(("scaling/track_refined" + count).c_str(), BM_track, SubpixelMethod::Refined, n)
+    benchmark::RegisterBenchmark(("scaling/track_refined" + count).c_str(), BM_track,
+                                 SubpixelMethod::Refined, n)
         ->Unit(benchmark::kMillisecond);
-    benchmark::RegisterBenchmark(("scaling/track_biquadratic" + count).c_str(), BM_track, SubpixelMethod::Biquadratic, n)
+    benchmark::RegisterBenchmark(("scaling/track_biquadratic" + count).c_str(), BM_track,
+                                 SubpixelMethod::Biquadratic, n)
         ->Unit(benchmark::kMillisecond);
-    benchmark::RegisterBenchmark(("scaling/calcOpticalFlowPyrLK" + count).c_str(), BM_pyrlk, n)->Unit(benchmark::kMillisecond);
+    benchmark::RegisterBenchmark(("scaling/calcOpticalFlowPyrLK" + count).c_str(), BM_pyrlk, n)
+        ->Unit(benchmark::kMillisecond);
   }
   benchmark::RunSpecifiedBenchmarks();
   benchmark::Shutdown();

@@ -1,8 +1,8 @@
 // Correlation search for a frame's features, per backend and SIMD target, against the best
 // cv::matchTemplate way in the same binary; feature selection per backend, SIMD target, size and
 // thread count, beside the former scalar selection and the Harris response it selects from.
-#include <bit>
 #include <algorithm>
+#include <bit>
 #include <cstring>
 #include <exception>
 #include <string>
@@ -59,22 +59,25 @@ cv::Mat surfaces(const Frames& f, int s, Backend b) {
 }
 
 bool same_bits(const cv::Mat& a, const cv::Mat& b) {
-  return a.size() == b.size() && a.type() == b.type() && std::memcmp(a.data, b.data, a.total() * a.elemSize()) == 0;
+  return a.size() == b.size() && a.type() == b.type() &&
+         std::memcmp(a.data, b.data, a.total() * a.elemSize()) == 0;
 }
 
-void BM_correlation(benchmark::State& state, Backend backend, std::string target, int s, int threads) {
+void BM_correlation(benchmark::State& state, Backend backend, std::string target, int s,
+                    int threads) {
   if (backend == Backend::Simd) set_simd_target(target);
   set_num_threads(threads);
   const Frames& f = frames(s);
-  if (!same_bits(surfaces(f, s, Backend::Scalar), surfaces(f, s, backend))) state.SkipWithError("differs from the reference");
+  if (!same_bits(surfaces(f, s, Backend::Scalar), surfaces(f, s, backend)))
+    state.SkipWithError("differs from the reference");
   for (auto _ : state) benchmark::DoNotOptimize(surfaces(f, s, backend));
   state.SetItemsProcessed(state.iterations() * static_cast<long>(f.templates.size()));
   set_simd_target("auto");
   set_num_threads(0);
 }
 
-// The OpenCV way: per feature, matchTemplate(TM_CCORR) gives sum(T W) over the search area; sum(W^2)
-// comes from one squared integral image of the frame; sum(T^2) from the template.
+// The OpenCV way: per feature, matchTemplate(TM_CCORR) gives sum(T W) over the search area;
+// sum(W^2) comes from one squared integral image of the frame; sum(T^2) from the template.
 cv::Mat opencv_surfaces(const Frames& f, int s) {
   const int w = 11, h = w / 2, side = 2 * s + 1;
   cv::Mat sum, sqsum;
@@ -91,10 +94,11 @@ cv::Mat opencv_surfaces(const Frames& f, int s) {
     for (int dy = 0; dy < side; ++dy)
       for (int dx = 0; dx < side; ++dx) {
         const int x0 = c.x - s - h + dx, y0 = c.y - s - h + dy;
-        const double ww = sqsum.at<double>(y0 + w, x0 + w) - sqsum.at<double>(y0, x0 + w) - sqsum.at<double>(y0 + w, x0) +
-                          sqsum.at<double>(y0, x0);
+        const double ww = sqsum.at<double>(y0 + w, x0 + w) - sqsum.at<double>(y0, x0 + w) -
+                          sqsum.at<double>(y0 + w, x0) + sqsum.at<double>(y0, x0);
         const double den = tt + ww;
-        row[dy * side + dx] = den > 0 ? static_cast<float>(2.0 * ccorr.at<float>(dy, dx) / den) : 0.0f;
+        row[dy * side + dx] =
+            den > 0 ? static_cast<float>(2.0 * ccorr.at<float>(dy, dx) / den) : 0.0f;
       }
   }
   return out;
@@ -104,7 +108,8 @@ void BM_opencv_matchtemplate(benchmark::State& state, int s, int threads) {
   cv::setNumThreads(threads);
   const Frames& f = frames(s);
   const cv::Mat ours = surfaces(f, s, Backend::Scalar), theirs = opencv_surfaces(f, s);
-  if (cv::norm(ours, theirs, cv::NORM_INF) > 1e-5) state.SkipWithError("OpenCV's surfaces differ from the reference");
+  if (cv::norm(ours, theirs, cv::NORM_INF) > 1e-5)
+    state.SkipWithError("OpenCV's surfaces differ from the reference");
   for (auto _ : state) benchmark::DoNotOptimize(opencv_surfaces(f, s));
   state.SetItemsProcessed(state.iterations() * static_cast<long>(f.templates.size()));
   cv::setNumThreads(-1);
@@ -130,8 +135,8 @@ bool same_features(const std::vector<Feature>& a, const std::vector<Feature>& b)
 
 enum class SelectionVariant { Backend, OpenCLUMat, Former };
 
-void BM_selection(benchmark::State& state, SelectionVariant variant, Backend backend, std::string target, int width,
-                  int height, int threads) {
+void BM_selection(benchmark::State& state, SelectionVariant variant, Backend backend,
+                  std::string target, int width, int height, int threads) {
   try {
     if (backend == Backend::Simd) set_simd_target(target);
     set_num_threads(threads);
@@ -139,8 +144,8 @@ void BM_selection(benchmark::State& state, SelectionVariant variant, Backend bac
     FeatureOptions o;
     o.backend = backend;
     const std::vector<Feature> expected = test::former_select_features(response, o);
-    // The image's strongest 200 at the default options (min_distance 8, 1% of the peak): fewer where
-    // fewer clear the threshold (640x480 has 185), which is counted, not an error.
+    // The image's strongest 200 at the default options (min_distance 8, 1% of the peak): fewer
+    // where fewer clear the threshold (640x480 has 185), which is counted, not an error.
     if (expected.empty()) state.SkipWithError("no features");
     state.counters["features"] = static_cast<double>(expected.size());
     if (variant == SelectionVariant::Former) {
@@ -152,10 +157,12 @@ void BM_selection(benchmark::State& state, SelectionVariant variant, Backend bac
       cv::UMat image, device_response;
       bench::test_case(width, height).image.copyTo(image);
       harris(image, device_response, h);
-      if (!same_features(expected, select_features(device_response, o))) state.SkipWithError("differs from the former selection");
+      if (!same_features(expected, select_features(device_response, o)))
+        state.SkipWithError("differs from the former selection");
       for (auto _ : state) benchmark::DoNotOptimize(select_features(device_response, o));
     } else {
-      if (!same_features(expected, select_features(response, o))) state.SkipWithError("differs from the former selection");
+      if (!same_features(expected, select_features(response, o)))
+        state.SkipWithError("differs from the former selection");
       for (auto _ : state) benchmark::DoNotOptimize(select_features(response, o));
     }
   } catch (const std::exception& e) {
@@ -165,9 +172,11 @@ void BM_selection(benchmark::State& state, SelectionVariant variant, Backend bac
   set_num_threads(0);
 }
 
-// The closed loop's setting (scenarios: min_relative_strength 1e-4, 150 picks): nearly every positive
-// local maximum is a candidate, so the pass lists thousands; checked against the scalar reference.
-void BM_selection_dense(benchmark::State& state, Backend backend, std::string target, int width, int height, int threads) {
+// The closed loop's setting (scenarios: min_relative_strength 1e-4, 150 picks): nearly every
+// positive local maximum is a candidate, so the pass lists thousands; checked against the scalar
+// reference.
+void BM_selection_dense(benchmark::State& state, Backend backend, std::string target, int width,
+                        int height, int threads) {
   if (backend == Backend::Simd) set_simd_target(target);
   set_num_threads(threads);
   const cv::Mat& response = bench::test_case(width, height).reference;
@@ -192,7 +201,8 @@ void BM_harris_beside(benchmark::State& state, int width, int height, int thread
   h.backend = Backend::Simd;
   cv::Mat dst;
   harris(c.image, dst, h);
-  if (!bench::check_bit_exact(c, dst).empty()) state.SkipWithError("harris differs from the reference");
+  if (!bench::check_bit_exact(c, dst).empty())
+    state.SkipWithError("harris differs from the reference");
   for (auto _ : state) {
     harris(c.image, dst, h);
     benchmark::DoNotOptimize(dst.data);
@@ -210,28 +220,40 @@ void register_selection() {
       tail += "/threads:";
       tail += std::to_string(threads);
       const auto add = [](const std::string& name, auto... args) {
-        benchmark::RegisterBenchmark(name.c_str(), BM_selection, args...)->Unit(benchmark::kMicrosecond)->UseRealTime();
+        benchmark::RegisterBenchmark(name.c_str(), BM_selection, args...)
+            ->Unit(benchmark::kMicrosecond)
+            ->UseRealTime();
       };
-      benchmark::RegisterBenchmark(("harris/simd:" + simd_target() + tail).c_str(), BM_harris_beside, w, h, threads)
-          ->Unit(benchmark::kMicrosecond)->UseRealTime();
-      if (threads == 1) add("select_features/former" + tail, SelectionVariant::Former, Backend::Scalar, std::string(), w, h, threads);
-      add("select_features/scalar" + tail, SelectionVariant::Backend, Backend::Scalar, std::string(), w, h, threads);
-      benchmark::RegisterBenchmark(("select_features_dense/simd:" + simd_target() + tail).c_str(), BM_selection_dense,
-                                   Backend::Simd, simd_target(), w, h, threads)
-          ->Unit(benchmark::kMicrosecond)->UseRealTime();
+      benchmark::RegisterBenchmark(("harris/simd:" + simd_target() + tail).c_str(),
+                                   BM_harris_beside, w, h, threads)
+          ->Unit(benchmark::kMicrosecond)
+          ->UseRealTime();
+      if (threads == 1)
+        add("select_features/former" + tail, SelectionVariant::Former, Backend::Scalar,
+            std::string(), w, h, threads);
+      add("select_features/scalar" + tail, SelectionVariant::Backend, Backend::Scalar,
+          std::string(), w, h, threads);
+      benchmark::RegisterBenchmark(("select_features_dense/simd:" + simd_target() + tail).c_str(),
+                                   BM_selection_dense, Backend::Simd, simd_target(), w, h, threads)
+          ->Unit(benchmark::kMicrosecond)
+          ->UseRealTime();
       for (const std::string& t : simd_targets())
-        add("select_features/simd:" + t + tail, SelectionVariant::Backend, Backend::Simd, t, w, h, threads);
+        add("select_features/simd:" + t + tail, SelectionVariant::Backend, Backend::Simd, t, w, h,
+            threads);
       if (backend_available(Backend::OpenCL) && threads == 1) {
-        add("select_features/opencl:mat" + tail, SelectionVariant::Backend, Backend::OpenCL, std::string(), w, h, threads);
-        add("select_features/opencl:umat" + tail, SelectionVariant::OpenCLUMat, Backend::OpenCL, std::string(), w, h, threads);
+        add("select_features/opencl:mat" + tail, SelectionVariant::Backend, Backend::OpenCL,
+            std::string(), w, h, threads);
+        add("select_features/opencl:umat" + tail, SelectionVariant::OpenCLUMat, Backend::OpenCL,
+            std::string(), w, h, threads);
       }
     }
   }
 }
 
-// track() on the 200 features of the 2.4 px pair, by sub-pixel method and thread count (checked once
-// against the single-threaded result), beside OpenCV's pyramidal Lucas-Kanade from the same features
-// (11 x 11, 3 levels, 30 iterations, eps 0.001: what a new user would call) on as many threads.
+// track() on the 200 features of the 2.4 px pair, by sub-pixel method and thread count (checked
+// once against the single-threaded result), beside OpenCV's pyramidal Lucas-Kanade from the same
+// features (11 x 11, 3 levels, 30 iterations, eps 0.001: what a new user would call) on as many
+// threads.
 void BM_track(benchmark::State& state, SubpixelMethod method, int threads) {
   const Frames& f = frames(8);
   std::vector<cv::Point2d> points(f.templates.begin(), f.templates.end());
@@ -257,11 +279,13 @@ void BM_opencv_lucas_kanade(benchmark::State& state, int threads) {
   std::vector<unsigned char> status;
   std::vector<float> error;
   const cv::TermCriteria criteria(cv::TermCriteria::COUNT | cv::TermCriteria::EPS, 30, 0.001);
-  cv::calcOpticalFlowPyrLK(f.prev, f.curr, points, next, status, error, cv::Size(11, 11), 3, criteria);
+  cv::calcOpticalFlowPyrLK(f.prev, f.curr, points, next, status, error, cv::Size(11, 11), 3,
+                           criteria);
   if (std::count(status.begin(), status.end(), 1) < static_cast<long>(points.size() * 9 / 10))
     state.SkipWithError("OpenCV lost more than a tenth of the features");
   for (auto _ : state) {
-    cv::calcOpticalFlowPyrLK(f.prev, f.curr, points, next, status, error, cv::Size(11, 11), 3, criteria);
+    cv::calcOpticalFlowPyrLK(f.prev, f.curr, points, next, status, error, cv::Size(11, 11), 3,
+                             criteria);
     benchmark::DoNotOptimize(next.data());
   }
   state.SetItemsProcessed(state.iterations() * static_cast<long>(points.size()));
@@ -274,28 +298,43 @@ int main(int argc, char** argv) {
   benchmark::Initialize(&argc, argv);
   for (int s : {8, 16}) {
     for (int threads : {1, 2}) {
-      const std::string tail = "/200x11/s:" + std::to_string(s) + "/threads:" + std::to_string(threads);
-      benchmark::RegisterBenchmark(("correlation/scalar" + tail).c_str(), BM_correlation, Backend::Scalar, "", s, threads)
-          ->Unit(benchmark::kMillisecond)->UseRealTime();
+      const std::string tail =
+          "/200x11/s:" + std::to_string(s) + "/threads:" + std::to_string(threads);
+      benchmark::RegisterBenchmark(("correlation/scalar" + tail).c_str(), BM_correlation,
+                                   Backend::Scalar, "", s, threads)
+          ->Unit(benchmark::kMillisecond)
+          ->UseRealTime();
       for (const std::string& t : simd_targets())
-        benchmark::RegisterBenchmark(("correlation/simd:" + t + tail).c_str(), BM_correlation, Backend::Simd, t, s, threads)
-            ->Unit(benchmark::kMillisecond)->UseRealTime();
+        benchmark::RegisterBenchmark(("correlation/simd:" + t + tail).c_str(), BM_correlation,
+                                     Backend::Simd, t, s, threads)
+            ->Unit(benchmark::kMillisecond)
+            ->UseRealTime();
       if (backend_available(Backend::OpenCL) && threads == 1)
-        benchmark::RegisterBenchmark(("correlation/opencl" + tail).c_str(), BM_correlation, Backend::OpenCL, "", s, threads)
-            ->Unit(benchmark::kMillisecond)->UseRealTime();
-      benchmark::RegisterBenchmark(("opencv/matchTemplate" + tail).c_str(), BM_opencv_matchtemplate, s, threads)
-          ->Unit(benchmark::kMillisecond)->UseRealTime();
+        benchmark::RegisterBenchmark(("correlation/opencl" + tail).c_str(), BM_correlation,
+                                     Backend::OpenCL, "", s, threads)
+            ->Unit(benchmark::kMillisecond)
+            ->UseRealTime();
+      benchmark::RegisterBenchmark(("opencv/matchTemplate" + tail).c_str(), BM_opencv_matchtemplate,
+                                   s, threads)
+          ->Unit(benchmark::kMillisecond)
+          ->UseRealTime();
     }
   }
   register_selection();
   for (int threads : {1, 2}) {
     const std::string tail = "/200/threads:" + std::to_string(threads);
-    benchmark::RegisterBenchmark(("track/biquadratic" + tail).c_str(), BM_track, SubpixelMethod::Biquadratic, threads)
-        ->Unit(benchmark::kMillisecond)->UseRealTime();
-    benchmark::RegisterBenchmark(("track/refined" + tail).c_str(), BM_track, SubpixelMethod::Refined, threads)
-        ->Unit(benchmark::kMillisecond)->UseRealTime();
-    benchmark::RegisterBenchmark(("opencv/calcOpticalFlowPyrLK" + tail).c_str(), BM_opencv_lucas_kanade, threads)
-        ->Unit(benchmark::kMillisecond)->UseRealTime();
+    benchmark::RegisterBenchmark(("track/biquadratic" + tail).c_str(), BM_track,
+                                 SubpixelMethod::Biquadratic, threads)
+        ->Unit(benchmark::kMillisecond)
+        ->UseRealTime();
+    benchmark::RegisterBenchmark(("track/refined" + tail).c_str(), BM_track,
+                                 SubpixelMethod::Refined, threads)
+        ->Unit(benchmark::kMillisecond)
+        ->UseRealTime();
+    benchmark::RegisterBenchmark(("opencv/calcOpticalFlowPyrLK" + tail).c_str(),
+                                 BM_opencv_lucas_kanade, threads)
+        ->Unit(benchmark::kMillisecond)
+        ->UseRealTime();
   }
   benchmark::RunSpecifiedBenchmarks();
   benchmark::Shutdown();

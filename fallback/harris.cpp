@@ -1,5 +1,6 @@
 // Scalar reference of the Harris response: the plainest code that meets the contract in harris.hpp.
-// It is the definition of "correct", written for clarity; every other backend must equal it bit for bit.
+// It is the definition of "correct", written for clarity; every other backend must equal it bit for
+// bit.
 #include "fallback/harris.hpp"
 
 #include <vector>

@@ -1,6 +1,6 @@
 // The plain data every kernel works on: image views, rectangles and border policies. The kernel
-// layer (fallback/ and kernels/) needs nothing else and no other header of the project, so it builds
-// and is tested on its own (SIGHTLINE_KERNELS_ONLY, scripts/test-arm64.sh); core's
+// layer (fallback/ and kernels/) needs nothing else and no other header of the project, so it
+// builds and is tested on its own (SIGHTLINE_KERNELS_ONLY, scripts/test-arm64.sh); core's
 // sightline/types.hpp re-exports these types as part of the public API.
 #pragma once
 
@@ -15,8 +15,8 @@ namespace sightline {
 //   reflect     fedcba|abcdefgh|hgfedcb
 enum class Border { Reflect101, Replicate, Reflect };
 
-// Maps a coordinate p (possibly outside [0, len)) into [0, len) exactly as cv::borderInterpolate does,
-// including images narrower than the extension (repeated reflection) and len == 1.
+// Maps a coordinate p (possibly outside [0, len)) into [0, len) exactly as cv::borderInterpolate
+// does, including images narrower than the extension (repeated reflection) and len == 1.
 constexpr int border_index(int p, int len, Border border) noexcept {
   if (static_cast<unsigned>(p) < static_cast<unsigned>(len)) return p;
   if (border == Border::Replicate) return p < 0 ? 0 : len - 1;

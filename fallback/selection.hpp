@@ -1,6 +1,8 @@
-// Feature selection's candidate pass (reference paper, II.C): the contract every backend implements.
+// Feature selection's candidate pass (reference paper, II.C): the contract every backend
+// implements.
 //
-// The pass runs over a strip of response rows [y_begin, y_end) (any rows of the response) and yields
+// The pass runs over a strip of response rows [y_begin, y_end) (any rows of the response) and
+// yields
 //   finite      whether every value of those rows (all columns) is finite: a non-finite value
 //               anywhere in the response is an error, as cv::checkRange(response) made it;
 //   peak        the relative threshold's reference: max(+0, the largest value in the strip's part
@@ -23,10 +25,11 @@
 //
 // The peak skips pixels below their row's pass level (so that accelerated backends look no further
 // at most pixels), and T is still the same with the merged strips' peak P' in place of P. Suppose
-// P' < P: the largest value P > 0 was skipped, P < floor(y) for its row, i.e. P < t = max(min_strength,
-// relative * p, 0) with p <= P' the peak before that row. t = relative * p is impossible (P would be
-// below p <= P'), so P < min_strength, and then relative * P' <= relative * P <= P < min_strength:
-// T = max(min_strength, 0) either way (products by relative in [0, 1] round monotonically).
+// P' < P: the largest value P > 0 was skipped, P < floor(y) for its row, i.e. P < t =
+// max(min_strength, relative * p, 0) with p <= P' the peak before that row. t = relative * p is
+// impossible (P would be below p <= P'), so P < min_strength, and then relative * P' <= relative *
+// P <= P < min_strength: T = max(min_strength, 0) either way (products by relative in [0, 1] round
+// monotonically).
 //
 // There is no floating-point arithmetic on pixels: comparisons only, so every backend agrees to the
 // bit; the floor's one product (relative * peak, float64) is this header's row_floor().
@@ -72,8 +75,8 @@ constexpr std::size_t max_candidates(int width, int rows) noexcept {
   return static_cast<std::size_t>((width + 1) / 2) * static_cast<std::size_t>((rows + 1) / 2);
 }
 
-// Backends may store whole vectors past the last candidate (compress-store): every buffer array must
-// hold max_candidates(...) + kBufferSlack elements.
+// Backends may store whole vectors past the last candidate (compress-store): every buffer array
+// must hold max_candidates(...) + kBufferSlack elements.
 inline constexpr std::size_t kBufferSlack = 64;
 
 // The float `floor` for which (v >= floor) == ((double)v >= max(threshold, 0)) for every float v:
@@ -113,10 +116,12 @@ inline bool is_candidate(const float* above, const float* row, const float* belo
   const float v = row[x];
   if (!(v > 0) || !(v >= floor)) return false;
   const bool left = x > 0, right = x + 1 < width;
-  if (above && ((left && above[x - 1] >= v) || above[x] >= v || (right && above[x + 1] >= v))) return false;
+  if (above && ((left && above[x - 1] >= v) || above[x] >= v || (right && above[x + 1] >= v)))
+    return false;
   if (left && row[x - 1] >= v) return false;
   if (right && row[x + 1] > v) return false;
-  if (below && ((left && below[x - 1] > v) || below[x] > v || (right && below[x + 1] > v))) return false;
+  if (below && ((left && below[x - 1] > v) || below[x] > v || (right && below[x + 1] > v)))
+    return false;
   return true;
 }
 

@@ -15,6 +15,7 @@ packages=(
   libgtest-dev libgmock-dev libbenchmark-dev libcli11-dev
   libtinyobjloader-dev libyaml-cpp-dev
   clang libclang-rt-14-dev llvm-14  # scripts/sanitize.sh and scripts/fuzz.sh: ASan, UBSan, libFuzzer
+  clang-format clang-tidy  # scripts/lint.sh: the house style (.clang-format) and the .clang-tidy checks
 )
 
 install=1

@@ -23,10 +23,14 @@ void CampaignCommand::add_options(CLI::App& app) {
 int CampaignCommand::run() {
   const std::filesystem::path package = python_package_folder();
   if (package.empty())
-    throw Error("campaign: the sightline Python package was not found (build the python target, or install it)");
+    throw Error(
+        "campaign: the sightline Python package was not found (build the python target, or install "
+        "it)");
   std::string path = package.string();
-  if (const char* existing = std::getenv("PYTHONPATH"); existing != nullptr && *existing != '\0') path += ":" + std::string(existing);
-  if (setenv("PYTHONPATH", path.c_str(), 1) != 0) throw Error("campaign: cannot set PYTHONPATH: " + std::string(std::strerror(errno)));
+  if (const char* existing = std::getenv("PYTHONPATH"); existing != nullptr && *existing != '\0')
+    path += ":" + std::string(existing);
+  if (setenv("PYTHONPATH", path.c_str(), 1) != 0)
+    throw Error("campaign: cannot set PYTHONPATH: " + std::string(std::strerror(errno)));
 
   std::vector<std::string> args = {SIGHTLINE_PYTHON_EXECUTABLE, "-m", "sightline", "campaign"};
   for (const std::string& a : app_->remaining()) args.push_back(a);

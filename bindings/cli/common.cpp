@@ -17,7 +17,8 @@ std::filesystem::path python_package_folder() {
   std::error_code error;
   const fs::path exe = fs::read_symlink("/proc/self/exe", error);
   if (!error) {
-    const fs::path installed = (exe.parent_path() / SIGHTLINE_INSTALLED_PYTHON_DIR).lexically_normal();
+    const fs::path installed =
+        (exe.parent_path() / SIGHTLINE_INSTALLED_PYTHON_DIR).lexically_normal();
     if (fs::exists(installed / "sightline" / "figures.py")) return installed;
   }
   return {};
@@ -43,7 +44,8 @@ cv::Mat load_image(const std::string& path) {
   } catch (const cv::Exception& e) {  // e.g. a header claiming more pixels than imread allows
     throw Error("image " + path + " cannot be decoded: " + e.err);
   }
-  if (img.empty()) throw Error("image " + path + " cannot be read (not an image OpenCV can decode)");
+  if (img.empty())
+    throw Error("image " + path + " cannot be read (not an image OpenCV can decode)");
   return img;
 }
 
@@ -69,9 +71,12 @@ std::string environment_report() {
   for (Backend b : available_backends()) names.emplace_back(backend_name(b));
   std::ostringstream out;
   out << "  threads     " << num_threads() << "\n";
-  out << "  backends    " << join(names) << " (auto -> " << backend_name(resolve_backend(Backend::Auto)) << ")\n";
+  out << "  backends    " << join(names) << " (auto -> "
+      << backend_name(resolve_backend(Backend::Auto)) << ")\n";
   out << "  SIMD        " << join(simd_targets()) << " (running " << simd_target() << ")\n";
-  out << "  OpenCL      " << (backend_available(Backend::OpenCL) ? opencl_device() : opencl_unavailable_reason()) << "\n";
+  out << "  OpenCL      "
+      << (backend_available(Backend::OpenCL) ? opencl_device() : opencl_unavailable_reason())
+      << "\n";
   return out.str();
 }
 

@@ -1,5 +1,6 @@
-// The built-in scene the CLI runs on when no image is given: deterministic, corner-rich, with smooth
-// shading, texture, straight edges and curves, so every part of the Harris response is exercised.
+// The built-in scene the CLI runs on when no image is given: deterministic, corner-rich, with
+// smooth shading, texture, straight edges and curves, so every part of the Harris response is
+// exercised.
 #pragma once
 
 #include <cstdint>

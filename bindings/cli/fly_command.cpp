@@ -31,7 +31,8 @@ fs::path default_run_folder(const std::string& scenario_name) {
   char stamp[32];
   std::strftime(stamp, sizeof stamp, "%Y%m%d-%H%M%S", std::localtime(&now));
   fs::path dir = fs::path("runs") / (scenario_name + "-" + stamp);
-  for (int i = 2; fs::exists(dir); ++i) dir = fs::path("runs") / (scenario_name + "-" + stamp + "-" + std::to_string(i));
+  for (int i = 2; fs::exists(dir); ++i)
+    dir = fs::path("runs") / (scenario_name + "-" + stamp + "-" + std::to_string(i));
   return dir;
 }
 
@@ -47,24 +48,29 @@ void draw_figures(const fs::path& out, bool quiet) {
                               shell_quoted(SIGHTLINE_PYTHON_EXECUTABLE) + " -m sightline.figures " +
                               shell_quoted(out.string()) + (quiet ? " > /dev/null" : "");
   const int status = std::system(command.c_str());
-  if (status != 0) std::printf("figures: not drawn (is python3-matplotlib installed?); %s\n", later.c_str());
+  if (status != 0)
+    std::printf("figures: not drawn (is python3-matplotlib installed?); %s\n", later.c_str());
 }
 
 std::string paragraph(const sim::FlightSummary& s, const std::string& backend) {
   char buffer[1024];
   std::string text;
-  std::snprintf(buffer, sizeof buffer, "Flew %d frames (%.1f s simulated) at %.1f frames/s on %s: %s, %s; "
-                "closest approach to an obstacle %.1f m. ", s.frames, s.duration, s.fps, backend.c_str(),
-                s.collided ? "COLLIDED with an obstacle" : "no collision",
-                s.reached_final_waypoint ? "reached the final waypoint" : "did NOT reach the final waypoint",
-                s.min_clearance);
+  std::snprintf(
+      buffer, sizeof buffer,
+      "Flew %d frames (%.1f s simulated) at %.1f frames/s on %s: %s, %s; "
+      "closest approach to an obstacle %.1f m. ",
+      s.frames, s.duration, s.fps, backend.c_str(),
+      s.collided ? "COLLIDED with an obstacle" : "no collision",
+      s.reached_final_waypoint ? "reached the final waypoint" : "did NOT reach the final waypoint",
+      s.min_clearance);
   text += buffer;
-  std::snprintf(buffer, sizeof buffer, "Localised %d features: %.1f%% outliers, median error %.2f m. ", s.localized,
+  std::snprintf(buffer, sizeof buffer,
+                "Localised %d features: %.1f%% outliers, median error %.2f m. ", s.localized,
                 100 * s.outlier_fraction, s.median_error);
   text += buffer;
   for (const auto& a : s.avoidances) {
-    std::snprintf(buffer, sizeof buffer, "Avoided an obstacle %s at %.1f m from t = %.1f s", a.direction > 0 ? "clockwise" : "counter-clockwise",
-                  a.orbit_radius, a.began);
+    std::snprintf(buffer, sizeof buffer, "Avoided an obstacle %s at %.1f m from t = %.1f s",
+                  a.direction > 0 ? "clockwise" : "counter-clockwise", a.orbit_radius, a.began);
     text += buffer;
     if (a.resumed >= 0) {
       std::snprintf(buffer, sizeof buffer, ", resumed the path at t = %.1f s", a.resumed);
@@ -73,12 +79,14 @@ std::string paragraph(const sim::FlightSummary& s, const std::string& backend) {
     text += ". ";
   }
   if (s.cylinder) {
-    std::snprintf(buffer, sizeof buffer, "Its cylinder: centre (%.1f, %.1f) radius %.1f m (truth of the same features: ",
+    std::snprintf(buffer, sizeof buffer,
+                  "Its cylinder: centre (%.1f, %.1f) radius %.1f m (truth of the same features: ",
                   s.cylinder->center_n, s.cylinder->center_e, s.cylinder->radius);
     text += buffer;
     if (s.cylinder_truth) {
-      std::snprintf(buffer, sizeof buffer, "(%.1f, %.1f) radius %.1f m).", s.cylinder_truth->center_n,
-                    s.cylinder_truth->center_e, s.cylinder_truth->radius);
+      std::snprintf(buffer, sizeof buffer, "(%.1f, %.1f) radius %.1f m).",
+                    s.cylinder_truth->center_n, s.cylinder_truth->center_e,
+                    s.cylinder_truth->radius);
       text += buffer;
     } else {
       text += "none).";
@@ -90,16 +98,22 @@ std::string paragraph(const sim::FlightSummary& s, const std::string& backend) {
 }  // namespace
 
 void FlyCommand::add_options(CLI::App& app) {
-  app.add_option("scenario", scenario_, "scenario file (YAML, see scenarios/README.md). Default: the built-in "
-                                        "reproduction of the reference paper's experiment");
+  app.add_option("scenario", scenario_,
+                 "scenario file (YAML, see scenarios/README.md). Default: the built-in "
+                 "reproduction of the reference paper's experiment");
   app.add_option("--out", out_, "output folder (default: runs/<scenario>-<time>/)");
-  app.add_option("--set", set_, "override a scenario field: key.path=value (repeatable), e.g. camera.width=320");
-  app.add_option("--backend", backend_, "kernel backend: auto, scalar, simd or opencl")->capture_default_str();
-  app.add_option("--threads", threads_, "threads for the CPU backends and the renderer (0: all cores)")
+  app.add_option("--set", set_,
+                 "override a scenario field: key.path=value (repeatable), e.g. camera.width=320");
+  app.add_option("--backend", backend_, "kernel backend: auto, scalar, simd or opencl")
+      ->capture_default_str();
+  app.add_option("--threads", threads_,
+                 "threads for the CPU backends and the renderer (0: all cores)")
       ->check(CLI::Range(0, 1024))
       ->capture_default_str();
-  app.add_option("--record", record_, "also write the flight as a recording that `sightline replay` reads: "
-                                      "video.mkv (lossless), telemetry.csv, calibration.yaml, mount.yaml, waypoints.csv, settings.json");
+  app.add_option("--record", record_,
+                 "also write the flight as a recording that `sightline replay` reads: "
+                 "video.mkv (lossless), telemetry.csv, calibration.yaml, mount.yaml, "
+                 "waypoints.csv, settings.json");
   app.add_flag("--no-video", no_video_, "do not write the overlay video");
   app.add_flag("--no-figures", no_figures_, "do not draw the figures");
   app.add_flag("--quiet", quiet_, "no progress lines");
@@ -116,10 +130,10 @@ int FlyCommand::run() {
   const Backend backend = resolve_backend(parse_backend(backend_));
   const fs::path out = out_.empty() ? default_run_folder(scenario.name) : fs::path(out_);
   if (!quiet_) {
-    std::printf("Sightline fly: scenario %s (%s), seed %llu\n", scenario.name.c_str(), scenario.source.c_str(),
-                static_cast<unsigned long long>(scenario.seed));
-    std::printf("  camera      %dx%d at %g frames/s\n", scenario.camera.camera.width, scenario.camera.camera.height,
-                scenario.camera.frame_rate);
+    std::printf("Sightline fly: scenario %s (%s), seed %llu\n", scenario.name.c_str(),
+                scenario.source.c_str(), static_cast<unsigned long long>(scenario.seed));
+    std::printf("  camera      %dx%d at %g frames/s\n", scenario.camera.camera.width,
+                scenario.camera.camera.height, scenario.camera.frame_rate);
     set_num_threads(threads_);
     std::printf("%s", environment_report().c_str());
     std::printf("  running     %s\n\n", std::string(backend_name(backend)).c_str());
@@ -136,13 +150,18 @@ int FlyCommand::run() {
   const sim::FlightSummary summary = sim::fly(scenario, options);
   progress.finish();
   if (!no_figures_) draw_figures(out, quiet_);
-  std::printf("\n%s\n\nResults in %s/ (summary.json, trajectory.csv, features.csv, cylinders.csv, decisions.csv%s%s)\n",
-              paragraph(summary, std::string(backend_name(backend))).c_str(), out.string().c_str(),
-              no_video_ ? "" : ", overlay.mp4", no_figures_ ? "" : ", figures/*.png");
+  std::printf(
+      "\n%s\n\nResults in %s/ (summary.json, trajectory.csv, features.csv, cylinders.csv, "
+      "decisions.csv%s%s)\n",
+      paragraph(summary, std::string(backend_name(backend))).c_str(), out.string().c_str(),
+      no_video_ ? "" : ", overlay.mp4", no_figures_ ? "" : ", figures/*.png");
   if (!record_.empty())
-    std::printf("Recording in %s/ (replay it: sightline replay %s/video.mkv %s/telemetry.csv --calibration %s/calibration.yaml "
-                "--mount %s/mount.yaml --waypoints %s/waypoints.csv --settings %s/settings.json)\n",
-                record_.c_str(), record_.c_str(), record_.c_str(), record_.c_str(), record_.c_str(), record_.c_str(), record_.c_str());
+    std::printf(
+        "Recording in %s/ (replay it: sightline replay %s/video.mkv %s/telemetry.csv --calibration "
+        "%s/calibration.yaml "
+        "--mount %s/mount.yaml --waypoints %s/waypoints.csv --settings %s/settings.json)\n",
+        record_.c_str(), record_.c_str(), record_.c_str(), record_.c_str(), record_.c_str(),
+        record_.c_str(), record_.c_str());
   return 0;
 }
 

@@ -1,5 +1,5 @@
-// `sightline fly [scenario.yaml]`: the main job, a closed-loop flight with the Embree-rendered camera,
-// its outputs in a run folder, and the figures when matplotlib is there.
+// `sightline fly [scenario.yaml]`: the main job, a closed-loop flight with the Embree-rendered
+// camera, its outputs in a run folder, and the figures when matplotlib is there.
 #pragma once
 
 #include <string>
@@ -20,10 +20,10 @@ class FlyCommand final : public Command {
   int run() override;  // 0 for a completed flight (collision or not)
 
  private:
-  std::string scenario_;            // empty: the built-in default (the reference paper's experiment)
-  std::string out_;                 // empty: runs/<scenario>-<time>/
-  std::vector<std::string> set_;    // key.path=value overrides
-  std::string record_;              // non-empty: write the flight as a recording there
+  std::string scenario_;          // empty: the built-in default (the reference paper's experiment)
+  std::string out_;               // empty: runs/<scenario>-<time>/
+  std::vector<std::string> set_;  // key.path=value overrides
+  std::string record_;            // non-empty: write the flight as a recording there
   std::string backend_ = "auto";
   int threads_ = 0;
   bool no_video_ = false;

@@ -17,8 +17,8 @@
 #include "demo_image.hpp"
 #include "sightline/backend.hpp"
 #include "sightline/harris.hpp"
-#include "sightline/types.hpp"
 #include "sightline/io.hpp"
+#include "sightline/types.hpp"
 
 namespace sightline::cli {
 namespace {
@@ -31,8 +31,8 @@ bool same_bits(const cv::Mat& a, const cv::Mat& b) {
 }
 
 // A heat map of the corner strength: the positive response on a log scale spanning four decades
-// below the strongest corner (so weak corners still show), through the inferno colour map; edges and
-// flat areas (R <= 0) show the image, dimmed, underneath.
+// below the strongest corner (so weak corners still show), through the inferno colour map; edges
+// and flat areas (R <= 0) show the image, dimmed, underneath.
 cv::Mat heat_map(const cv::Mat& response, const cv::Mat& image) {
   double peak = 0;
   cv::minMaxLoc(response, nullptr, &peak);
@@ -58,8 +58,9 @@ struct Row {
 
 void HarrisCommand::add_options(CLI::App& app) {
   CLI::App* cmd = &app;
-  cmd->add_option("image", image_, "8-bit image to process (any format OpenCV reads; colour is "
-                                    "converted to gray). Default: a built-in 640x480 test scene");
+  cmd->add_option("image", image_,
+                  "8-bit image to process (any format OpenCV reads; colour is "
+                  "converted to gray). Default: a built-in 640x480 test scene");
   cmd->add_option("--block-size", block_size_, "window size of the structure tensor (odd, 3..15)")
       ->capture_default_str();
   cmd->add_option("-k", k_, "Harris free parameter k (eq. 2)")->capture_default_str();
@@ -74,14 +75,16 @@ void HarrisCommand::add_options(CLI::App& app) {
       ->capture_default_str();
   cmd->add_option("-o,--output", output_, "heat map to write (PNG); empty string: none")
       ->capture_default_str();
-  cmd->add_option("--backends", backends_, "comma-separated backends to run (scalar, simd, opencl, "
-                                            "auto) or all")
+  cmd->add_option("--backends", backends_,
+                  "comma-separated backends to run (scalar, simd, opencl, "
+                  "auto) or all")
       ->capture_default_str();
 }
 
 int HarrisCommand::run() {
   if (!output_.empty() && !cv::haveImageWriter(output_)) {
-    throw Error("--output " + output_ + ": OpenCV has no image writer for this extension (use .png)");
+    throw Error("--output " + output_ +
+                ": OpenCV has no image writer for this extension (use .png)");
   }
   const cv::Mat img = image_.empty() ? demo_image() : load_image(image_);
   HarrisOptions options;
@@ -116,7 +119,10 @@ int HarrisCommand::run() {
     const double ms = median_ms(repeat_, [&] { harris(img, out, opts); });
     const bool agree = same_bits(reference, out);
     all_agree = all_agree && agree;
-    rows.push_back({name, ms, opts.backend == Backend::Scalar ? "reference" : agree ? "identical bits" : "DIFFERENT BITS"});
+    rows.push_back({name, ms,
+                    opts.backend == Backend::Scalar ? "reference"
+                    : agree                         ? "identical bits"
+                                                    : "DIFFERENT BITS"});
   };
   for (Backend b : backends) {
     HarrisOptions opts = options;
@@ -151,9 +157,12 @@ int HarrisCommand::run() {
   cv::Mat opencv;
   const bool use_ocl = cv::ocl::useOpenCL();
   cv::ocl::setUseOpenCL(false);
-  const double cv_ms = median_ms(repeat_, [&] { cv::cornerHarris(img, opencv, options.block_size, 3, options.k, cv_border); });
+  const double cv_ms = median_ms(
+      repeat_, [&] { cv::cornerHarris(img, opencv, options.block_size, 3, options.k, cv_border); });
   cv::ocl::setUseOpenCL(use_ocl);
-  if (options.roi) opencv = opencv(cv::Rect(options.roi->x, options.roi->y, options.roi->width, options.roi->height));
+  if (options.roi)
+    opencv =
+        opencv(cv::Rect(options.roi->x, options.roi->y, options.roi->width, options.roi->height));
   double peak = 0;
   cv::minMaxLoc(cv::abs(reference), nullptr, &peak);
   char diff[96];
@@ -171,9 +180,10 @@ int HarrisCommand::run() {
               repeat_);
 
   if (!output_.empty()) {
-    const cv::Mat shown = options.roi ? img(cv::Rect(options.roi->x, options.roi->y, options.roi->width,
-                                                      options.roi->height))
-                                      : img;
+    const cv::Mat shown =
+        options.roi
+            ? img(cv::Rect(options.roi->x, options.roi->y, options.roi->width, options.roi->height))
+            : img;
     write_image_atomically(output_, heat_map(reference, shown));
     std::printf("\nheat map written to %s\n", output_.c_str());
   }

@@ -20,15 +20,15 @@ class HarrisCommand final : public Command {
   int run() override;  // 0 when every backend agrees with the reference, else 1
 
  private:
-  std::string image_;                 // empty: the built-in scene
+  std::string image_;  // empty: the built-in scene
   int block_size_ = 3;
   double k_ = 0.04;
   std::string border_ = "reflect101";
-  std::vector<int> roi_;              // x y width height, or empty
+  std::vector<int> roi_;  // x y width height, or empty
   int repeat_ = 20;
-  int threads_ = 0;                   // 0: all hardware threads
-  std::string output_ = "harris.png"; // empty: no heat map
-  std::string backends_ = "all";      // comma-separated backend names, or "all"
+  int threads_ = 0;                    // 0: all hardware threads
+  std::string output_ = "harris.png";  // empty: no heat map
+  std::string backends_ = "all";       // comma-separated backend names, or "all"
 };
 
 }  // namespace sightline::cli

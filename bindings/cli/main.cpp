@@ -1,5 +1,5 @@
-// The `sightline` command line: the main job of the library on a built-in default or the user's data.
-// Exit codes: 0 success, 1 internal error, 2 bad input (nothing written).
+// The `sightline` command line: the main job of the library on a built-in default or the user's
+// data. Exit codes: 0 success, 1 internal error, 2 bad input (nothing written).
 #include <cstdio>
 #include <exception>
 
@@ -28,7 +28,8 @@ int main(int argc, char** argv) {
       std::fprintf(stderr, "sightline %s: error: %s\n", commands[i]->name().c_str(), e.what());
       return 2;
     } catch (const std::exception& e) {
-      std::fprintf(stderr, "sightline %s: internal error: %s\n", commands[i]->name().c_str(), e.what());
+      std::fprintf(stderr, "sightline %s: internal error: %s\n", commands[i]->name().c_str(),
+                   e.what());
       return 1;
     }
   }

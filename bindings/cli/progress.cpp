@@ -14,7 +14,8 @@ void Progress::operator()(const sim::FlightProgress& p) {
   const double now = seconds();
   const double fps = p.frame > 0 && now > 0 ? p.frame / now : 0;
   char line[512];
-  std::snprintf(line, sizeof line, "frame %5d  t %6.2f s  %5.1f fps  %s", p.frame, p.time, fps, p.message.c_str());
+  std::snprintf(line, sizeof line, "frame %5d  t %6.2f s  %5.1f fps  %s", p.frame, p.time, fps,
+                p.message.c_str());
   if (terminal_) {
     if (p.event || now - last_ > 0.1) {
       std::fprintf(stderr, "\r\033[K%s", line);
@@ -31,6 +32,8 @@ void Progress::finish() const {
   if (!quiet_ && terminal_) std::fprintf(stderr, "\n");
 }
 
-double Progress::seconds() const { return std::chrono::duration<double>(Clock::now() - start_).count(); }
+double Progress::seconds() const {
+  return std::chrono::duration<double>(Clock::now() - start_).count();
+}
 
 }  // namespace sightline::cli

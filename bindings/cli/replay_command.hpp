@@ -14,7 +14,8 @@ class ReplayCommand final : public Command {
  public:
   std::string name() const override { return "replay"; }
   std::string description() const override {
-    return "Replay a recorded flight (video, telemetry CSV or PX4 ulog2csv folder, OpenCV calibration): "
+    return "Replay a recorded flight (video, telemetry CSV or PX4 ulog2csv folder, OpenCV "
+           "calibration): "
            "features, cylinders and the avoidance decisions it would have made";
   }
   void add_options(CLI::App& app) override;

@@ -37,7 +37,8 @@ void apply_simd_environment() {
 
 std::string available_list() {
   std::string list;
-  for (Backend b : available_backends()) list += (list.empty() ? "" : ", ") + std::string(backend_name(b));
+  for (Backend b : available_backends())
+    list += (list.empty() ? "" : ", ") + std::string(backend_name(b));
   return list;
 }
 
@@ -45,9 +46,12 @@ std::string available_list() {
 
 std::string_view border_name(Border border) noexcept {
   switch (border) {
-    case Border::Reflect101: return "reflect101";
-    case Border::Replicate: return "replicate";
-    case Border::Reflect: return "reflect";
+    case Border::Reflect101:
+      return "reflect101";
+    case Border::Replicate:
+      return "replicate";
+    case Border::Reflect:
+      return "reflect";
   }
   return "?";
 }
@@ -60,10 +64,14 @@ Border parse_border(std::string_view name) {
 
 std::string_view backend_name(Backend backend) noexcept {
   switch (backend) {
-    case Backend::Auto: return "auto";
-    case Backend::Scalar: return "scalar";
-    case Backend::Simd: return "simd";
-    case Backend::OpenCL: return "opencl";
+    case Backend::Auto:
+      return "auto";
+    case Backend::Scalar:
+      return "scalar";
+    case Backend::Simd:
+      return "simd";
+    case Backend::OpenCL:
+      return "opencl";
   }
   return "?";
 }
@@ -78,7 +86,8 @@ bool backend_available(Backend backend) {
   switch (backend) {
     case Backend::Auto:
     case Backend::Scalar:
-    case Backend::Simd: return true;
+    case Backend::Simd:
+      return true;
     case Backend::OpenCL:
 #ifdef SIGHTLINE_HAVE_OPENCL
       return opencl::available();

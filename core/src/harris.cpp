@@ -19,8 +19,8 @@ namespace sightline {
 namespace {
 
 std::string rect_text(const Rect& r) {
-  return "(x=" + std::to_string(r.x) + ", y=" + std::to_string(r.y) + ", width=" +
-         std::to_string(r.width) + ", height=" + std::to_string(r.height) + ")";
+  return "(x=" + std::to_string(r.x) + ", y=" + std::to_string(r.y) +
+         ", width=" + std::to_string(r.width) + ", height=" + std::to_string(r.height) + ")";
 }
 
 void check_options(const HarrisOptions& o) {
@@ -59,8 +59,8 @@ void run_cpu(Backend backend, GrayView src, Rect roi, const harris_kernel::Param
     harris_kernel::response_reference(src, roi, params, dst);
     return;
   }
-  const harris_kernel::simd::Job job{src, roi, params, harris_kernel::response_scale(params.block_size), dst,
-                                     cached_output};
+  const harris_kernel::simd::Job job{
+      src, roi, params, harris_kernel::response_scale(params.block_size), dst, cached_output};
   const std::size_t scratch = harris_kernel::simd::workspace_bytes(job);
   // A strip recomputes block_size - 1 rows of warm-up; 32 rows keeps that overhead small.
   detail::parallel_strips(roi.height, 32, [&](int begin, int end) {
@@ -68,7 +68,9 @@ void run_cpu(Backend backend, GrayView src, Rect roi, const harris_kernel::Param
   });
 }
 
-GrayView view_of(const cv::Mat& m) { return {m.ptr<std::uint8_t>(), static_cast<std::ptrdiff_t>(m.step), m.cols, m.rows}; }
+GrayView view_of(const cv::Mat& m) {
+  return {m.ptr<std::uint8_t>(), static_cast<std::ptrdiff_t>(m.step), m.cols, m.rows};
+}
 
 FloatImageView view_of_float(cv::Mat& m) {
   return {m.ptr<float>(), static_cast<std::ptrdiff_t>(m.step), m.cols, m.rows};
@@ -76,10 +78,14 @@ FloatImageView view_of_float(cv::Mat& m) {
 
 std::optional<Border> border_of_opencv(int border_type) {
   switch (border_type) {
-    case cv::BORDER_REFLECT_101: return Border::Reflect101;
-    case cv::BORDER_REPLICATE: return Border::Replicate;
-    case cv::BORDER_REFLECT: return Border::Reflect;
-    default: return std::nullopt;
+    case cv::BORDER_REFLECT_101:
+      return Border::Reflect101;
+    case cv::BORDER_REPLICATE:
+      return Border::Replicate;
+    case cv::BORDER_REFLECT:
+      return Border::Reflect;
+    default:
+      return std::nullopt;
   }
 }
 
@@ -109,7 +115,8 @@ void harris(GrayView src, FloatImageView dst, const HarrisOptions& options) {
 
 namespace {
 
-void harris_any(cv::InputArray src, cv::OutputArray dst, const HarrisOptions& options, bool cached_output) {
+void harris_any(cv::InputArray src, cv::OutputArray dst, const HarrisOptions& options,
+                bool cached_output) {
   check_options(options);
   if (src.empty()) throw Error("harris: src is empty");
   const cv::Size size = src.size();
@@ -120,14 +127,16 @@ void harris_any(cv::InputArray src, cv::OutputArray dst, const HarrisOptions& op
   try {
 #ifdef SIGHTLINE_HAVE_OPENCL
     if (backend == Backend::OpenCL) {
-      const opencl::Activation active;  // before any UMat is made here, so that it lives on our device
+      const opencl::Activation
+          active;  // before any UMat is made here, so that it lives on our device
       cv::UMat usrc;
       if (src.isUMat()) {
         usrc = src.getUMat();
       }
       if (usrc.empty() || usrc.handle(cv::ACCESS_READ) == nullptr) {
-        // A Mat is uploaded pixel by pixel (Mat::getUMat would map rows x step bytes of memory it may
-        // not own); a UMat made before our context existed lives in host memory and moves the same way.
+        // A Mat is uploaded pixel by pixel (Mat::getUMat would map rows x step bytes of memory it
+        // may not own); a UMat made before our context existed lives in host memory and moves the
+        // same way.
         usrc.release();
         src.copyTo(usrc);
       }
@@ -161,7 +170,8 @@ void detail::harris_for_selection(const cv::Mat& src, cv::Mat& dst, const Harris
   harris_any(src, dst, options, true);
 }
 
-std::optional<harris_kernel::simd::Job> detail::harris_selection_job(const cv::Mat& src, cv::Mat& dst,
+std::optional<harris_kernel::simd::Job> detail::harris_selection_job(const cv::Mat& src,
+                                                                     cv::Mat& dst,
                                                                      const HarrisOptions& options) {
   if (options.roi || resolve_backend(options.backend) != Backend::Simd) return std::nullopt;
   check_options(options);
@@ -170,8 +180,11 @@ std::optional<harris_kernel::simd::Job> detail::harris_selection_job(const cv::M
   dst.create(src.rows, src.cols, CV_32FC1);
   if (dst.data == src.data) throw Error("harris: dst must not share memory with src");
   const harris_kernel::Params params = params_of(options);
-  return harris_kernel::simd::Job{view_of(src), {0, 0, src.cols, src.rows}, params,
-                                  harris_kernel::response_scale(params.block_size), view_of_float(dst),
+  return harris_kernel::simd::Job{view_of(src),
+                                  {0, 0, src.cols, src.rows},
+                                  params,
+                                  harris_kernel::response_scale(params.block_size),
+                                  view_of_float(dst),
                                   /*cached_output=*/true};
 }
 

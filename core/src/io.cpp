@@ -68,7 +68,7 @@ void write_file_atomically(const std::filesystem::path& path, std::span<const st
   if (::fsync(tmp.fd()) != 0) fail(path, "fsync failed", errno);
   // mkstemps creates the file 0600: keep the mode of the file being replaced, else rw-r--r--
   // (umask is process-wide state, not something a library may toggle).
-  struct stat existing{};
+  struct stat existing {};
   ::fchmod(tmp.fd(), ::stat(path.c_str(), &existing) == 0 ? existing.st_mode & 07777 : 0644);
   tmp.close(path);
   if (::rename(tmp.name().c_str(), path.c_str()) != 0) fail(path, "rename failed", errno);
@@ -80,9 +80,11 @@ void write_file_atomically(const std::filesystem::path& path, std::string_view t
 }
 
 void write_image_atomically(const std::filesystem::path& path, const cv::Mat& image) {
-  if (image.empty()) throw Error("write_image_atomically: image for " + path.string() + " is empty");
+  if (image.empty())
+    throw Error("write_image_atomically: image for " + path.string() + " is empty");
   const std::string ext = path.extension().string();
-  if (ext.empty()) throw Error("cannot write " + path.string() + ": no extension to choose an image format");
+  if (ext.empty())
+    throw Error("cannot write " + path.string() + ": no extension to choose an image format");
   std::vector<std::uint8_t> encoded;
   bool ok = false;
   try {
@@ -90,7 +92,8 @@ void write_image_atomically(const std::filesystem::path& path, const cv::Mat& im
   } catch (const cv::Exception& e) {
     throw Error("cannot write " + path.string() + ": " + e.what());
   }
-  if (!ok) throw Error("cannot write " + path.string() + ": OpenCV cannot encode '" + ext + "' images");
+  if (!ok)
+    throw Error("cannot write " + path.string() + ": OpenCV cannot encode '" + ext + "' images");
   write_file_atomically(path, std::as_bytes(std::span(encoded.data(), encoded.size())));
 }
 

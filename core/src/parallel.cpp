@@ -37,7 +37,8 @@ struct Scratch {
   static constexpr std::size_t kFloor = std::size_t{1} << 20;
   void* get(std::size_t bytes) {
     if (bytes > capacity) {
-      // At least double: a scratch grows a few times, early, whichever strips it happens to take first.
+      // At least double: a scratch grows a few times, early, whichever strips it happens to take
+      // first.
       const std::size_t grown = std::max({bytes, 2 * capacity, kFloor});
       buffer.reset(static_cast<std::byte*>(::operator new[](grown, std::align_val_t{64})));
       capacity = grown;
@@ -57,7 +58,8 @@ thread_local Scratch* slot_scratch = nullptr;
 struct ArenaSlots {
   tbb::task_arena arena;
   std::unique_ptr<Scratch[]> scratch;  // one per slot of `arena`
-  explicit ArenaSlots(int n) : arena(n), scratch(std::make_unique<Scratch[]>(static_cast<std::size_t>(n))) {
+  explicit ArenaSlots(int n)
+      : arena(n), scratch(std::make_unique<Scratch[]>(static_cast<std::size_t>(n))) {
     // Every slot's floor now: a slot whose worker runs its first strip late (a loaded machine can
     // keep it from the arena for a hundred frames) then still allocates nothing.
     for (int i = 0; i < n; ++i) scratch[static_cast<std::size_t>(i)].get(Scratch::kFloor);
@@ -134,14 +136,17 @@ void detail::parallel_strips_of(int rows, int strips, StripBody body) {
   const std::shared_ptr<ArenaSlots> arena = shared_arena().get(slots);
   Scratch* const scratch = arena->scratch.get();
   auto run = [&] {
-    tbb::parallel_for(tbb::blocked_range<int>(0, strips, 1), [&](const tbb::blocked_range<int>& r) {
-      const SlotScratch own(scratch, slots);
-      for (int s = r.begin(); s != r.end(); ++s) {
-        const int begin = static_cast<int>(static_cast<long long>(rows) * s / strips);
-        const int end = static_cast<int>(static_cast<long long>(rows) * (s + 1) / strips);
-        body(begin, end);
-      }
-    }, tbb::simple_partitioner());
+    tbb::parallel_for(
+        tbb::blocked_range<int>(0, strips, 1),
+        [&](const tbb::blocked_range<int>& r) {
+          const SlotScratch own(scratch, slots);
+          for (int s = r.begin(); s != r.end(); ++s) {
+            const int begin = static_cast<int>(static_cast<long long>(rows) * s / strips);
+            const int end = static_cast<int>(static_cast<long long>(rows) * (s + 1) / strips);
+            body(begin, end);
+          }
+        },
+        tbb::simple_partitioner());
   };
   arena->arena.execute(run);
 }

@@ -11,11 +11,13 @@ namespace sightline {
 namespace {
 
 bool finite_pose(const Pose& p) {
-  return p.position.allFinite() && std::isfinite(p.yaw) && std::isfinite(p.pitch) && std::isfinite(p.roll);
+  return p.position.allFinite() && std::isfinite(p.yaw) && std::isfinite(p.pitch) &&
+         std::isfinite(p.roll);
 }
 
 bool finite_state(const VehicleState& s) {
-  for (const double v : {s.north, s.east, s.altitude, s.course, s.heading, s.airspeed, s.ground_speed, s.roll, s.pitch})
+  for (const double v : {s.north, s.east, s.altitude, s.course, s.heading, s.airspeed,
+                         s.ground_speed, s.roll, s.pitch})
     if (!std::isfinite(v)) return false;
   return true;
 }
@@ -47,14 +49,16 @@ StageTimes& StageTimes::operator+=(const StageTimes& o) noexcept {
   return *this;
 }
 
-Mapper::Mapper(const Camera& camera, const Gimbal& gimbal, const PipelineSpec& spec, const Terrain* floors)
+Mapper::Mapper(const Camera& camera, const Gimbal& gimbal, const PipelineSpec& spec,
+               const Terrain* floors)
     : localizer_(camera, gimbal, spec.localization),
       cluster_threshold_(spec.cluster_threshold),
       linkage_(spec.linkage),
       min_cluster_size_(spec.min_cluster_size),
       floors_(spec.terrain_floors ? floors : nullptr) {}
 
-const MapUpdate& Mapper::update(int frame, double time, const Pose& pose, std::span<const Track> tracks) {
+const MapUpdate& Mapper::update(int frame, double time, const Pose& pose,
+                                std::span<const Track> tracks) {
   Stopwatch watch;
   localizer_.update(frame, time, pose, tracks);
   const double locate_ms = watch.lap();
@@ -63,8 +67,14 @@ const MapUpdate& Mapper::update(int frame, double time, const Pose& pose, std::s
   for (const MapPoint& p : points_) positions_.push_back(p.position);
   labels_ = cluster(positions_, cluster_threshold_, linkage_, min_cluster_size_);
   cylinders_ = bounding_cylinders(positions_, labels_, floors_);
-  update_ = {localizer_.located(), localizer_.rejected(), localizer_.counts(), points_, labels_, cylinders_,
-             locate_ms, watch.ms()};
+  update_ = {localizer_.located(),
+             localizer_.rejected(),
+             localizer_.counts(),
+             points_,
+             labels_,
+             cylinders_,
+             locate_ms,
+             watch.ms()};
   return update_;
 }
 
@@ -87,16 +97,20 @@ const FrameResult& FramePipeline::process(const cv::Mat& image, double time, con
   // pipeline as it was.
   const Camera& camera = config_.camera;
   require(image.cols == camera.width && image.rows == camera.height,
-          "process: the frame is " + std::to_string(image.cols) + "x" + std::to_string(image.rows) + ", the camera's images " +
-              std::to_string(camera.width) + "x" + std::to_string(camera.height));
+          "process: the frame is " + std::to_string(image.cols) + "x" + std::to_string(image.rows) +
+              ", the camera's images " + std::to_string(camera.width) + "x" +
+              std::to_string(camera.height));
   require(finite_pose(reported), "process: the pose has a NaN or infinite value");
   require(std::isfinite(time), "process: time is not finite");
-  require(result_.frame < 0 || time >= result_.time,
-          "process: time " + std::to_string(time) + " s is before the last frame's " + std::to_string(result_.time) + " s");
-  require(!manager_ || finite_state(state), "process: the vehicle state has a NaN or infinite value");
+  require(result_.frame < 0 || time >= result_.time, "process: time " + std::to_string(time) +
+                                                         " s is before the last frame's " +
+                                                         std::to_string(result_.time) + " s");
+  require(!manager_ || finite_state(state),
+          "process: the vehicle state has a NaN or infinite value");
 
   std::optional<cv::Matx33d> homography;
-  if (tracker_.frame_index() >= 0) homography = rotation_homography(config_.camera, reported_, reported, config_.gimbal);
+  if (tracker_.frame_index() >= 0)
+    homography = rotation_homography(config_.camera, reported_, reported, config_.gimbal);
   tracker_.update(image, homography);
   reported_ = reported;
   StageTimes times;
@@ -106,7 +120,8 @@ const FrameResult& FramePipeline::process(const cv::Mat& image, double time, con
   const int frame = tracker_.frame_index();
   started_.clear();
   for (const Track& t : tracker_.tracks())
-    if (t.first_frame == frame && t.history.size() == 1) started_.push_back({t.id, t.history.front()});
+    if (t.first_frame == frame && t.history.size() == 1)
+      started_.push_back({t.id, t.history.front()});
 
   const MapUpdate& map = mapper_.update(frame, time, reported_, tracker_.tracks());
   tracker_.drop(map.rejected);

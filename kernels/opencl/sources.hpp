@@ -1,4 +1,5 @@
-// OpenCL C sources embedded at build time (cmake/embed_opencl.cmake), one string per kernels/opencl/*.cl.
+// OpenCL C sources embedded at build time (cmake/embed_opencl.cmake), one string per
+// kernels/opencl/*.cl.
 #pragma once
 
 namespace sightline::opencl::sources {

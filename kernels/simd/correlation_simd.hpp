@@ -12,9 +12,9 @@ namespace sightline::correlation_kernel::simd {
 // Bytes of scratch one call of surfaces() needs (each concurrent call needs its own).
 std::size_t workspace_bytes(const Params& params) noexcept;
 
-// Writes the surfaces of queries (same layout as surfaces_reference) using workspace, which holds at
-// least workspace_bytes(params) bytes, 64-byte aligned. Inputs are valid (core/ checks them).
-void surfaces(GrayView frame1, GrayView frame2, std::span<const Query> queries, const Params& params,
-              float* out, void* workspace) noexcept;
+// Writes the surfaces of queries (same layout as surfaces_reference) using workspace, which holds
+// at least workspace_bytes(params) bytes, 64-byte aligned. Inputs are valid (core/ checks them).
+void surfaces(GrayView frame1, GrayView frame2, std::span<const Query> queries,
+              const Params& params, float* out, void* workspace) noexcept;
 
 }  // namespace sightline::correlation_kernel::simd

@@ -20,8 +20,8 @@
 
 #undef HWY_TARGET_INCLUDE
 #define HWY_TARGET_INCLUDE "kernels/simd/harris_simd.cpp"
-#include <hwy/foreach_target.h>  // IWYU pragma: keep
 #include <hwy/cache_control.h>
+#include <hwy/foreach_target.h>  // IWYU pragma: keep
 #include <hwy/highway.h>
 
 #ifndef SIGHTLINE_HARRIS_SIMD_LAYOUT
@@ -41,9 +41,9 @@ constexpr std::size_t round_up(std::size_t n, std::size_t a) { return (n + a - 1
 // The geometry of one job: which image columns carry products, and the scratch rows' lengths.
 struct Layout {
   int radius, block;
-  int ext_begin;    // first border-extended column of the output window: roi.x - radius
-  int ext_count;    // roi.width + 2 radius
-  int col_begin;    // product columns [col_begin, col_end) = extended columns inside the image
+  int ext_begin;  // first border-extended column of the output window: roi.x - radius
+  int ext_count;  // roi.width + 2 radius
+  int col_begin;  // product columns [col_begin, col_end) = extended columns inside the image
   int col_end;
   std::size_t grad_len, ring_len, sum_len;  // int32 elements per scratch row, slack included
 
@@ -99,13 +99,15 @@ HWY_INLINE void Finish(DD dd, hn::Vec<DD> a, hn::Vec<DD> b, hn::Vec<DD> c, doubl
   const hn::Rebind<float, DD> df;
   const auto det = hn::Sub(hn::Mul(a, c), hn::Mul(b, b));
   const auto trace = hn::Add(a, c);
-  const auto r = hn::Mul(hn::Sub(det, hn::Mul(hn::Set(dd, k), hn::Mul(trace, trace))), hn::Set(dd, scale));
+  const auto r =
+      hn::Mul(hn::Sub(det, hn::Mul(hn::Set(dd, k), hn::Mul(trace, trace))), hn::Set(dd, scale));
   auto demoted = hn::DemoteTo(df, r);
 #if HWY_TARGET == HWY_SCALAR || HWY_TARGET == HWY_EMU128
   // These targets' DemoteTo clamps to +-FLT_MAX (a C++ cast out of range is undefined); the
   // reference rounds as IEEE 754 does: from halfway between FLT_MAX and 2^128 on, +-inf.
   // The double mask crosses to float lanes as a demoted 0 / 1.
-  const auto flag = hn::IfThenElseZero(hn::Ge(hn::Abs(r), hn::Set(dd, 0x1.ffffffp+127)), hn::Set(dd, 1.0));
+  const auto flag =
+      hn::IfThenElseZero(hn::Ge(hn::Abs(r), hn::Set(dd, 0x1.ffffffp+127)), hn::Set(dd, 1.0));
   const auto overflow = hn::Gt(hn::DemoteTo(df, flag), hn::Zero(df));
   demoted = hn::IfThenElse(overflow, hn::CopySign(hn::Set(df, HUGE_VALF), demoted), demoted);
 #endif
@@ -119,11 +121,13 @@ HWY_INLINE void Finish(DD dd, hn::Vec<DD> a, hn::Vec<DD> b, hn::Vec<DD> c, doubl
 // kBlock > 0 fixes the block size at compile time (the horizontal window sum unrolls); 0 reads it
 // from the job.
 template <int kBlock>
-HWY_INLINE void ResponseRowsFor(const Job& job, int row_begin, int row_end, void* workspace, RowsWritten written) {
+HWY_INLINE void ResponseRowsFor(const Job& job, int row_begin, int row_end, void* workspace,
+                                RowsWritten written) {
   const Layout L(job);
   const int block = kBlock > 0 ? kBlock : L.block;
   [[maybe_unused]] const bool stream =
-      !job.cached_output && static_cast<std::size_t>(job.roi.width) * job.roi.height * sizeof(float) >= kStreamBytes;
+      !job.cached_output &&
+      static_cast<std::size_t>(job.roi.width) * job.roi.height * sizeof(float) >= kStreamBytes;
   const GrayView src = job.src;
   const Border border = job.params.border;
   const int cols = L.col_end - L.col_begin;
@@ -133,8 +137,10 @@ HWY_INLINE void ResponseRowsFor(const Job& job, int row_begin, int row_end, void
   // vs[k] and vd[k] are column col_begin - 1 + k; each takes grad_len int32 slots of the workspace.
   std::int16_t* vs = reinterpret_cast<std::int16_t*>(base);
   std::int16_t* vd = reinterpret_cast<std::int16_t*>(base + L.grad_len);
-  std::int32_t* ring = base + 2 * L.grad_len;  // ring[(slot * 3 + plane) * ring_len + (col - col_begin)]
-  std::int32_t* sums = ring + 3 * static_cast<std::size_t>(L.block) * L.ring_len;  // sums[plane * sum_len + (ext - ext_begin)]
+  std::int32_t* ring =
+      base + 2 * L.grad_len;  // ring[(slot * 3 + plane) * ring_len + (col - col_begin)]
+  std::int32_t* sums = ring + 3 * static_cast<std::size_t>(L.block) *
+                                  L.ring_len;  // sums[plane * sum_len + (ext - ext_begin)]
   std::int32_t* sum_xx = sums;
   std::int32_t* sum_xy = sums + L.sum_len;
   std::int32_t* sum_yy = sums + 2 * L.sum_len;
@@ -208,7 +214,8 @@ HWY_INLINE void ResponseRowsFor(const Job& job, int row_begin, int row_end, void
         const auto gx = hn::Sub(hn::LoadU(d16, vs + i + 2), hn::LoadU(d16, vs + i));
         const auto gy = hn::Add(hn::Add(hn::LoadU(d16, vd + i), hn::LoadU(d16, vd + i + 2)),
                                 hn::ShiftLeft<1>(hn::LoadU(d16, vd + i + 1)));
-        accumulate(d32, i, hn::PromoteTo(d32, hn::LowerHalf(d16h, gx)), hn::PromoteTo(d32, hn::LowerHalf(d16h, gy)));
+        accumulate(d32, i, hn::PromoteTo(d32, hn::LowerHalf(d16h, gx)),
+                   hn::PromoteTo(d32, hn::LowerHalf(d16h, gy)));
         accumulate(d32, i + half, hn::PromoteTo(d32, hn::UpperHalf(d16h, gx)),
                    hn::PromoteTo(d32, hn::UpperHalf(d16h, gy)));
       }
@@ -217,9 +224,12 @@ HWY_INLINE void ResponseRowsFor(const Job& job, int row_begin, int row_end, void
     const hn::CappedTag<std::int32_t, 1> d1;
     const hn::Rebind<std::int16_t, decltype(d1)> d1_16;
     for (; i < static_cast<std::size_t>(cols); ++i) {
-      const auto load = [&](const std::int16_t* p) { return hn::PromoteTo(d1, hn::LoadU(d1_16, p)); };
-      accumulate(d1, i, hn::Sub(load(vs + i + 2), load(vs + i)),
-                 hn::Add(hn::Add(load(vd + i), load(vd + i + 2)), hn::ShiftLeft<1>(load(vd + i + 1))));
+      const auto load = [&](const std::int16_t* p) {
+        return hn::PromoteTo(d1, hn::LoadU(d1_16, p));
+      };
+      accumulate(
+          d1, i, hn::Sub(load(vs + i + 2), load(vs + i)),
+          hn::Add(hn::Add(load(vd + i), load(vd + i + 2)), hn::ShiftLeft<1>(load(vd + i + 1))));
     }
 
     if (step < L.block - 1) continue;  // the window of the first output row is not full yet
@@ -247,18 +257,20 @@ HWY_INLINE void ResponseRowsFor(const Job& job, int row_begin, int row_end, void
       const hn::Rebind<double, decltype(dh)> dd;
       const std::size_t lanes = hn::Lanes(di), half = lanes / 2;
       // An output larger than the caches is written with streaming stores (no read-for-ownership
-      // of lines that are only overwritten): 15% of the time at 640x480. Smaller outputs stay cached
-      // for whoever reads them next.
+      // of lines that are only overwritten): 15% of the time at 640x480. Smaller outputs stay
+      // cached for whoever reads them next.
       if (stream && half * sizeof(float) >= 16 &&
           reinterpret_cast<std::uintptr_t>(out) % (half * sizeof(float)) == 0) {
         for (; x + lanes <= width; x += lanes) {
-        const auto a = WindowSum(di, sum_xx + x, block);
-        const auto b = WindowSum(di, sum_xy + x, block);
-        const auto c = WindowSum(di, sum_yy + x, block);
-        Finish<true>(dd, hn::PromoteTo(dd, hn::LowerHalf(dh, a)), hn::PromoteTo(dd, hn::LowerHalf(dh, b)),
-               hn::PromoteTo(dd, hn::LowerHalf(dh, c)), k, scale, out + x);
-        Finish<true>(dd, hn::PromoteTo(dd, hn::UpperHalf(dh, a)), hn::PromoteTo(dd, hn::UpperHalf(dh, b)),
-               hn::PromoteTo(dd, hn::UpperHalf(dh, c)), k, scale, out + x + half);
+          const auto a = WindowSum(di, sum_xx + x, block);
+          const auto b = WindowSum(di, sum_xy + x, block);
+          const auto c = WindowSum(di, sum_yy + x, block);
+          Finish<true>(dd, hn::PromoteTo(dd, hn::LowerHalf(dh, a)),
+                       hn::PromoteTo(dd, hn::LowerHalf(dh, b)),
+                       hn::PromoteTo(dd, hn::LowerHalf(dh, c)), k, scale, out + x);
+          Finish<true>(dd, hn::PromoteTo(dd, hn::UpperHalf(dh, a)),
+                       hn::PromoteTo(dd, hn::UpperHalf(dh, b)),
+                       hn::PromoteTo(dd, hn::UpperHalf(dh, c)), k, scale, out + x + half);
         }
       }
       for (; x + lanes <= width; x += lanes) {
@@ -283,12 +295,17 @@ HWY_INLINE void ResponseRowsFor(const Job& job, int row_begin, int row_end, void
   }
 }
 
-void ResponseRows(const Job& job, int row_begin, int row_end, void* workspace, RowsWritten written) {
+void ResponseRows(const Job& job, int row_begin, int row_end, void* workspace,
+                  RowsWritten written) {
   switch (job.params.block_size) {
-    case 3: return ResponseRowsFor<3>(job, row_begin, row_end, workspace, written);
-    case 5: return ResponseRowsFor<5>(job, row_begin, row_end, workspace, written);
-    case 7: return ResponseRowsFor<7>(job, row_begin, row_end, workspace, written);
-    default: return ResponseRowsFor<0>(job, row_begin, row_end, workspace, written);
+    case 3:
+      return ResponseRowsFor<3>(job, row_begin, row_end, workspace, written);
+    case 5:
+      return ResponseRowsFor<5>(job, row_begin, row_end, workspace, written);
+    case 7:
+      return ResponseRowsFor<7>(job, row_begin, row_end, workspace, written);
+    default:
+      return ResponseRowsFor<0>(job, row_begin, row_end, workspace, written);
   }
 }
 
@@ -305,7 +322,8 @@ std::size_t workspace_bytes(const Job& job) noexcept {
   return Layout(job).total_elements() * sizeof(std::int32_t);
 }
 
-void response_rows(const Job& job, int row_begin, int row_end, void* workspace, RowsWritten written) noexcept {
+void response_rows(const Job& job, int row_begin, int row_end, void* workspace,
+                   RowsWritten written) noexcept {
   if (row_begin >= row_end) return;
   HWY_DYNAMIC_DISPATCH(ResponseRows)(job, row_begin, row_end, workspace, written);
   hwy::FlushStream();  // streaming stores are visible to other threads after this fence

@@ -10,10 +10,10 @@ namespace sightline::harris_kernel::simd {
 
 struct Job {
   GrayView src;
-  Rect roi;           // output rectangle inside src
+  Rect roi;  // output rectangle inside src
   Params params;
-  double scale = 0;   // response_scale(params.block_size)
-  FloatImageView out; // roi.width x roi.height
+  double scale = 0;    // response_scale(params.block_size)
+  FloatImageView out;  // roi.width x roi.height
   // The caller reads the response right away (feature selection): never bypass the caches, which a
   // large output otherwise does with streaming stores. The bits are the same either way.
   bool cached_output = false;
@@ -23,8 +23,8 @@ struct Job {
 std::size_t workspace_bytes(const Job& job) noexcept;
 
 // A caller's ear on a strip as it goes: after each output row, call(context, done) with output rows
-// [row_begin, done) written (ROI coordinates), so that the caller may read rows while they are still
-// in the caches (feature selection's candidate pass, fused with Harris). call must not throw.
+// [row_begin, done) written (ROI coordinates), so that the caller may read rows while they are
+// still in the caches (feature selection's candidate pass, fused with Harris). call must not throw.
 struct RowsWritten {
   void (*call)(void* context, int done) noexcept = nullptr;
   void* context = nullptr;
@@ -33,6 +33,7 @@ struct RowsWritten {
 // Writes output rows [row_begin, row_end) of the ROI (ROI coordinates). Any split of the rows into
 // strips yields the same bits: the window sums are exact integers.
 // `workspace` must hold workspace_bytes(job) bytes, aligned to 64.
-void response_rows(const Job& job, int row_begin, int row_end, void* workspace, RowsWritten written = {}) noexcept;
+void response_rows(const Job& job, int row_begin, int row_end, void* workspace,
+                   RowsWritten written = {}) noexcept;
 
 }  // namespace sightline::harris_kernel::simd

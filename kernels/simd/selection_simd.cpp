@@ -14,10 +14,10 @@
 //   candidate  <=>  c > earlier  and  c >= later
 // which is the reference's test for non-NaN values (c > 0 and c >= floor folded into the maxima).
 // With a NaN anywhere the pass reports finite = false and the caller throws, so NaN semantics never
-// reach a result. The row's peak is reduced across lanes at the row's end, for the next row's floor.
-// Columns 0 and width-1, rows 0 and height-1 and
-// interiors narrower than a vector take the reference's per-pixel test; the last partial vector of a
-// row overlaps the previous one, its already-tested lanes masked off.
+// reach a result. The row's peak is reduced across lanes at the row's end, for the next row's
+// floor. Columns 0 and width-1, rows 0 and height-1 and interiors narrower than a vector take the
+// reference's per-pixel test; the last partial vector of a row overlaps the previous one, its
+// already-tested lanes masked off.
 #include "kernels/simd/selection_simd.hpp"
 
 #include <algorithm>
@@ -42,15 +42,19 @@ constexpr std::uint32_t kNegativeInfinity = 0xff800000u;  // bits of -inf
 #include "kernels/simd/sizeless-inl.hpp"
 // Sizeless vectors cannot be members: there the accumulators refer to locals of Candidates().
 #if SIGHTLINE_SIZELESS_VECTORS
-template <class V> using Accumulator = V&;
+template <class V>
+using Accumulator = V&;
 #else
-template <class V> using Accumulator = V;
+template <class V>
+using Accumulator = V;
 #endif
 
 struct Accumulators {
-  Accumulator<hn::Vec<hn::ScalableTag<std::int32_t>>> peak;   // signed max of the passing lanes' bits, from +0
+  Accumulator<hn::Vec<hn::ScalableTag<std::int32_t>>>
+      peak;  // signed max of the passing lanes' bits, from +0
   Accumulator<hn::Vec<hn::ScalableTag<std::uint32_t>>> high;  // unsigned max of the area's bits
-  Accumulator<hn::Vec<hn::ScalableTag<std::int32_t>>> other;  // signed max of |bits| outside the area
+  Accumulator<hn::Vec<hn::ScalableTag<std::int32_t>>>
+      other;  // signed max of |bits| outside the area
 };
 
 // Every value of row[begin, end) (outside the area) into the finiteness accumulator.
@@ -83,8 +87,9 @@ HWY_INLINE void ScalarPixel(const float* above, const float* row, const float* b
 // One interior row of the area: x in [begin, end), 1 <= begin, end <= width - 1, above and below
 // rows present, end - begin >= lanes. Blocks of four vectors share one pass test (a max and a
 // compare), so a block without a passing lane costs little more than its loads.
-HWY_INLINE void InteriorRow(const float* above, const float* row, const float* below, int y, int begin,
-                            int end, float floor, Accumulators& acc, StripResult& r, CandidateBuffer out) {
+HWY_INLINE void InteriorRow(const float* above, const float* row, const float* below, int y,
+                            int begin, int end, float floor, Accumulators& acc, StripResult& r,
+                            CandidateBuffer out) {
   const hn::ScalableTag<float> d;
   const hn::RebindToSigned<decltype(d)> di;
   const hn::RebindToUnsigned<decltype(d)> du;
@@ -99,19 +104,21 @@ HWY_INLINE void InteriorRow(const float* above, const float* row, const float* b
     const auto pass = hn::Gt(bits, pass_bits);
     if (hn::AllFalse(di, pass)) return;
     acc.peak = hn::Max(acc.peak, hn::IfThenElseZero(pass, bits));
-    const auto earlier = hn::Max(hn::Max(hn::Max(hn::LoadU(d, above + x - 1), hn::LoadU(d, above + x)),
-                                         hn::Max(hn::LoadU(d, above + x + 1), hn::LoadU(d, row + x - 1))),
-                                 zero);
-    const auto later = hn::Max(hn::Max(hn::Max(hn::LoadU(d, below + x - 1), hn::LoadU(d, below + x)),
-                                       hn::Max(hn::LoadU(d, below + x + 1), hn::LoadU(d, row + x + 1))),
-                               floor_v);
+    const auto earlier =
+        hn::Max(hn::Max(hn::Max(hn::LoadU(d, above + x - 1), hn::LoadU(d, above + x)),
+                        hn::Max(hn::LoadU(d, above + x + 1), hn::LoadU(d, row + x - 1))),
+                zero);
+    const auto later =
+        hn::Max(hn::Max(hn::Max(hn::LoadU(d, below + x - 1), hn::LoadU(d, below + x)),
+                        hn::Max(hn::LoadU(d, below + x + 1), hn::LoadU(d, row + x + 1))),
+                floor_v);
     const auto m = keep(hn::And(hn::Gt(c, earlier), hn::Ge(c, later)));
     if (hn::AllFalse(d, m)) return;
 #if HWY_TARGET <= HWY_AVX3
     // AVX-512 compresses in one instruction, without the lane loop's mispredicted exit: a dense
-    // selection (relative threshold 1e-4, the closed loop's) took 0.25 ms at 640 x 480 with the loop
-    // and 0.15 ms with this; a sparse one (1%) is unchanged. Stores may fill a whole vector past the
-    // count: the buffers have kBufferSlack elements beyond the bound.
+    // selection (relative threshold 1e-4, the closed loop's) took 0.25 ms at 640 x 480 with the
+    // loop and 0.15 ms with this; a sparse one (1%) is unchanged. Stores may fill a whole vector
+    // past the count: the buffers have kBufferSlack elements beyond the bound.
     const auto mi = hn::RebindMask(di, m);
     hn::CompressStore(hn::Add(hn::Iota(di, 0), hn::Set(di, x)), mi, di, out.x + r.count);
     hn::StoreU(hn::Set(di, y), di, out.y + r.count);
@@ -160,8 +167,8 @@ HWY_INLINE void InteriorRow(const float* above, const float* row, const float* b
   }
 }
 
-StripResult Candidates(FloatView response, Rect area, int y_begin, int y_end, const Thresholds& thresholds,
-                       CandidateBuffer out) {
+StripResult Candidates(FloatView response, Rect area, int y_begin, int y_end,
+                       const Thresholds& thresholds, CandidateBuffer out) {
   const hn::ScalableTag<float> d;
   const hn::RebindToSigned<decltype(d)> di;
   const hn::RebindToUnsigned<decltype(d)> du;
@@ -186,7 +193,8 @@ StripResult Candidates(FloatView response, Rect area, int y_begin, int y_end, co
     const float* below = y + 1 < height ? response.row(y + 1) : nullptr;
     const float floor = row_floor(thresholds, r.peak);
     if (above == nullptr || below == nullptr || in1 - in0 < lanes) {
-      for (int x = x0; x < x1; ++x) ScalarPixel(above, row, below, x, y, width, floor, r, finite, out);
+      for (int x = x0; x < x1; ++x)
+        ScalarPixel(above, row, below, x, y, width, floor, r, finite, out);
     } else {
       if (x0 < in0) ScalarPixel(above, row, below, x0, y, width, floor, r, finite, out);
       InteriorRow(above, row, below, y, in0, in1, floor, acc, r, out);
@@ -213,8 +221,8 @@ namespace sightline::selection_kernel::simd {
 
 HWY_EXPORT(Candidates);
 
-StripResult candidates(FloatView response, Rect area, int y_begin, int y_end, const Thresholds& thresholds,
-                       CandidateBuffer out) noexcept {
+StripResult candidates(FloatView response, Rect area, int y_begin, int y_end,
+                       const Thresholds& thresholds, CandidateBuffer out) noexcept {
   if (y_begin >= y_end) return {};
   return HWY_DYNAMIC_DISPATCH(Candidates)(response, area, y_begin, y_end, thresholds, out);
 }

@@ -6,9 +6,9 @@
 
 namespace sightline::selection_kernel::simd {
 
-// candidates_reference's contract: rows [y_begin, y_end) of response, candidates in area, written to
-// out (each array with max_candidates(area.width, y_end - y_begin) + kBufferSlack elements).
-StripResult candidates(FloatView response, Rect area, int y_begin, int y_end, const Thresholds& thresholds,
-                       CandidateBuffer out) noexcept;
+// candidates_reference's contract: rows [y_begin, y_end) of response, candidates in area, written
+// to out (each array with max_candidates(area.width, y_end - y_begin) + kBufferSlack elements).
+StripResult candidates(FloatView response, Rect area, int y_begin, int y_end,
+                       const Thresholds& thresholds, CandidateBuffer out) noexcept;
 
 }  // namespace sightline::selection_kernel::simd

@@ -16,7 +16,9 @@ namespace sightline::simd {
 namespace HWY_NAMESPACE {
 
 std::int64_t ProbeTarget() { return HWY_TARGET; }
-std::size_t ProbeVectorBytes() { return hwy::HWY_NAMESPACE::Lanes(hwy::HWY_NAMESPACE::ScalableTag<std::uint8_t>()); }
+std::size_t ProbeVectorBytes() {
+  return hwy::HWY_NAMESPACE::Lanes(hwy::HWY_NAMESPACE::ScalableTag<std::uint8_t>());
+}
 
 }  // namespace HWY_NAMESPACE
 }  // namespace sightline::simd
@@ -91,7 +93,9 @@ bool try_force_target(std::string_view name) {
 HWY_EXPORT(ProbeTarget);
 HWY_EXPORT(ProbeVectorBytes);
 
-std::string dispatched_target() { return lowercase(hwy::TargetName(HWY_DYNAMIC_DISPATCH(ProbeTarget)())); }
+std::string dispatched_target() {
+  return lowercase(hwy::TargetName(HWY_DYNAMIC_DISPATCH(ProbeTarget)()));
+}
 
 std::size_t dispatched_vector_bytes() { return HWY_DYNAMIC_DISPATCH(ProbeVectorBytes)(); }
 

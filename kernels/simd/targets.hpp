@@ -9,8 +9,8 @@
 
 namespace sightline::simd {
 
-// Lowercase Highway names ("avx3_dl", "avx3", "avx2", "sse4", "ssse3", "emu128", "neon", ...) of the
-// targets both compiled in and supported by this CPU, best first.
+// Lowercase Highway names ("avx3_dl", "avx3", "avx2", "sse4", "ssse3", "emu128", "neon", ...) of
+// the targets both compiled in and supported by this CPU, best first.
 std::vector<std::string> supported_targets();
 
 // The target the SIMD kernels dispatch to now.
@@ -23,8 +23,8 @@ std::string current_target();
 
 // What a kernel call dispatches to now, reported by code compiled like the kernels (one body per
 // target, HWY_DYNAMIC_DISPATCH): the lowercase name of the target that ran, and its vector size in
-// bytes (SVE's is the CPU's, known only at run time). Tests use it to prove that a target they force
-// really runs and that no target silently falls back to another.
+// bytes (SVE's is the CPU's, known only at run time). Tests use it to prove that a target they
+// force really runs and that no target silently falls back to another.
 std::string dispatched_target();
 std::size_t dispatched_vector_bytes();
 

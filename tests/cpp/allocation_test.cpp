@@ -1,8 +1,9 @@
 // The frame call's steady state allocates nothing (issue 9): after its first frames, a Tracker's
 // update() on the SIMD backend makes no heap allocation, through lost, dropped and new tracks alike
-// (the scalar reference's Harris keeps whole-image intermediates per call, by design). The allocations are counted by interposing malloc and its kin in this
-// executable (bench/allocation_counter.cpp), on every thread; the test is not built beside a
-// sanitizer, which interposes them itself.
+// (the scalar reference's Harris keeps whole-image intermediates per call, by design). The
+// allocations are counted by interposing malloc and its kin in this executable
+// (bench/allocation_counter.cpp), on every thread; the test is not built beside a sanitizer, which
+// interposes them itself.
 #include <cstdint>
 #include <optional>
 #include <set>
@@ -42,8 +43,8 @@ struct Counted {
 
 // Runs the frames; counts what the last `counted` updates (and drops) allocate. Every fifth frame
 // two tracks are dropped, as a later stage rejecting them would.
-Counted run(const std::vector<cv::Mat>& frames, int counted, Backend backend, bool next_frame_buffer,
-            std::vector<std::vector<cv::Point2d>>* positions = nullptr) {
+Counted run(const std::vector<cv::Mat>& frames, int counted, Backend backend,
+            bool next_frame_buffer, std::vector<std::vector<cv::Point2d>>* positions = nullptr) {
   TrackerOptions options;
   options.tracking.backend = backend;
   Tracker tracker(options);
@@ -106,13 +107,15 @@ TEST_P(SteadyState, UpdatesAllocateNothing) {
 }
 
 INSTANTIATE_TEST_SUITE_P(CpuBackends, SteadyState,
-                         ::testing::Combine(::testing::Values(Backend::Simd), ::testing::Values(1, 2)),
+                         ::testing::Combine(::testing::Values(Backend::Simd),
+                                            ::testing::Values(1, 2)),
                          [](const auto& info) {
                            return std::string(backend_name(std::get<0>(info.param))) + "_threads" +
                                   std::to_string(std::get<1>(info.param));
                          });
 
-// A frame written into next_frame() is kept without a copy, and tracks exactly as a frame passed in.
+// A frame written into next_frame() is kept without a copy, and tracks exactly as a frame passed
+// in.
 TEST(SteadyState, NextFrameBufferTracksLikeAFramePassedIn) {
   const std::vector<cv::Mat> frames = panning_frames(40, test::test_seed());
   std::vector<std::vector<cv::Point2d>> copied, in_place;

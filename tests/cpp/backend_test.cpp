@@ -42,7 +42,8 @@ TEST(BackendRegistry, OpenClAvailableWhenRequired) {
     EXPECT_EQ(resolve_backend(Backend::OpenCL), Backend::OpenCL);
   } else {
     EXPECT_FALSE(required && std::string(required) == "ON")
-        << "SIGHTLINE_REQUIRE_OPENCL is set but OpenCL is unavailable: " << opencl_unavailable_reason();
+        << "SIGHTLINE_REQUIRE_OPENCL is set but OpenCL is unavailable: "
+        << opencl_unavailable_reason();
     EXPECT_THROW(resolve_backend(Backend::OpenCL), Error);
     EXPECT_THROW(opencl_device(), Error);
   }

@@ -1,4 +1,5 @@
-// Correlation search (eq. 3): every SIMD target and OpenCL equal the fallback's surfaces to the bit.
+// Correlation search (eq. 3): every SIMD target and OpenCL equal the fallback's surfaces to the
+// bit.
 #include <algorithm>
 #include <array>
 #include <cmath>
@@ -21,8 +22,8 @@ using test::Config;
 using test::Texture;
 
 // Random features whose template and search area fit, many of them touching the frame's edges.
-void random_features(std::mt19937& rng, cv::Size size, int w, int s, int count, std::vector<cv::Point>& t,
-                     std::vector<cv::Point>& p) {
+void random_features(std::mt19937& rng, cv::Size size, int w, int s, int count,
+                     std::vector<cv::Point>& t, std::vector<cv::Point>& p) {
   const int half = w / 2, reach = half + s;
   t.clear();
   p.clear();
@@ -34,10 +35,13 @@ void random_features(std::mt19937& rng, cv::Size size, int w, int s, int count, 
     return std::uniform_int_distribution<int>(lo, hi)(rng);
   };
   for (int i = 0; i < count; ++i) {
-    const cv::Point search(coord(reach, size.width - 1 - reach), coord(reach, size.height - 1 - reach));
+    const cv::Point search(coord(reach, size.width - 1 - reach),
+                           coord(reach, size.height - 1 - reach));
     // The template moves a little from the prediction, staying inside frame 1.
-    const cv::Point tmpl(std::clamp(search.x + std::uniform_int_distribution<int>(-s, s)(rng), half, size.width - 1 - half),
-                         std::clamp(search.y + std::uniform_int_distribution<int>(-s, s)(rng), half, size.height - 1 - half));
+    const cv::Point tmpl(std::clamp(search.x + std::uniform_int_distribution<int>(-s, s)(rng), half,
+                                    size.width - 1 - half),
+                         std::clamp(search.y + std::uniform_int_distribution<int>(-s, s)(rng), half,
+                                    size.height - 1 - half));
     t.push_back(tmpl);
     p.push_back(search);
   }
@@ -45,8 +49,8 @@ void random_features(std::mt19937& rng, cv::Size size, int w, int s, int count, 
 
 class CorrelationBackend : public test::BackendTest {
  protected:
-  cv::Mat run(const cv::Mat& a, const cv::Mat& b, const std::vector<cv::Point>& t, const std::vector<cv::Point>& p,
-              CorrelationOptions o) const {
+  cv::Mat run(const cv::Mat& a, const cv::Mat& b, const std::vector<cv::Point>& t,
+              const std::vector<cv::Point>& p, CorrelationOptions o) const {
     o.backend = GetParam().backend;
     cv::Mat out;
     if (o.backend == Backend::OpenCL) {
@@ -76,7 +80,8 @@ TEST_P(CorrelationBackend, EqualsReferenceOnRandomFramesWindowsAndRadii) {
   const int rounds = GetParam().backend == Backend::OpenCL ? 10 : 24;
   for (int round = 0; round < rounds; ++round) {
     const int w = 2 * std::uniform_int_distribution<int>(1, 15)(rng) + 1;
-    const int s = round < 4 ? std::array{1, 2, 31, 32}[round] : std::uniform_int_distribution<int>(1, 20)(rng);
+    const int s = round < 4 ? std::array{1, 2, 31, 32}[round]
+                            : std::uniform_int_distribution<int>(1, 20)(rng);
     const int reach = w / 2 + s;
     const int width = std::uniform_int_distribution<int>(2 * reach + 1, 2 * reach + 160)(rng);
     const int height = std::uniform_int_distribution<int>(2 * reach + 1, 2 * reach + 120)(rng);
@@ -84,17 +89,18 @@ TEST_P(CorrelationBackend, EqualsReferenceOnRandomFramesWindowsAndRadii) {
     const cv::Mat a = test::make_image(width, height, texture, seed + round);
     // Frame 2: frame 1 shifted, plus a little noise, so the surfaces have real peaks.
     cv::Mat b;
-    const cv::Mat shift = (cv::Mat_<double>(2, 3) << 1, 0, std::uniform_real_distribution<double>(-3, 3)(rng), 0, 1,
-                           std::uniform_real_distribution<double>(-3, 3)(rng));
+    const cv::Mat shift =
+        (cv::Mat_<double>(2, 3) << 1, 0, std::uniform_real_distribution<double>(-3, 3)(rng), 0, 1,
+         std::uniform_real_distribution<double>(-3, 3)(rng));
     cv::warpAffine(a, b, shift, a.size(), cv::INTER_LINEAR, cv::BORDER_REFLECT);
     std::vector<cv::Point> t, p;
     random_features(rng, a.size(), w, s, std::uniform_int_distribution<int>(1, 60)(rng), t, p);
     CorrelationOptions o;
     o.template_size = w;
     o.search_radius = s;
-    SCOPED_TRACE(::testing::Message() << "seed " << seed << " round " << round << " " << width << "x" << height
-                                      << " " << test::texture_name(texture) << " w " << w << " s " << s
-                                      << " features " << t.size());
+    SCOPED_TRACE(::testing::Message() << "seed " << seed << " round " << round << " " << width
+                                      << "x" << height << " " << test::texture_name(texture)
+                                      << " w " << w << " s " << s << " features " << t.size());
     const cv::Mat expected = reference(a, b, t, p, o);
     ASSERT_TRUE(test::same_bits(expected, run(a, b, t, p, o)));
   }
@@ -140,8 +146,11 @@ TEST_P(CorrelationBackend, EmptyBatchGivesEmptyResult) {
   EXPECT_TRUE(out.empty());
 }
 
-INSTANTIATE_TEST_SUITE_P(Backends, CorrelationBackend, ::testing::ValuesIn(test::accelerated_configs()),
-                         [](const ::testing::TestParamInfo<Config>& info) { return info.param.name; });
+INSTANTIATE_TEST_SUITE_P(Backends, CorrelationBackend,
+                         ::testing::ValuesIn(test::accelerated_configs()),
+                         [](const ::testing::TestParamInfo<Config>& info) {
+                           return info.param.name;
+                         });
 
 TEST(CorrelationReference, ScoreIsMoravecsPseudoNormalisedCorrelation) {
   const cv::Mat a = test::make_image(80, 60, Texture::Natural, 7);
@@ -158,7 +167,8 @@ TEST(CorrelationReference, ScoreIsMoravecsPseudoNormalisedCorrelation) {
   double tw = 0, tt = 0, ww = 0;
   for (int v = -3; v <= 3; ++v)
     for (int u = -3; u <= 3; ++u) {
-      const double t = a.at<std::uint8_t>(at.y + v, at.x + u), w = a.at<std::uint8_t>(at.y + dy + v, at.x + dx + u);
+      const double t = a.at<std::uint8_t>(at.y + v, at.x + u),
+                   w = a.at<std::uint8_t>(at.y + dy + v, at.x + dx + u);
       tw += t * w;
       tt += t * t;
       ww += w * w;
@@ -188,18 +198,39 @@ TEST(CorrelationErrors, BadArgumentsNameTheProblem) {
   };
   CorrelationOptions even;
   even.template_size = 10;
-  EXPECT_NE(message([&] { correlation_surface(a, a, {30, 24}, {30, 24}, even); }).find("template_size"), std::string::npos);
+  EXPECT_NE(message([&] {
+              correlation_surface(a, a, {30, 24}, {30, 24}, even);
+            }).find("template_size"),
+            std::string::npos);
   CorrelationOptions radius;
   radius.search_radius = 0;
-  EXPECT_NE(message([&] { correlation_surface(a, a, {30, 24}, {30, 24}, radius); }).find("search_radius"), std::string::npos);
-  EXPECT_NE(message([&] { correlation_surface(a, a, {2, 24}, {30, 24}); }).find("does not fit in prev"), std::string::npos);
-  EXPECT_NE(message([&] { correlation_surface(a, a, {30, 24}, {60, 24}); }).find("does not fit in curr"), std::string::npos);
+  EXPECT_NE(message([&] {
+              correlation_surface(a, a, {30, 24}, {30, 24}, radius);
+            }).find("search_radius"),
+            std::string::npos);
+  EXPECT_NE(message([&] {
+              correlation_surface(a, a, {2, 24}, {30, 24});
+            }).find("does not fit in prev"),
+            std::string::npos);
+  EXPECT_NE(message([&] {
+              correlation_surface(a, a, {30, 24}, {60, 24});
+            }).find("does not fit in curr"),
+            std::string::npos);
   const cv::Mat other = test::make_image(65, 48, Texture::Noise, 3);
-  EXPECT_NE(message([&] { correlation_surface(a, other, {30, 24}, {30, 24}); }).find("differ in size"), std::string::npos);
+  EXPECT_NE(message([&] {
+              correlation_surface(a, other, {30, 24}, {30, 24});
+            }).find("differ in size"),
+            std::string::npos);
   cv::Mat colour;
   cv::cvtColor(a, colour, cv::COLOR_GRAY2BGR);
-  EXPECT_NE(message([&] { correlation_surface(colour, a, {30, 24}, {30, 24}); }).find("CV_8UC1"), std::string::npos);
-  EXPECT_NE(message([&] { correlation_surface(cv::Mat(), a, {30, 24}, {30, 24}); }).find("prev is empty"), std::string::npos);
+  EXPECT_NE(message([&] {
+              correlation_surface(colour, a, {30, 24}, {30, 24});
+            }).find("CV_8UC1"),
+            std::string::npos);
+  EXPECT_NE(message([&] {
+              correlation_surface(cv::Mat(), a, {30, 24}, {30, 24});
+            }).find("prev is empty"),
+            std::string::npos);
 }
 
 }  // namespace

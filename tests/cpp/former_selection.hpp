@@ -1,7 +1,7 @@
 // select_features as it was before its candidate pass became a kernel (issue 9), kept verbatim as
 // the oracle of the tests (tests/cpp/selection_test.cpp) and the baseline of the benchmarks
-// (bench/tracking_bench.cpp): the new one must return the same features, in the same order, with the
-// same strength bits, and the same errors.
+// (bench/tracking_bench.cpp): the new one must return the same features, in the same order, with
+// the same strength bits, and the same errors.
 #pragma once
 
 #include <algorithm>
@@ -18,26 +18,31 @@ namespace sightline::test {
 inline void former_check(const cv::Mat& r, const FeatureOptions& o) {
   const std::string who = "select_features: ";
   if (r.empty()) throw Error(who + "response is empty");
-  if (r.type() != CV_32FC1) throw Error(who + "response must be CV_32FC1, got " + cv::typeToString(r.type()));
-  if (o.max_features < 0) throw Error(who + "max_features must be >= 0, got " + std::to_string(o.max_features));
-  if (o.min_distance < 1) throw Error(who + "min_distance must be >= 1, got " + std::to_string(o.min_distance));
+  if (r.type() != CV_32FC1)
+    throw Error(who + "response must be CV_32FC1, got " + cv::typeToString(r.type()));
+  if (o.max_features < 0)
+    throw Error(who + "max_features must be >= 0, got " + std::to_string(o.max_features));
+  if (o.min_distance < 1)
+    throw Error(who + "min_distance must be >= 1, got " + std::to_string(o.min_distance));
   if (o.margin < 0) throw Error(who + "margin must be >= 0, got " + std::to_string(o.margin));
   if (!std::isfinite(o.min_strength)) throw Error(who + "min_strength must be finite");
   if (!(o.min_relative_strength >= 0 && o.min_relative_strength <= 1))
-    throw Error(who + "min_relative_strength must be in [0, 1], got " + std::to_string(o.min_relative_strength));
+    throw Error(who + "min_relative_strength must be in [0, 1], got " +
+                std::to_string(o.min_relative_strength));
   if (!(o.epipole_weight >= 0 && o.epipole_weight <= 1))
     throw Error(who + "epipole_weight must be in [0, 1], got " + std::to_string(o.epipole_weight));
   if (o.epipole && !(std::isfinite(o.epipole->x) && std::isfinite(o.epipole->y)))
     throw Error(who + "epipole must be finite");
-  if (o.roi && (o.roi->empty() || o.roi->x < 0 || o.roi->y < 0 || o.roi->x + o.roi->width > r.cols ||
-                o.roi->y + o.roi->height > r.rows)) {
-    throw Error(who + "roi is empty or not inside the " + std::to_string(r.cols) + "x" + std::to_string(r.rows) +
-                " response");
+  if (o.roi && (o.roi->empty() || o.roi->x < 0 || o.roi->y < 0 ||
+                o.roi->x + o.roi->width > r.cols || o.roi->y + o.roi->height > r.rows)) {
+    throw Error(who + "roi is empty or not inside the " + std::to_string(r.cols) + "x" +
+                std::to_string(r.rows) + " response");
   }
   if (!cv::checkRange(r)) throw Error(who + "response contains NaN or infinite values");
 }
 
-inline std::vector<Feature> former_select_features(const cv::Mat& response, const FeatureOptions& o) {
+inline std::vector<Feature> former_select_features(const cv::Mat& response,
+                                                   const FeatureOptions& o) {
   former_check(response, o);
   if (o.max_features == 0) return {};
   const Rect area = o.roi.value_or(Rect{0, 0, response.cols, response.rows});
@@ -52,7 +57,8 @@ inline std::vector<Feature> former_select_features(const cv::Mat& response, cons
     if (!o.epipole) return 1.0;
     double m = 0;
     for (double cx : {0.0, response.cols - 1.0})
-      for (double cy : {0.0, response.rows - 1.0}) m = std::max(m, std::hypot(cx - o.epipole->x, cy - o.epipole->y));
+      for (double cy : {0.0, response.rows - 1.0})
+        m = std::max(m, std::hypot(cx - o.epipole->x, cy - o.epipole->y));
     return std::max(m, 1.0);
   }();
   const auto weight = [&](int x, int y) {
@@ -71,10 +77,12 @@ inline std::vector<Feature> former_select_features(const cv::Mat& response, cons
       const float v = row[x];
       if (!(v > 0) || v < threshold) continue;
       const bool left = x > 0, right = x + 1 < response.cols;
-      if (above && ((left && above[x - 1] >= v) || above[x] >= v || (right && above[x + 1] >= v))) continue;
+      if (above && ((left && above[x - 1] >= v) || above[x] >= v || (right && above[x + 1] >= v)))
+        continue;
       if (left && row[x - 1] >= v) continue;
       if (right && row[x + 1] > v) continue;
-      if (below && ((left && below[x - 1] > v) || below[x] > v || (right && below[x + 1] > v))) continue;
+      if (below && ((left && below[x - 1] > v) || below[x] > v || (right && below[x + 1] > v)))
+        continue;
       const double weighted = v * weight(x, y);
       if (weighted < threshold || !(weighted > 0)) continue;
       candidates.push_back({x, y, static_cast<float>(weighted)});

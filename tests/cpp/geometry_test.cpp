@@ -27,15 +27,19 @@ TEST(Frames, TheOpticalAxisFollowsYawPitchAndGimbal) {
   const cv::Point2d centre(cam.cx, cam.cy);
   Pose level;
   Gimbal forward;
-  EXPECT_TRUE(pixel_to_ray(cam, level, forward, centre).direction.isApprox(Eigen::Vector3d(1, 0, 0), 1e-12));
+  EXPECT_TRUE(pixel_to_ray(cam, level, forward, centre)
+                  .direction.isApprox(Eigen::Vector3d(1, 0, 0), 1e-12));
   // Right in the image is east, down in the image is down, when flying north level.
-  const Eigen::Vector3d right = pixel_to_ray(cam, level, forward, centre + cv::Point2d(100, 0)).direction;
-  const Eigen::Vector3d below = pixel_to_ray(cam, level, forward, centre + cv::Point2d(0, 100)).direction;
+  const Eigen::Vector3d right =
+      pixel_to_ray(cam, level, forward, centre + cv::Point2d(100, 0)).direction;
+  const Eigen::Vector3d below =
+      pixel_to_ray(cam, level, forward, centre + cv::Point2d(0, 100)).direction;
   EXPECT_GT(right.y(), 0);
   EXPECT_GT(below.z(), 0);
   Pose east;
   east.yaw = CV_PI / 2;
-  EXPECT_TRUE(pixel_to_ray(cam, east, forward, centre).direction.isApprox(Eigen::Vector3d(0, 1, 0), 1e-12));
+  EXPECT_TRUE(
+      pixel_to_ray(cam, east, forward, centre).direction.isApprox(Eigen::Vector3d(0, 1, 0), 1e-12));
   Gimbal up;
   up.elevation = 0.3;  // positive elevation looks up: negative down component
   EXPECT_NEAR(pixel_to_ray(cam, level, up, centre).direction.z(), -std::sin(0.3), 1e-12);
@@ -49,7 +53,8 @@ TEST(Frames, TheOpticalAxisFollowsYawPitchAndGimbal) {
   // The mounting offset moves the ray's origin, rotated with the body.
   Gimbal offset;
   offset.offset = Eigen::Vector3d(0.5, 0, 0);
-  EXPECT_TRUE(pixel_to_ray(cam, east, offset, centre).origin.isApprox(Eigen::Vector3d(0, 0.5, 0), 1e-12));
+  EXPECT_TRUE(
+      pixel_to_ray(cam, east, offset, centre).origin.isApprox(Eigen::Vector3d(0, 0.5, 0), 1e-12));
 }
 
 TEST(Frames, PixelToRayAndProjectAreInversesOverRandomPosesAndDistortions) {
@@ -57,12 +62,16 @@ TEST(Frames, PixelToRayAndProjectAreInversesOverRandomPosesAndDistortions) {
   std::mt19937 rng(seed);
   std::uniform_real_distribution<double> angle(-CV_PI, CV_PI), tilt(-0.6, 0.6), unit(-1, 1);
   const std::vector<std::vector<double>> distortions = {
-      {}, {-0.28, 0.07, 0.001, -0.0005}, {-0.3, 0.1, 0.0005, 0.0002, -0.02}, {0.1, -0.05, 0.0, 0.0, 0.01, 0.02, -0.01, 0.005}};
+      {},
+      {-0.28, 0.07, 0.001, -0.0005},
+      {-0.3, 0.1, 0.0005, 0.0002, -0.02},
+      {0.1, -0.05, 0.0, 0.0, 0.01, 0.02, -0.01, 0.005}};
   double worst = 0;
   for (int trial = 0; trial < 200; ++trial) {
     const Camera cam = test_camera(distortions[trial % distortions.size()]);
     Pose pose;
-    pose.position = Eigen::Vector3d(100 * unit(rng), 100 * unit(rng), -50 - 50 * std::abs(unit(rng)));
+    pose.position =
+        Eigen::Vector3d(100 * unit(rng), 100 * unit(rng), -50 - 50 * std::abs(unit(rng)));
     pose.yaw = angle(rng);
     pose.pitch = tilt(rng);
     pose.roll = tilt(rng);
@@ -78,7 +87,8 @@ TEST(Frames, PixelToRayAndProjectAreInversesOverRandomPosesAndDistortions) {
     const auto back = project(cam, pose, g, ray.origin + range * ray.direction);
     ASSERT_TRUE(back.has_value());
     worst = std::max(worst, cv::norm(*back - pixel));
-    EXPECT_FALSE(project(cam, pose, g, ray.origin - range * ray.direction).has_value()) << "behind the camera";
+    EXPECT_FALSE(project(cam, pose, g, ray.origin - range * ray.direction).has_value())
+        << "behind the camera";
   }
   SCOPED_TRACE(::testing::Message() << "seed " << seed);
   EXPECT_LT(worst, 1e-6);
@@ -86,8 +96,8 @@ TEST(Frames, PixelToRayAndProjectAreInversesOverRandomPosesAndDistortions) {
 
 // Without distortion pixel_to_ray skips cv::undistortPoints and computes what it computes: the rays
 // are the ones through OpenCV's undistorted points to the bit, for cameras with no coefficients or
-// only zeros (4, 5 or 8 of them, what a Camera takes), pixels anywhere up to +-1e9 px; with distortion they still
-// come from OpenCV.
+// only zeros (4, 5 or 8 of them, what a Camera takes), pixels anywhere up to +-1e9 px; with
+// distortion they still come from OpenCV.
 TEST(Frames, RaysEqualTheOnesThroughOpenCVsUndistortedPointsToTheBit) {
   const std::uint32_t seed = test::test_seed();
   std::mt19937 rng(seed);
@@ -119,15 +129,19 @@ TEST(Frames, RaysEqualTheOnesThroughOpenCVsUndistortedPointsToTheBit) {
       pixels.emplace_back(320 + scale * unit(rng), 240 + scale * unit(rng));
     }
     std::vector<cv::Point2d> normalised;
-    cv::undistortPoints(pixels, normalised, cam.matrix(),
-                        cam.distortion.empty() ? cv::Mat() : cv::Mat(cam.distortion, true).reshape(1, 1), cv::noArray(),
-                        cv::noArray(), cv::TermCriteria(cv::TermCriteria::COUNT | cv::TermCriteria::EPS, 200, 1e-14));
+    cv::undistortPoints(
+        pixels, normalised, cam.matrix(),
+        cam.distortion.empty() ? cv::Mat() : cv::Mat(cam.distortion, true).reshape(1, 1),
+        cv::noArray(), cv::noArray(),
+        cv::TermCriteria(cv::TermCriteria::COUNT | cv::TermCriteria::EPS, 200, 1e-14));
     const std::vector<Ray> rays = pixels_to_rays(cam, pose, g, pixels);
     const Eigen::Matrix3d r = camera_to_ned(pose, g);
     for (std::size_t i = 0; i < pixels.size(); ++i) {
-      const Eigen::Vector3d expected = (r * Eigen::Vector3d(normalised[i].x, normalised[i].y, 1.0)).stableNormalized();
-      SCOPED_TRACE(::testing::Message() << "seed " << seed << " trial " << trial << " pixel (" << pixels[i].x << ", "
-                                        << pixels[i].y << ") distortion coefficients " << cam.distortion.size());
+      const Eigen::Vector3d expected =
+          (r * Eigen::Vector3d(normalised[i].x, normalised[i].y, 1.0)).stableNormalized();
+      SCOPED_TRACE(::testing::Message()
+                   << "seed " << seed << " trial " << trial << " pixel (" << pixels[i].x << ", "
+                   << pixels[i].y << ") distortion coefficients " << cam.distortion.size());
       for (int k = 0; k < 3; ++k) ASSERT_EQ(rays[i].direction[k], expected[k]);
       ASSERT_EQ(rays[i].origin, camera_centre(pose, g));
       const Ray one = pixel_to_ray(cam, pose, g, pixels[i]);
@@ -170,17 +184,21 @@ TEST(RayIntersection, ClosestPointsOfSkewAndCrossingRays) {
 }
 
 TEST(RayIntersection, UnlocalisableFeaturesAreRejectedWithAReason) {
-  EXPECT_THROW(intersect_rays({0, 0, 0}, {1, 0, 0}, {0, 1, 0}, {1, 0, 0}), Error);       // parallel
-  EXPECT_THROW(intersect_rays({0, 0, 0}, {1, 0, 0}, {0, 1, 0}, {1, 1e-7, 0}), Error);    // nearly
-  EXPECT_THROW(intersect_rays({0, 0, 0}, {1, 0, 0}, {5, 5, 0}, {0, 1, 0}), Error);       // behind ray 2
+  EXPECT_THROW(intersect_rays({0, 0, 0}, {1, 0, 0}, {0, 1, 0}, {1, 0, 0}), Error);     // parallel
+  EXPECT_THROW(intersect_rays({0, 0, 0}, {1, 0, 0}, {0, 1, 0}, {1, 1e-7, 0}), Error);  // nearly
+  EXPECT_THROW(intersect_rays({0, 0, 0}, {1, 0, 0}, {5, 5, 0}, {0, 1, 0}), Error);  // behind ray 2
   EXPECT_THROW(intersect_rays({0, 0, 0}, {NAN, 0, 0}, {0, 1, 0}, {1, 0, 0}), Error);
   EXPECT_THROW(intersect_rays({0, 0, 0}, {0, 0, 0}, {0, 1, 0}, {1, 0, 0}), Error);
-  EXPECT_EQ(closest_points({{0, 0, 0}, {1, 0, 0}}, {{0, 1, 0}, {1, 0, 0}}).status, RayStatus::Parallel);
-  EXPECT_EQ(closest_points({{0, 0, 0}, {-1, 0.1, 0}}, {{0, 2, 0}, {-1, -0.1, 0}}).status, RayStatus::Ok);
-  EXPECT_EQ(closest_points({{0, 0, 0}, {1, 0, 0}}, {{5, 5, 0}, {0, 1, 0}}).status, RayStatus::BehindCamera);
+  EXPECT_EQ(closest_points({{0, 0, 0}, {1, 0, 0}}, {{0, 1, 0}, {1, 0, 0}}).status,
+            RayStatus::Parallel);
+  EXPECT_EQ(closest_points({{0, 0, 0}, {-1, 0.1, 0}}, {{0, 2, 0}, {-1, -0.1, 0}}).status,
+            RayStatus::Ok);
+  EXPECT_EQ(closest_points({{0, 0, 0}, {1, 0, 0}}, {{5, 5, 0}, {0, 1, 0}}).status,
+            RayStatus::BehindCamera);
 }
 
-// Error of the 2-ray and N-ray estimates of a point at `range` seen along a baseline, with pixel noise.
+// Error of the 2-ray and N-ray estimates of a point at `range` seen along a baseline, with pixel
+// noise.
 struct LocalisationError {
   double two_ray, n_ray, predicted;  // RMS metres; predicted from the N-ray covariance
 };
@@ -216,12 +234,13 @@ TEST(Triangulation, ErrorFallsWithBaselineAndRangeAndManyRaysBeatTwo) {
   const auto far_short = localisation_error(150, 20, 10, rng);
   const auto far_long = localisation_error(150, 40, 10, rng);
   const auto near_long = localisation_error(60, 40, 10, rng);
-  for (auto [name, e] : {std::pair{"150 m, baseline 20 m", far_short}, std::pair{"150 m, baseline 40 m", far_long},
-                         std::pair{" 60 m, baseline 40 m", near_long}}) {
+  for (auto [name, e] :
+       {std::pair{"150 m, baseline 20 m", far_short}, std::pair{"150 m, baseline 40 m", far_long},
+        std::pair{" 60 m, baseline 40 m", near_long}}) {
     std::cout << "range " << name << ": 2-ray RMS " << e.two_ray << " m, 10-ray " << e.n_ray
               << " m, covariance predicts " << e.predicted << " m\n";
   }
-  EXPECT_LT(far_long.n_ray, 0.6 * far_short.n_ray);   // error ~ range^2 / baseline
+  EXPECT_LT(far_long.n_ray, 0.6 * far_short.n_ray);  // error ~ range^2 / baseline
   EXPECT_LT(near_long.n_ray, 0.3 * far_long.n_ray);
   EXPECT_LT(far_long.n_ray, far_long.two_ray);
   EXPECT_LT(near_long.n_ray, near_long.two_ray);

@@ -47,7 +47,7 @@ TEST(VehicleModel, WindTriangleCrabsIntoACrosswind) {
   VehicleState s;
   s.course = 0;  // flying north over the ground
   for (int i = 0; i < 100; ++i) s = model.step(s, {0, 0, 13}, 0.1);
-  EXPECT_NEAR(s.east, 0, 1e-6);                   // the ground track stays on the course
+  EXPECT_NEAR(s.east, 0, 1e-6);                        // the ground track stays on the course
   EXPECT_NEAR(s.heading, -std::asin(4.0 / 13), 1e-6);  // nose into the wind
   EXPECT_NEAR(s.ground_speed, std::sqrt(13.0 * 13 - 16), 1e-6);
   EXPECT_NEAR(s.north, 10 * s.ground_speed, 1e-3);
@@ -85,7 +85,8 @@ TEST(WaypointFollowing, ConvergesOntoEachLegAndReachesTheLastWaypoint) {
     const VehicleCommand c = f.command(s, 13);
     ASSERT_TRUE(std::isfinite(c.course));
     s = model.step(s, c, 0.1);
-    if (f.target_index() == 1 && s.north > 320 && s.north < 390) worst_late_offset = std::max(worst_late_offset, std::abs(s.east));
+    if (f.target_index() == 1 && s.north > 320 && s.north < 390)
+      worst_late_offset = std::max(worst_late_offset, std::abs(s.east));
   }
   EXPECT_TRUE(f.finished());
   EXPECT_LT(worst_late_offset, 1.0);
@@ -99,7 +100,8 @@ struct OrbitRun {
   bool clockwise = true;
 };
 
-OrbitRun fly_orbit(VehicleState s, const VehicleModel& model, const Eigen::Vector2d& centre, double r, int c, double seconds) {
+OrbitRun fly_orbit(VehicleState s, const VehicleModel& model, const Eigen::Vector2d& centre,
+                   double r, int c, double seconds) {
   OrbitParams p;
   p.alpha = model.params().alpha_course;
   const OrbitController orbit(p);
@@ -110,13 +112,16 @@ OrbitRun fly_orbit(VehicleState s, const VehicleModel& model, const Eigen::Vecto
   for (int i = 0; i < steps; ++i) {
     const double chi_c = orbit.command(s, centre, r, c);
     EXPECT_TRUE(std::isfinite(chi_c));
-    const double error = std::abs(wrap_angle(orbit.desired_course({s.north, s.east}, centre, r, c) - s.course));
+    const double error =
+        std::abs(wrap_angle(orbit.desired_course({s.north, s.east}, centre, r, c) - s.course));
     if (run.band_time < 0 && error <= p.epsilon) run.band_time = i * dt;
     s = model.step(s, {chi_c, s.altitude, s.airspeed}, dt);
     const double gamma = std::atan2(s.east - centre.y(), s.north - centre.x());
     swept += wrap_angle(gamma - last_gamma);
     last_gamma = gamma;
-    if (i > 2 * steps / 3) run.late_error = std::max(run.late_error, std::abs((Eigen::Vector2d(s.north, s.east) - centre).norm() - r));
+    if (i > 2 * steps / 3)
+      run.late_error = std::max(run.late_error,
+                                std::abs((Eigen::Vector2d(s.north, s.east) - centre).norm() - r));
   }
   run.clockwise = swept > 0;  // gamma increasing: clockwise seen from above (north up, east right)
   return run;
@@ -131,14 +136,16 @@ TEST(OrbitLaw, FromAnyStartReachesTheBandAndSettlesOnTheOrbit) {
   for (int trial = 0; trial < 40; ++trial) {
     const double r = 40 + 60 * unit(rng);
     VehicleState s;
-    const double start = trial % 4 == 0 ? 0.2 * r * unit(rng) : r * (0.5 + 4 * unit(rng));  // inside and outside
+    const double start =
+        trial % 4 == 0 ? 0.2 * r * unit(rng) : r * (0.5 + 4 * unit(rng));  // inside and outside
     const double bearing = angle(rng);
     s.north = centre.x() + start * std::cos(bearing);
     s.east = centre.y() + start * std::sin(bearing);
     s.course = angle(rng);
     const int c = trial % 2 ? 1 : -1;
     const OrbitRun run = fly_orbit(s, model, centre, r, c, 240);
-    SCOPED_TRACE(::testing::Message() << "seed " << seed << " trial " << trial << " r " << r << " start " << start << " c " << c);
+    SCOPED_TRACE(::testing::Message() << "seed " << seed << " trial " << trial << " r " << r
+                                      << " start " << start << " c " << c);
     EXPECT_GE(run.band_time, 0) << "the course error reached the sliding band";
     EXPECT_LT(run.late_error, 1.0) << "settled on the orbit";
     EXPECT_EQ(run.clockwise, c == 1);
@@ -166,8 +173,8 @@ struct Flight {
   std::vector<int> directions;
 };
 
-Flight fly(const std::vector<Cylinder>& obstacles, std::vector<Waypoint> waypoints, AvoidanceParams params = {},
-           VehicleState s = {}) {
+Flight fly(const std::vector<Cylinder>& obstacles, std::vector<Waypoint> waypoints,
+           AvoidanceParams params = {}, VehicleState s = {}) {
   const VehicleModel model;
   AvoidanceManager manager(std::move(waypoints), model, params);
   Flight f;
@@ -184,13 +191,15 @@ Flight fly(const std::vector<Cylinder>& obstacles, std::vector<Waypoint> waypoin
       const Cylinder* now = nullptr;
       for (const Cylinder& o : obstacles)
         if ((o.centre - st.obstacle->centre).norm() < 1e-9) now = &o;
-      if (now == last_obstacle && last_direction != 0 && st.direction != last_direction) ++f.direction_switches;
+      if (now == last_obstacle && last_direction != 0 && st.direction != last_direction)
+        ++f.direction_switches;
       if (now != last_obstacle) f.directions.push_back(st.direction);
       last_obstacle = now;
       last_direction = st.direction;
     }
     for (const Cylinder& o : obstacles)
-      f.min_clearance = std::min(f.min_clearance, (Eigen::Vector2d(s.north, s.east) - o.centre).norm() - o.radius);
+      f.min_clearance = std::min(f.min_clearance,
+                                 (Eigen::Vector2d(s.north, s.east) - o.centre).norm() - o.radius);
   }
   f.reached = manager.finished();
   return f;
@@ -209,7 +218,8 @@ TEST(Avoidance, KnownObstaclesOnLeftAndRightOfThePath) {
   const std::vector<Waypoint> path = {{0, 0, 50}, {1000, 0, 50}};
   AvoidanceParams params;
   params.safety_margin = 15;
-  for (double offset : {0.0, -12.0, 12.0}) {  // on, left of (west), right of (east) the northbound path
+  for (double offset :
+       {0.0, -12.0, 12.0}) {  // on, left of (west), right of (east) the northbound path
     const Flight f = fly({tower(500, offset, 25)}, path, params);
     SCOPED_TRACE(::testing::Message() << "obstacle offset " << offset);
     EXPECT_TRUE(f.reached);

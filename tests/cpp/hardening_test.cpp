@@ -1,6 +1,6 @@
-// The edges of the input domain (issue 10): each case once crashed, hung or silently returned garbage.
-// Every one must now give either a correct result within the promised complexity or an Error that
-// names the argument.
+// The edges of the input domain (issue 10): each case once crashed, hung or silently returned
+// garbage. Every one must now give either a correct result within the promised complexity or an
+// Error that names the argument.
 #include <atomic>
 #include <chrono>
 #include <cmath>
@@ -14,13 +14,13 @@
 #include <vector>
 
 #include <gtest/gtest.h>
-#include <opencv2/imgproc.hpp>
 #include <unistd.h>
+#include <opencv2/imgproc.hpp>
 
 #include "sightline/features.hpp"
 #include "sightline/geometry.hpp"
-#include "sightline/harris.hpp"
 #include "sightline/guidance.hpp"
+#include "sightline/harris.hpp"
 #include "sightline/mapping.hpp"
 #include "sightline/terrain.hpp"
 #include "sightline/tracking.hpp"
@@ -42,7 +42,9 @@ void expect_error(const std::function<void()>& f, const std::string& part) {
 
 class TempDir {
  public:
-  TempDir() : path_(std::filesystem::temp_directory_path() / ("sightline_hardening_" + std::to_string(::getpid()))) {
+  TempDir()
+      : path_(std::filesystem::temp_directory_path() /
+              ("sightline_hardening_" + std::to_string(::getpid()))) {
     std::filesystem::create_directories(path_);
   }
   ~TempDir() { std::filesystem::remove_all(path_); }
@@ -63,12 +65,24 @@ TEST(Hardening, TerrainCoordinatesBeyondFloatRangeAreErrorsNotEmbreeAborts) {
   expect_error([&] { (void)flat.height_at(0, -1e39); }, "beyond +-1e9 m");
   expect_error([&] { (void)flat.height_at(NAN, 0); }, "not finite");
   expect_error([&] { (void)flat.lowest_ground({1e39, 0}, 10); }, "lowest_ground");
-  expect_error([&] { (void)flat.raycast(std::vector<Ray>{{Eigen::Vector3d(0, 0, -1e39), Eigen::Vector3d(0, 0, 1)}}); },
-               "ray 0's origin");
-  expect_error([&] { (void)flat.raycast(std::vector<Ray>{{Eigen::Vector3d(0, 0, -10), Eigen::Vector3d(0, 0, 1e39)}}); },
-               "ray 0's direction");
-  expect_error([&] { (void)flat.raycast(std::vector<Ray>{{Eigen::Vector3d(0, 0, -10), Eigen::Vector3d(0, 0, 1e-300)}}); },
-               "ray 0's direction");
+  expect_error(
+      [&] {
+        (void)flat.raycast(
+            std::vector<Ray>{{Eigen::Vector3d(0, 0, -1e39), Eigen::Vector3d(0, 0, 1)}});
+      },
+      "ray 0's origin");
+  expect_error(
+      [&] {
+        (void)flat.raycast(
+            std::vector<Ray>{{Eigen::Vector3d(0, 0, -10), Eigen::Vector3d(0, 0, 1e39)}});
+      },
+      "ray 0's direction");
+  expect_error(
+      [&] {
+        (void)flat.raycast(
+            std::vector<Ray>{{Eigen::Vector3d(0, 0, -10), Eigen::Vector3d(0, 0, 1e-300)}});
+      },
+      "ray 0's direction");
   expect_error([] { (void)Terrain::flat(1e39); }, "altitude");
   expect_error([] { (void)Terrain::flat(0, 1e39); }, "half_extent");
   const std::vector<Eigen::Vector3d> far = {{0, 0, 0}, {1e39, 0, 0}, {0, 1, 0}};
@@ -82,28 +96,40 @@ TEST(Hardening, MalformedMeshFilesAreRejectedQuickly) {
   const TempDir dir;
   // An element count no file could hold, and properties-free elements with a huge count: both once
   // looped for as long as the count said.
-  const std::string huge = dir.file("huge.ply",
-                                    "ply\nformat binary_little_endian 1.0\nelement vertex 999999999999999\n"
-                                    "property float x\nproperty float y\nproperty float z\nend_header\n0000");
+  const std::string huge =
+      dir.file("huge.ply",
+               "ply\nformat binary_little_endian 1.0\nelement vertex 999999999999999\n"
+               "property float x\nproperty float y\nproperty float z\nend_header\n0000");
   expect_error([&] { (void)Terrain::from_mesh(huge); }, "claims 999999999999999 entries");
-  const std::string empty_element = dir.file("noprops.ply",
-                                             "ply\nformat ascii 1.0\nelement junk 999999999999999\nend_header\n");
+  const std::string empty_element =
+      dir.file("noprops.ply", "ply\nformat ascii 1.0\nelement junk 999999999999999\nend_header\n");
   expect_error([&] { (void)Terrain::from_mesh(empty_element); }, "no properties");
-  expect_error([&] { (void)Terrain::from_mesh(dir.file("neg.ply", "ply\nformat ascii 1.0\nelement vertex -3\nend_header\n")); },
-               "malformed PLY element line");
-  expect_error([&] { (void)Terrain::from_mesh(dir.file("nohead.ply", "ply\nformat ascii 1.0\nelement vertex 1\n")); },
-               "no end_header");
+  expect_error(
+      [&] {
+        (void)Terrain::from_mesh(
+            dir.file("neg.ply", "ply\nformat ascii 1.0\nelement vertex -3\nend_header\n"));
+      },
+      "malformed PLY element line");
+  expect_error(
+      [&] {
+        (void)Terrain::from_mesh(
+            dir.file("nohead.ply", "ply\nformat ascii 1.0\nelement vertex 1\n"));
+      },
+      "no end_header");
   // An OBJ polygon of 300 vertices: tinyobjloader counts them in a byte, so the faces after it were
   // read from the wrong indices.
   std::string obj;
   for (int i = 0; i < 300; ++i) {
     const double a = 2 * std::numbers::pi * i / 300;
-    obj += "v " + std::to_string(10 * std::cos(a)) + " " + std::to_string(10 * std::sin(a)) + " 0\n";
+    obj +=
+        "v " + std::to_string(10 * std::cos(a)) + " " + std::to_string(10 * std::sin(a)) + " 0\n";
   }
   obj += "f";
-  for (int i = 1; i <= 300; ++i) obj.append(" ").append(std::to_string(i));  // not " " + s: GCC 12's bogus -Wrestrict
+  for (int i = 1; i <= 300; ++i)
+    obj.append(" ").append(std::to_string(i));  // not " " + s: GCC 12's bogus -Wrestrict
   obj += "\nf 1 2 3\n";
-  expect_error([&] { (void)Terrain::from_mesh(dir.file("big.obj", obj)); }, "more than 255 vertices");
+  expect_error([&] { (void)Terrain::from_mesh(dir.file("big.obj", obj)); },
+               "more than 255 vertices");
   // 255 is still fine: the disc's centre is on the ground.
   std::string ok;
   for (int i = 0; i < 255; ++i) {
@@ -135,7 +161,8 @@ TEST(Hardening, SingleLinkageOnDuplicatesAndDenseClumpsIsFast) {
   const std::vector<int> one = cluster(clumps, 1.0);
   EXPECT_EQ(one.back(), 0);
   EXPECT_EQ(one[20000], 0);
-  // A generous bound (the quadratic version took minutes): this is a complexity check, not a timing.
+  // A generous bound (the quadratic version took minutes): this is a complexity check, not a
+  // timing.
   EXPECT_LT(std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count(), 60.0);
   // The grid's cell index must fit: coordinates a quadrillion thresholds out are an Error.
   const std::vector<Eigen::Vector3d> far = {{0, 0, 0}, {1e9, 0, 0}};
@@ -144,7 +171,8 @@ TEST(Hardening, SingleLinkageOnDuplicatesAndDenseClumpsIsFast) {
   // indexed their distance matrix with -1 when every distance overflowed: a double free).
   const std::vector<Eigen::Vector3d> huge = {{0, 0, 0}, {1e200, 0, 0}};
   for (Linkage l : {Linkage::Single, Linkage::Complete, Linkage::Average})
-    expect_error([&] { (void)cluster(huge, 1.0, l); }, "point 1 is not finite or lies beyond +-1e9 m");
+    expect_error([&] { (void)cluster(huge, 1.0, l); },
+                 "point 1 is not finite or lies beyond +-1e9 m");
 }
 
 TEST(Hardening, PathCrossingOutsideItsDomainIsAnErrorNotACrossing) {
@@ -152,7 +180,8 @@ TEST(Hardening, PathCrossingOutsideItsDomainIsAnErrorNotACrossing) {
   c.centre = {1e160, 0};
   c.radius = 10;
   c.top = -50;
-  // The squares overflowed to NaN and the cylinder was reported crossed, so avoidance steered round it.
+  // The squares overflowed to NaN and the cylinder was reported crossed, so avoidance steered round
+  // it.
   expect_error([&] { (void)path_crossing(c, {0, 0, -20}, {100, 0, -20}); }, "cylinder 0");
   c.centre = {50, 0};
   expect_error([&] { (void)path_crossing(c, {0, 0, -20}, {1e300, 0, -20}); }, "from and to");
@@ -171,10 +200,19 @@ TEST(Hardening, RayParametersOutsideTheirRangeAreErrors) {
   EXPECT_EQ(closest_points(a, b).status, RayStatus::Ok);
   // Beyond pi/2 the parallel test compared against a falling sine; NaN passed every test.
   for (double bad : {2.0, 1e300, -0.1, double(NAN)}) {
-    expect_error([&] { (void)closest_points(a, b, bad); }, "closest_points: min_angle must be in [0, pi/2]");
-    expect_error([&] { (void)triangulate(std::vector<Ray>{a, b}, 1e-3, bad); }, "triangulate: min_angle");
+    expect_error([&] { (void)closest_points(a, b, bad); },
+                 "closest_points: min_angle must be in [0, pi/2]");
+    expect_error(
+        [&] {
+          (void)triangulate(std::vector<Ray>{a, b}, 1e-3, bad);
+        },
+        "triangulate: min_angle");
   }
-  expect_error([&] { (void)intersect_rays({0, 0, 0}, {1, 0, 0}, {0, 1, 0}, {1, -0.1, 0}, 2.0); }, "intersect_rays: min_angle");
+  expect_error(
+      [&] {
+        (void)intersect_rays({0, 0, 0}, {1, 0, 0}, {0, 1, 0}, {1, -0.1, 0}, 2.0);
+      },
+      "intersect_rays: min_angle");
   expect_error([&] { (void)triangulate(std::vector<Ray>{a, b}, NAN); }, "sigma_angle");
   // Exactly parallel rays at the edge of the range are reported, not turned into NaN.
   const Ray c{Eigen::Vector3d(0, 1, 0), Eigen::Vector3d(1, 0, 0)};
@@ -212,12 +250,21 @@ TEST(Hardening, VehicleModelStepsAreBoundedAndStable) {
 TEST(Hardening, CorrelationWindowsNearIntMaxAreOutsideTheFrame) {
   const cv::Mat a(64, 64, CV_8UC1, cv::Scalar(7));
   constexpr int kMax = std::numeric_limits<int>::max(), kMin = std::numeric_limits<int>::min();
-  for (const cv::Point p : {cv::Point(kMax, 60), cv::Point(30, kMax), cv::Point(kMin, 30), cv::Point(30, kMin)}) {
+  for (const cv::Point p :
+       {cv::Point(kMax, 60), cv::Point(30, kMax), cv::Point(kMin, 30), cv::Point(30, kMin)}) {
     for (Backend b : {Backend::Scalar, Backend::Simd}) {
       CorrelationOptions o;
       o.backend = b;
-      expect_error([&] { (void)correlation_surface(a, a, p, {30, 30}, o); }, "correlation_surface: the 11x11 template");
-      expect_error([&] { (void)correlation_surface(a, a, {30, 30}, p, o); }, "correlation_surface: the search area");
+      expect_error(
+          [&] {
+            (void)correlation_surface(a, a, p, {30, 30}, o);
+          },
+          "correlation_surface: the 11x11 template");
+      expect_error(
+          [&] {
+            (void)correlation_surface(a, a, {30, 30}, p, o);
+          },
+          "correlation_surface: the search area");
     }
   }
 }
@@ -226,7 +273,11 @@ TEST(Hardening, CorrelationWindowsNearIntMaxAreOutsideTheFrame) {
 TEST(Hardening, RaysFromExtremePixelsAndDirections) {
   const Camera camera{500, 500, 32, 24, 64, 48, {}};
   // A far pixel's (x, y, 1) overflowed the norm: a zero direction came back.
-  expect_error([&] { (void)pixel_to_ray(camera, Pose{}, Gimbal{}, {1e300, 1e300}); }, "beyond +-1e9 px");
+  expect_error(
+      [&] {
+        (void)pixel_to_ray(camera, Pose{}, Gimbal{}, {1e300, 1e300});
+      },
+      "beyond +-1e9 px");
   const Ray far = pixel_to_ray(camera, Pose{}, Gimbal{}, {1e8, 24});
   EXPECT_NEAR(far.direction.norm(), 1.0, 1e-12);
   // A lens whose model does not invert at a pixel is an Error, not a NaN ray.
@@ -243,11 +294,16 @@ TEST(Hardening, RaysFromExtremePixelsAndDirections) {
   // So are subnormal ones: only an exactly zero direction has no length.
   const RayIntersection tiny = intersect_rays({0, 0, 0}, {5e-324, 0, 0}, {0, 1, 0}, {1, -1, 0});
   EXPECT_NEAR((tiny.point - Eigen::Vector3d(1, 0, 0)).norm(), 0, 1e-12);
-  expect_error([] { (void)intersect_rays({0, 0, 0}, {0, 0, 0}, {0, 1, 0}, {1, -1, 0}); }, "v1 has zero length");
+  expect_error(
+      [] {
+        (void)intersect_rays({0, 0, 0}, {0, 0, 0}, {0, 1, 0}, {1, -1, 0});
+      },
+      "v1 has zero length");
   // sigma_angle at the extremes made the covariance NaN.
   const std::vector<Ray> rays = {{Eigen::Vector3d(0, 0, 0), Eigen::Vector3d(1, 0, 0)},
                                  {Eigen::Vector3d(0, 1, 0), Eigen::Vector3d(1, -1, 0)}};
-  for (double bad : {5e-324, 1e300}) expect_error([&] { (void)triangulate(rays, bad); }, "sigma_angle must be in [1e-12, 1]");
+  for (double bad : {5e-324, 1e300})
+    expect_error([&] { (void)triangulate(rays, bad); }, "sigma_angle must be in [1e-12, 1]");
   EXPECT_TRUE(triangulate(rays, 1e-12).covariance.allFinite());
 }
 
@@ -259,7 +315,8 @@ TEST(Hardening, CirclesCylindersAndTerrainAtTheEdgeOfTheDomain) {
   const std::vector<Eigen::Vector3d> points = {{1e300, 0, 0}, {-1e300, 0, 1e300}};
   const std::vector<int> labels = {0, 0};
   expect_error([&] { (void)bounding_cylinders(points, labels); }, "bounding_cylinders: point 0");
-  // A cylinder as wide as the domain still gets its floor (samples past the edge are moved onto it).
+  // A cylinder as wide as the domain still gets its floor (samples past the edge are moved onto
+  // it).
   const std::vector<Eigen::Vector3d> span = {{1e9, 0, -5}, {-1e9, 0, -5}};
   const Terrain flat = Terrain::flat(0, 1e9);
   const std::vector<Cylinder> c = bounding_cylinders(span, labels, &flat);
@@ -278,7 +335,8 @@ TEST(Hardening, SelectionWithSpacingOrCountsNearIntMax) {
   FeatureOptions o;
   o.margin = 0;
   o.min_relative_strength = 0;
-  // The suppression grid's size overflowed (SIGSEGV); a spacing wider than the image admits one pick.
+  // The suppression grid's size overflowed (SIGSEGV); a spacing wider than the image admits one
+  // pick.
   o.min_distance = std::numeric_limits<int>::max();
   EXPECT_EQ(select_features(r, o).size(), 1u);
   // Room was reserved for max_features picks (std::bad_alloc); there are only so many candidates.
@@ -302,17 +360,20 @@ TEST(Hardening, TrackerTopUpKeepsItsSpacingWithManyTracks) {
   Tracker tracker(o);
   tracker.update(frame);
   cv::Mat next;
-  cv::warpAffine(frame, next, cv::Matx23d(1, 0, 0.4, 0, 1, -0.3), frame.size(), cv::INTER_LINEAR, cv::BORDER_REFLECT_101);
+  cv::warpAffine(frame, next, cv::Matx23d(1, 0, 0.4, 0, 1, -0.3), frame.size(), cv::INTER_LINEAR,
+                 cv::BORDER_REFLECT_101);
   const std::vector<Track>& tracks = tracker.update(next);
   ASSERT_GT(tracks.size(), 1000u);
   int fresh = 0;
   for (std::size_t i = 0; i < tracks.size(); ++i) {
-    if (tracks[i].age > 0) continue;  // found in this frame: it must keep its distance from all others
+    if (tracks[i].age > 0)
+      continue;  // found in this frame: it must keep its distance from all others
     ++fresh;
     for (std::size_t j = 0; j < tracks.size(); ++j) {
       if (i == j) continue;
       const cv::Point2d d = tracks[i].position() - tracks[j].position();
-      ASSERT_GT(std::max(std::abs(d.x), std::abs(d.y)), 3.0) << "tracks " << tracks[i].id << " and " << tracks[j].id;
+      ASSERT_GT(std::max(std::abs(d.x), std::abs(d.y)), 3.0)
+          << "tracks " << tracks[i].id << " and " << tracks[j].id;
     }
   }
   EXPECT_GT(fresh, 0);
@@ -342,7 +403,8 @@ TEST(Hardening, ChangingTheThreadCountWhileOthersRunIsSafe) {
       }
     });
   const auto until = std::chrono::steady_clock::now() + std::chrono::milliseconds(1500);
-  for (int k = 0; std::chrono::steady_clock::now() < until || calls.load() < 100; ++k) set_num_threads(1 + k % 3);
+  for (int k = 0; std::chrono::steady_clock::now() < until || calls.load() < 100; ++k)
+    set_num_threads(1 + k % 3);
   stop = true;
   for (std::thread& t : workers) t.join();
   set_num_threads(0);

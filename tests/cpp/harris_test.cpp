@@ -11,9 +11,9 @@
 #include <opencv2/imgproc.hpp>
 
 #include "sightline/harris.hpp"
-#include "tracking/correlation_dispatch.hpp"
 #include "test_backends.hpp"
 #include "test_images.hpp"
+#include "tracking/correlation_dispatch.hpp"
 
 namespace sightline {
 namespace {
@@ -52,22 +52,25 @@ TEST_P(HarrisBackend, EqualsReferenceOnRandomImagesSizesAndParameters) {
   const std::uint32_t seed = test::test_seed();
   std::mt19937 rng(seed);
   // Widths around every vector width (lanes -1, lanes, lanes +1 for 1..64 lanes) and odd sizes.
-  const std::vector<int> special = {1, 2, 3, 4, 5, 7, 8, 9, 15, 16, 17, 31, 32, 33, 63, 64, 65, 127, 129};
+  const std::vector<int> special = {1,  2,  3,  4,  5,  7,  8,  9,   15, 16,
+                                    17, 31, 32, 33, 63, 64, 65, 127, 129};
   const int cases = GetParam().backend == Backend::OpenCL ? 40 : 80;
   for (int i = 0; i < cases; ++i) {
     std::uniform_int_distribution<int> pick(0, static_cast<int>(special.size()) - 1);
     std::uniform_real_distribution<double> logsize(0.0, std::log(400.0));
     const int width = (rng() % 2) ? special[pick(rng)] : static_cast<int>(std::exp(logsize(rng)));
-    const int height = (rng() % 3 == 0) ? special[pick(rng)] : 1 + static_cast<int>(std::exp(logsize(rng)) / 2);
+    const int height =
+        (rng() % 3 == 0) ? special[pick(rng)] : 1 + static_cast<int>(std::exp(logsize(rng)) / 2);
     HarrisOptions o;
     o.block_size = 3 + 2 * static_cast<int>(rng() % 7);
     o.border = kBorders[rng() % 3];
     o.k = std::uniform_real_distribution<double>(-0.25, 0.25)(rng);
     const Texture texture = kTextures[rng() % 5];
     const cv::Mat img = make_image(width, height, texture, rng());
-    SCOPED_TRACE(::testing::Message() << "seed " << seed << " case " << i << ": " << width << "x" << height
-                                      << " " << test::texture_name(texture) << " block " << o.block_size
-                                      << " border " << border_name(o.border) << " k " << o.k);
+    SCOPED_TRACE(::testing::Message()
+                 << "seed " << seed << " case " << i << ": " << width << "x" << height << " "
+                 << test::texture_name(texture) << " block " << o.block_size << " border "
+                 << border_name(o.border) << " k " << o.k);
     ASSERT_TRUE(same_bits(reference(img, o), run(img, o)));
   }
 }
@@ -84,7 +87,8 @@ TEST_P(HarrisBackend, EqualsReferenceAtFullHdForEveryBlockSize) {
 }
 
 // The Tracker's call writes through the caches (no streaming stores, which a response over 1 MiB
-// otherwise gets on the SIMD backend): the same bits as harris(), for frames above and below that size.
+// otherwise gets on the SIMD backend): the same bits as harris(), for frames above and below that
+// size.
 TEST_P(HarrisBackend, TheTrackersCallEqualsHarris) {
   const std::uint32_t seed = test::test_seed();
   for (auto [w, h] : {std::pair{1280, 720}, std::pair{640, 480}, std::pair{320, 240}}) {
@@ -106,7 +110,8 @@ TEST_P(HarrisBackend, EveryBorderAndBlockSizeOnExtremes) {
       HarrisOptions o;
       o.block_size = block;
       o.border = border;
-      SCOPED_TRACE(::testing::Message() << "seed " << seed << " block " << block << " border " << border_name(border));
+      SCOPED_TRACE(::testing::Message()
+                   << "seed " << seed << " block " << block << " border " << border_name(border));
       ASSERT_TRUE(same_bits(reference(img, o), run(img, o)));
     }
   }
@@ -128,8 +133,9 @@ TEST_P(HarrisBackend, RoiEqualsFullResponseCropped) {
     roi.y = static_cast<int>(rng() % (height - roi.height + 1));
     const cv::Mat full = run(img, o);
     o.roi = roi;
-    SCOPED_TRACE(::testing::Message() << "seed " << seed << " case " << i << ": " << width << "x" << height
-                                      << " roi " << roi.x << "," << roi.y << " " << roi.width << "x" << roi.height);
+    SCOPED_TRACE(::testing::Message()
+                 << "seed " << seed << " case " << i << ": " << width << "x" << height << " roi "
+                 << roi.x << "," << roi.y << " " << roi.width << "x" << roi.height);
     const cv::Mat cropped = full(cv::Rect(roi.x, roi.y, roi.width, roi.height)).clone();
     ASSERT_TRUE(same_bits(cropped, run(img, o)));
     ASSERT_TRUE(same_bits(cropped, reference(img, o)));
@@ -165,7 +171,8 @@ TEST_P(HarrisBackend, ExtremeValuesOfK) {
   const cv::Mat img = make_image(67, 45, Texture::Noise, seed);
   // Past 1e30 the response leaves float's range somewhere in the image: the reference rounds to
   // +-inf (IEEE), and no backend may clamp to +-FLT_MAX instead (Highway's scalar target once did).
-  for (double k : {0.0, 1e-30, -1e-30, 1e-300, 1.0, -3.5, 1e10, 0.04, 1e33, 1e35, 1e38, 1e300, -1e300, -1.7e308}) {
+  for (double k : {0.0, 1e-30, -1e-30, 1e-300, 1.0, -3.5, 1e10, 0.04, 1e33, 1e35, 1e38, 1e300,
+                   -1e300, -1.7e308}) {
     HarrisOptions o;
     o.k = k;
     SCOPED_TRACE(::testing::Message() << "seed " << seed << " k " << k);
@@ -178,9 +185,12 @@ TEST_P(HarrisBackend, ExtremeValuesOfK) {
 }
 
 INSTANTIATE_TEST_SUITE_P(Backends, HarrisBackend, ::testing::ValuesIn(accelerated_configs()),
-                         [](const ::testing::TestParamInfo<Config>& info) { return info.param.name; });
+                         [](const ::testing::TestParamInfo<Config>& info) {
+                           return info.param.name;
+                         });
 
-// --- The reference against OpenCV and against an exact evaluation ------------------------------------
+// --- The reference against OpenCV and against an exact evaluation
+// ------------------------------------
 
 // R from the exact integer sums, evaluated in long double (64-bit mantissa: det is exact).
 cv::Mat exact_response(const cv::Mat& img, int block, double k, int cv_border) {
@@ -204,9 +214,11 @@ cv::Mat exact_response(const cv::Mat& img, int block, double k, int cv_border) {
   cv::Mat r(img.size(), CV_64F);
   for (int y = 0; y < img.rows; ++y)
     for (int x = 0; x < img.cols; ++x) {
-      const long double a = std::llround(xx.at<double>(y, x)), b = std::llround(xy.at<double>(y, x)),
+      const long double a = std::llround(xx.at<double>(y, x)),
+                        b = std::llround(xy.at<double>(y, x)),
                         c = std::llround(yy.at<double>(y, x));
-      r.at<double>(y, x) = static_cast<double>((a * c - b * b - k * (a + c) * (a + c)) * s * s * s * s);
+      r.at<double>(y, x) =
+          static_cast<double>((a * c - b * b - k * (a + c) * (a + c)) * s * s * s * s);
     }
   return r;
 }
@@ -240,10 +252,10 @@ TEST(HarrisAccuracy, AtLeastAsAccurateAsOpenCV) {
       cv::cornerHarris(img, opencv, block, 3, o.k);
       const ErrorStats ours = error_against(exact, reference(img, o));
       const ErrorStats theirs = error_against(exact, opencv);
-      SCOPED_TRACE(::testing::Message() << "seed " << seed << " " << test::texture_name(texture) << " block "
-                                        << block << ": ours max " << ours.max_relative << " rms "
-                                        << ours.rms_relative << ", OpenCV max " << theirs.max_relative
-                                        << " rms " << theirs.rms_relative);
+      SCOPED_TRACE(::testing::Message()
+                   << "seed " << seed << " " << test::texture_name(texture) << " block " << block
+                   << ": ours max " << ours.max_relative << " rms " << ours.rms_relative
+                   << ", OpenCV max " << theirs.max_relative << " rms " << theirs.rms_relative);
       EXPECT_LE(ours.max_relative, theirs.max_relative);
       EXPECT_LE(ours.rms_relative, theirs.rms_relative);
       EXPECT_LT(ours.max_relative, 1e-7);  // one float rounding of R at most
@@ -265,8 +277,9 @@ TEST(HarrisDropIn, MatchesCvCornerHarrisWithinFloatRounding) {
         sightline::cornerHarris(img, ours, block, 3, 0.04, cv_border);
         double peak = 0;
         cv::minMaxLoc(cv::abs(expected), nullptr, &peak);
-        SCOPED_TRACE(::testing::Message() << "seed " << seed << " " << test::texture_name(texture)
-                                          << " block " << block << " border " << border_name(border));
+        SCOPED_TRACE(::testing::Message()
+                     << "seed " << seed << " " << test::texture_name(texture) << " block " << block
+                     << " border " << border_name(border));
         ASSERT_EQ(ours.type(), CV_32FC1);
         EXPECT_LE(cv::norm(expected, ours, cv::NORM_INF), 1e-5 * peak);
       }
@@ -278,18 +291,24 @@ TEST(HarrisDropIn, DelegatesOutsideTheAcceleratedDomain) {
   const cv::Mat img = make_image(64, 48, Texture::Natural, 7);
   cv::Mat as_float;
   img.convertTo(as_float, CV_32F);
-  struct Case { cv::Mat src; int block, ksize, border; };
-  for (const Case& c : {Case{img, 3, 5, cv::BORDER_DEFAULT}, Case{as_float, 3, 3, cv::BORDER_DEFAULT},
-                        Case{img, 2, 3, cv::BORDER_DEFAULT}, Case{img, 3, 3, cv::BORDER_CONSTANT}}) {
+  struct Case {
+    cv::Mat src;
+    int block, ksize, border;
+  };
+  for (const Case& c :
+       {Case{img, 3, 5, cv::BORDER_DEFAULT}, Case{as_float, 3, 3, cv::BORDER_DEFAULT},
+        Case{img, 2, 3, cv::BORDER_DEFAULT}, Case{img, 3, 3, cv::BORDER_CONSTANT}}) {
     cv::Mat expected, ours;
     cv::cornerHarris(c.src, expected, c.block, c.ksize, 0.04, c.border);
     sightline::cornerHarris(c.src, ours, c.block, c.ksize, 0.04, c.border);
-    EXPECT_EQ(cv::norm(expected, ours, cv::NORM_INF), 0.0) << "ksize " << c.ksize << " block " << c.block;
+    EXPECT_EQ(cv::norm(expected, ours, cv::NORM_INF), 0.0)
+        << "ksize " << c.ksize << " block " << c.block;
   }
 }
 
 TEST(HarrisDropIn, UMatInAndOutStaysOnTheDevice) {
-  if (!backend_available(Backend::OpenCL)) GTEST_SKIP() << "no OpenCL device (BackendRegistry.OpenClAvailableWhenRequired guards CI)";
+  if (!backend_available(Backend::OpenCL))
+    GTEST_SKIP() << "no OpenCL device (BackendRegistry.OpenClAvailableWhenRequired guards CI)";
   const cv::Mat img = make_image(160, 120, Texture::Natural, 11);
   cv::UMat src = img.getUMat(cv::ACCESS_READ), dst;
   sightline::cornerHarris(src, dst, 3, 3, 0.04);
@@ -298,7 +317,8 @@ TEST(HarrisDropIn, UMatInAndOutStaysOnTheDevice) {
   EXPECT_TRUE(same_bits(reference(img, o), dst.getMat(cv::ACCESS_READ).clone()));
 }
 
-// --- Bad input ----------------------------------------------------------------------------------------
+// --- Bad input
+// ----------------------------------------------------------------------------------------
 
 void expect_error(const std::function<void()>& call, const std::string& needle) {
   try {
@@ -322,14 +342,23 @@ TEST(HarrisBadInput, ClearErrorsNamingTheArgument) {
   expect_error([] { (void)harris(cv::Mat(8, 8, CV_32FC1, cv::Scalar::all(0)), {}); }, "CV_32FC1");
   for (int block : {-3, 0, 1, 2, 4, 16, 17})
     expect_error(with([&](HarrisOptions& o) { o.block_size = block; }), "block_size");
-  for (double k : {NAN, INFINITY, -INFINITY}) expect_error(with([&](HarrisOptions& o) { o.k = k; }), "k must be finite");
+  for (double k : {NAN, INFINITY, -INFINITY})
+    expect_error(with([&](HarrisOptions& o) { o.k = k; }), "k must be finite");
   for (Rect roi : {Rect{-1, 0, 4, 4}, Rect{0, 0, 33, 4}, Rect{30, 20, 4, 5}, Rect{0, 0, 0, 4}})
     expect_error(with([&](HarrisOptions& o) { o.roi = roi; }), "roi");
   // The plain-view API checks the output buffer.
   std::vector<float> small(10);
   const GrayView view{img.data, static_cast<std::ptrdiff_t>(img.step), img.cols, img.rows};
-  expect_error([&] { harris(view, FloatImageView{small.data(), 40, 10, 1}); }, "dst must be a 32x24");
-  expect_error([&] { harris(GrayView{nullptr, 0, 0, 0}, FloatImageView{small.data(), 40, 10, 1}); }, "src is empty");
+  expect_error(
+      [&] {
+        harris(view, FloatImageView{small.data(), 40, 10, 1});
+      },
+      "dst must be a 32x24");
+  expect_error(
+      [&] {
+        harris(GrayView{nullptr, 0, 0, 0}, FloatImageView{small.data(), 40, 10, 1});
+      },
+      "src is empty");
 }
 
 }  // namespace

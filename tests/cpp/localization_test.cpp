@@ -72,7 +72,8 @@ TEST(FeatureLocalizer, TwoRayModeIsThePapersMidpoint) {
   const Eigen::Vector3d point(25, -60, -30);
   for (int frame = 0; frame < 60; ++frame) {
     const std::vector<Track> tracks = {flight.track(7, point, 0, frame)};
-    for (const LocatedFeature& f : localizer.update(frame, frame / 30.0, flight.pose(frame), tracks)) {
+    for (const LocatedFeature& f :
+         localizer.update(frame, frame / 30.0, flight.pose(frame), tracks)) {
       EXPECT_EQ(f.observations, 2);
       EXPECT_LT((f.point - point).norm(), 1e-6);
     }
@@ -105,7 +106,8 @@ TEST(FeatureLocalizer, KeepsPosesForTheOldestTrackOnly) {
   const Flight flight;
   FeatureLocalizer localizer(flight.camera, flight.gimbal);
   for (int frame = 0; frame < 20; ++frame) {
-    const std::vector<Track> tracks = {flight.track(1, {0, -60, -30}, std::max(0, frame - 5), frame)};
+    const std::vector<Track> tracks = {
+        flight.track(1, {0, -60, -30}, std::max(0, frame - 5), frame)};
     localizer.update(frame, frame / 30.0, flight.pose(frame), tracks);
   }
   EXPECT_NO_THROW(localizer.pose(14));

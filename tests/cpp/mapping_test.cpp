@@ -11,9 +11,9 @@
 #include <random>
 #include <vector>
 
-#include <cstring>
-#include <cstdint>
 #include <gtest/gtest.h>
+#include <cstdint>
+#include <cstring>
 #include <opencv2/imgcodecs.hpp>
 
 #include "sightline/mapping.hpp"
@@ -33,8 +33,10 @@ std::vector<int> naive_clusters(const std::vector<Eigen::Vector3d>& p, double t,
     for (int i : a)
       for (int j : b) {
         const double d = (p[i] - p[j]).norm();
-        if (linkage == Linkage::Single) best = std::min(best, d);
-        else if (linkage == Linkage::Complete) best = std::max(best, d);
+        if (linkage == Linkage::Single)
+          best = std::min(best, d);
+        else if (linkage == Linkage::Complete)
+          best = std::max(best, d);
         sum += d;
       }
     return linkage == Linkage::Average ? sum / (a.size() * b.size()) : best;
@@ -74,7 +76,8 @@ std::vector<Eigen::Vector3d> blobs(std::mt19937& rng, int n, int centres, double
   std::normal_distribution<double> noise(0, spread);
   std::vector<Eigen::Vector3d> c(centres), p;
   for (auto& x : c) x = Eigen::Vector3d(where(rng), where(rng), where(rng) / 4);
-  for (int i = 0; i < n; ++i) p.push_back(c[i % centres] + Eigen::Vector3d(noise(rng), noise(rng), noise(rng)));
+  for (int i = 0; i < n; ++i)
+    p.push_back(c[i % centres] + Eigen::Vector3d(noise(rng), noise(rng), noise(rng)));
   return p;
 }
 
@@ -82,17 +85,20 @@ TEST(Clustering, EveryLinkageEqualsTheNaiveAgglomeration) {
   const std::uint32_t seed = test::test_seed();
   std::mt19937 rng(seed);
   for (int round = 0; round < 12; ++round) {
-    const auto p = blobs(rng, std::uniform_int_distribution<int>(1, 90)(rng), 1 + round % 6, 2 + round);
+    const auto p =
+        blobs(rng, std::uniform_int_distribution<int>(1, 90)(rng), 1 + round % 6, 2 + round);
     const double t = std::uniform_real_distribution<double>(0.5, 25)(rng);
     for (Linkage l : {Linkage::Single, Linkage::Complete, Linkage::Average}) {
-      SCOPED_TRACE(::testing::Message() << "seed " << seed << " round " << round << " " << linkage_name(l) << " t " << t);
+      SCOPED_TRACE(::testing::Message() << "seed " << seed << " round " << round << " "
+                                        << linkage_name(l) << " t " << t);
       EXPECT_TRUE(same_partition(cluster(p, t, l), naive_clusters(p, t, l)));
     }
   }
 }
 
 TEST(Clustering, LabelsInOrderOfFirstPointAndSmallClustersDropped) {
-  const std::vector<Eigen::Vector3d> p = {{0, 0, 0}, {100, 0, 0}, {1, 0, 0}, {100.5, 0, 0}, {50, 50, 0}, {2, 0, 0}};
+  const std::vector<Eigen::Vector3d> p = {{0, 0, 0},     {100, 0, 0}, {1, 0, 0},
+                                          {100.5, 0, 0}, {50, 50, 0}, {2, 0, 0}};
   EXPECT_EQ(cluster(p, 1.5), (std::vector<int>{0, 1, 0, 1, 2, 0}));
   EXPECT_EQ(cluster(p, 1.5, Linkage::Single, 2), (std::vector<int>{0, 1, 0, 1, -1, 0}));
   EXPECT_EQ(cluster(p, 1.5, Linkage::Single, 3), (std::vector<int>{0, -1, 0, -1, -1, 0}));
@@ -118,7 +124,8 @@ TEST(MinimumEnclosingCircle, EqualsTheBruteForceCircle) {
     // Brute force: the smallest circle through 2 or 3 of the points that contains them all.
     double best = p.size() == 1 ? 0 : std::numeric_limits<double>::infinity();
     const auto contains_all = [&](Eigen::Vector2d centre, double r) {
-      return std::all_of(p.begin(), p.end(), [&](const auto& q) { return (q - centre).norm() <= r + 1e-9; });
+      return std::all_of(p.begin(), p.end(),
+                         [&](const auto& q) { return (q - centre).norm() <= r + 1e-9; });
     };
     for (std::size_t i = 0; i < p.size(); ++i)
       for (std::size_t j = i + 1; j < p.size(); ++j) {
@@ -126,10 +133,16 @@ TEST(MinimumEnclosingCircle, EqualsTheBruteForceCircle) {
         if (contains_all(m, (p[i] - m).norm())) best = std::min(best, (p[i] - m).norm());
         for (std::size_t k = j + 1; k < p.size(); ++k) {
           const Eigen::Vector2d a = p[i], b = p[j], cc = p[k];
-          const double d = 2 * (a.x() * (b.y() - cc.y()) + b.x() * (cc.y() - a.y()) + cc.x() * (a.y() - b.y()));
+          const double d =
+              2 * (a.x() * (b.y() - cc.y()) + b.x() * (cc.y() - a.y()) + cc.x() * (a.y() - b.y()));
           if (std::abs(d) < 1e-12) continue;
-          const Eigen::Vector2d o((a.squaredNorm() * (b.y() - cc.y()) + b.squaredNorm() * (cc.y() - a.y()) + cc.squaredNorm() * (a.y() - b.y())) / d,
-                                  (a.squaredNorm() * (cc.x() - b.x()) + b.squaredNorm() * (a.x() - cc.x()) + cc.squaredNorm() * (b.x() - a.x())) / d);
+          const Eigen::Vector2d o(
+              (a.squaredNorm() * (b.y() - cc.y()) + b.squaredNorm() * (cc.y() - a.y()) +
+               cc.squaredNorm() * (a.y() - b.y())) /
+                  d,
+              (a.squaredNorm() * (cc.x() - b.x()) + b.squaredNorm() * (a.x() - cc.x()) +
+               cc.squaredNorm() * (b.x() - a.x())) /
+                  d);
           if (contains_all(o, (a - o).norm())) best = std::min(best, (a - o).norm());
         }
       }
@@ -141,7 +154,8 @@ TEST(MinimumEnclosingCircle, EqualsTheBruteForceCircle) {
 
 TEST(Cylinders, DiscTopAndFloorFromPointsAndTerrain) {
   // Two towers of points; ground at altitude 20 m (NED down -20).
-  std::vector<Eigen::Vector3d> p = {{0, 0, -50}, {10, 0, -30}, {5, 5, -25}, {200, 200, -70}, {201, 200, -60}};
+  std::vector<Eigen::Vector3d> p = {
+      {0, 0, -50}, {10, 0, -30}, {5, 5, -25}, {200, 200, -70}, {201, 200, -60}};
   const std::vector<int> labels = {0, 0, 0, 1, 1};
   const Terrain ground = Terrain::flat(20.0);
   const auto cyl = bounding_cylinders(p, labels, &ground);
@@ -171,11 +185,12 @@ TEST(Cylinders, PathCrossingRespectsDiscMarginAndHeight) {
   ASSERT_TRUE(x.has_value());
   EXPECT_NEAR(x->distance, 90, 1e-9);
   EXPECT_NEAR(x->exit, 110.0 / 200, 1e-12);
-  EXPECT_FALSE(path_crossing(c, {0, 15, -40}, {200, 15, -40}).has_value());   // passes beside
-  EXPECT_TRUE(path_crossing(c, {0, 15, -40}, {200, 15, -40}, 6.0).has_value());  // not with a margin
-  EXPECT_FALSE(path_crossing(c, {0, 0, -80}, {200, 0, -80}).has_value());     // passes over
-  EXPECT_TRUE(path_crossing(c, {0, 0, -80}, {200, 0, -40}).has_value());      // descending into it
-  EXPECT_FALSE(path_crossing(c, {0, 0, -40}, {80, 0, -40}).has_value());      // stops short
+  EXPECT_FALSE(path_crossing(c, {0, 15, -40}, {200, 15, -40}).has_value());  // passes beside
+  EXPECT_TRUE(
+      path_crossing(c, {0, 15, -40}, {200, 15, -40}, 6.0).has_value());    // not with a margin
+  EXPECT_FALSE(path_crossing(c, {0, 0, -80}, {200, 0, -80}).has_value());  // passes over
+  EXPECT_TRUE(path_crossing(c, {0, 0, -80}, {200, 0, -40}).has_value());   // descending into it
+  EXPECT_FALSE(path_crossing(c, {0, 0, -40}, {80, 0, -40}).has_value());   // stops short
   Cylinder far = c;
   far.centre = {150, 0};
   const std::vector<Cylinder> both = {far, c};
@@ -190,28 +205,33 @@ TEST(Terrain, HeightmapFlatAndMeshesAgree) {
   g.origin_east = -50;
   g.cell_size = 5;
   for (int r = 0; r < h.rows; ++r)
-    for (int c = 0; c < h.cols; ++c) h.at<float>(r, c) = static_cast<float>(10 + 0.1 * (g.origin_north - r * g.cell_size));
+    for (int c = 0; c < h.cols; ++c)
+      h.at<float>(r, c) = static_cast<float>(10 + 0.1 * (g.origin_north - r * g.cell_size));
   const Terrain slope = Terrain::from_heightmap(h, g);
   EXPECT_EQ(slope.triangle_count(), 2u * 20 * 30);
   ASSERT_TRUE(slope.height_at(50, 10).has_value());
   EXPECT_NEAR(*slope.height_at(50, 10), 15, 1e-3);
   EXPECT_FALSE(slope.height_at(500, 10).has_value());  // off the map: no ground known
   // 16-bit PNG with a scale and offset.
-  const auto dir = std::filesystem::temp_directory_path() / ("sightline_terrain_" + std::to_string(::getpid()));
+  const auto dir =
+      std::filesystem::temp_directory_path() / ("sightline_terrain_" + std::to_string(::getpid()));
   std::filesystem::create_directories(dir);
   cv::Mat h16(h.size(), CV_16UC1);
   h.convertTo(h16, CV_16U, 100.0);  // centimetres
   cv::imwrite((dir / "h.png").string(), h16);
   HeightmapGeometry g16 = g;
   g16.height_scale = 0.01;
-  EXPECT_NEAR(*Terrain::from_heightmap_file((dir / "h.png").string(), g16).height_at(50, 10), 15, 0.01);
+  EXPECT_NEAR(*Terrain::from_heightmap_file((dir / "h.png").string(), g16).height_at(50, 10), 15,
+              0.01);
   // The same square as OBJ and as PLY: a pyramid's face, altitude = north / 2 on [0, 10]^2.
   {
     std::ofstream obj(dir / "m.obj");
     obj << "v 0 0 0\nv 10 0 5\nv 10 10 5\nv 0 10 0\nf 1 2 3 4\n";
     std::ofstream ply(dir / "m.ply");
-    ply << "ply\nformat ascii 1.0\nelement vertex 4\nproperty float x\nproperty float y\nproperty float z\n"
-           "element face 1\nproperty list uchar int vertex_indices\nend_header\n0 0 0\n10 0 5\n10 10 5\n0 10 0\n4 0 1 2 3\n";
+    ply << "ply\nformat ascii 1.0\nelement vertex 4\nproperty float x\nproperty float y\nproperty "
+           "float z\n"
+           "element face 1\nproperty list uchar int vertex_indices\nend_header\n0 0 0\n10 0 5\n10 "
+           "10 5\n0 10 0\n4 0 1 2 3\n";
   }
   for (const char* name : {"m.obj", "m.ply"}) {
     const Terrain mesh = Terrain::from_mesh((dir / name).string());
@@ -221,7 +241,8 @@ TEST(Terrain, HeightmapFlatAndMeshesAgree) {
   // Batched ray casts: straight down from 100 m onto the flat ground at altitude 3.
   const Terrain flat = Terrain::flat(3.0);
   std::vector<Ray> rays;
-  for (int i = 0; i < 37; ++i) rays.push_back({Eigen::Vector3d(i, -i, -100), Eigen::Vector3d(0, 0, 2)});
+  for (int i = 0; i < 37; ++i)
+    rays.push_back({Eigen::Vector3d(i, -i, -100), Eigen::Vector3d(0, 0, 2)});
   rays.push_back({Eigen::Vector3d(0, 0, -100), Eigen::Vector3d(0, 0, -1)});  // up: misses
   const auto t = flat.raycast(rays);
   for (int i = 0; i < 37; ++i) EXPECT_NEAR(t[i], 97.0 / 2, 1e-4);
@@ -239,7 +260,8 @@ TEST(Terrain, HeightmapFlatAndMeshesAgree) {
   EXPECT_THROW(Terrain::from_heightmap(cv::Mat(), g), Error);
   {
     // A TIFF whose header claims 60000 x 60000 pixels, more than imread allows: OpenCV throws, and
-    // the caller gets an Error naming the file (found by heightmap_fuzz; it escaped as cv::Exception).
+    // the caller gets an Error naming the file (found by heightmap_fuzz; it escaped as
+    // cv::Exception).
     cv::imwrite((dir / "huge.tiff").string(), h16);
     std::fstream tiff(dir / "huge.tiff", std::ios::in | std::ios::out | std::ios::binary);
     char header[8];
@@ -276,7 +298,8 @@ TEST(Terrain, HeightmapFlatAndMeshesAgree) {
       EXPECT_NE(std::string(e.what()).find("huge.tiff"), std::string::npos) << e.what();
     }
   }
-  EXPECT_THROW(flat.raycast(std::vector<Ray>{{Eigen::Vector3d(0, 0, 0), Eigen::Vector3d(0, 0, 0)}}), Error);
+  EXPECT_THROW(flat.raycast(std::vector<Ray>{{Eigen::Vector3d(0, 0, 0), Eigen::Vector3d(0, 0, 0)}}),
+               Error);
   std::filesystem::remove_all(dir);
 }
 

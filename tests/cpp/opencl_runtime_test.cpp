@@ -1,6 +1,6 @@
 // The OpenCL backend's device and memory handling. CTest runs these twice: with the tests'
-// OPENCV_OPENCL_DEVICE and with it unset, where OpenCV looks for GPUs only and Sightline must find a
-// CPU device by itself. Each test runs in a fresh process (gtest_discover_tests), so "before the
+// OPENCV_OPENCL_DEVICE and with it unset, where OpenCV looks for GPUs only and Sightline must find
+// a CPU device by itself. Each test runs in a fresh process (gtest_discover_tests), so "before the
 // backend was used" really is before.
 #include <cstdint>
 #include <cstdlib>
@@ -11,9 +11,9 @@
 #include <vector>
 
 #include <gtest/gtest.h>
-#include <opencv2/core/ocl.hpp>
 #include <sys/mman.h>
 #include <unistd.h>
+#include <opencv2/core/ocl.hpp>
 
 #include "sightline/backend.hpp"
 #include "sightline/harris.hpp"
@@ -28,12 +28,12 @@ bool opencl_required() {
   return required && std::string(required) == "ON";
 }
 
-#define REQUIRE_OPENCL()                                                                  \
-  do {                                                                                    \
-    if (!backend_available(Backend::OpenCL)) {                                            \
+#define REQUIRE_OPENCL()                                                                        \
+  do {                                                                                          \
+    if (!backend_available(Backend::OpenCL)) {                                                  \
       ASSERT_FALSE(opencl_required()) << "OpenCL unavailable: " << opencl_unavailable_reason(); \
-      GTEST_SKIP() << "OpenCL unavailable: " << opencl_unavailable_reason();              \
-    }                                                                                     \
+      GTEST_SKIP() << "OpenCL unavailable: " << opencl_unavailable_reason();                    \
+    }                                                                                           \
   } while (0)
 
 cv::Mat scalar_response(const cv::Mat& img) {
@@ -123,12 +123,14 @@ TEST(OpenCLRuntime, FourThreadsCallingAtOnceNeverFail) {
 TEST(OpenCLRuntime, ThreadsGrowingTheGridWidthTogetherNeverAbort) {
   REQUIRE_OPENCL();
   constexpr int kThreads = 4, kWidths = 24;
-  const cv::Mat widest = test::make_image(64 * kThreads * kWidths + 64, 12, test::Texture::Natural, test::test_seed());
+  const cv::Mat widest =
+      test::make_image(64 * kThreads * kWidths + 64, 12, test::Texture::Natural, test::test_seed());
   expect_every_call_succeeds(kThreads, kWidths, [&](int t, int i) {
     const cv::Mat img = widest.colRange(0, 64 * (i * kThreads + t + 1) + 7).clone();
     cv::Mat out;
     harris(img, out, on_opencl());
-    return i % 6 != t || test::same_bits(scalar_response(img), out);  // a sixth checked: the reference is slow
+    return i % 6 != t ||
+           test::same_bits(scalar_response(img), out);  // a sixth checked: the reference is slow
   });
 }
 
@@ -172,7 +174,8 @@ TEST(OpenCLRuntime, MatOverForeignMemoryEndingAtAGuardPage) {
   const int width = 53, height = 40, step = 80;
   const std::size_t bytes = static_cast<std::size_t>(step) * (height - 1) + width;
   const std::size_t pages = (bytes + page - 1) / page;
-  void* map = ::mmap(nullptr, (pages + 1) * page, PROT_READ | PROT_WRITE, MAP_PRIVATE | MAP_ANONYMOUS, -1, 0);
+  void* map = ::mmap(nullptr, (pages + 1) * page, PROT_READ | PROT_WRITE,
+                     MAP_PRIVATE | MAP_ANONYMOUS, -1, 0);
   ASSERT_NE(map, MAP_FAILED);
   auto* base = static_cast<std::uint8_t*>(map);
   ASSERT_EQ(::mprotect(base + pages * page, page, PROT_NONE), 0);

@@ -22,12 +22,12 @@
 #include "opencl/runtime.hpp"
 #include "opencl/selection_opencl.hpp"
 #endif
+#include "former_selection.hpp"
 #include "sightline/features.hpp"
 #include "sightline/harris.hpp"
-#include "tracking/correlation_dispatch.hpp"
-#include "former_selection.hpp"
 #include "test_backends.hpp"
 #include "test_images.hpp"
+#include "tracking/correlation_dispatch.hpp"
 
 namespace sightline {
 namespace {
@@ -55,24 +55,30 @@ cv::Mat random_response(int width, int height, std::mt19937& rng) {
   if (kind != 2 && width > 4 && height > 4) {  // plateaus: blocks of one value
     for (int b = 0; b < (width * height) / 40 + 1; ++b) {
       const int bw = 1 + static_cast<int>(rng() % 4), bh = 1 + static_cast<int>(rng() % 4);
-      const int bx = static_cast<int>(rng() % (width - bw + 1)), by = static_cast<int>(rng() % (height - bh + 1));
+      const int bx = static_cast<int>(rng() % (width - bw + 1)),
+                by = static_cast<int>(rng() % (height - bh + 1));
       r(cv::Rect(bx, by, bw, bh)).setTo(static_cast<float>(level(rng)) * 0.25f);
     }
   }
-  if (rng() % 5 == 0) r.at<float>(static_cast<int>(rng() % height), static_cast<int>(rng() % width)) = -0.0f;
+  if (rng() % 5 == 0)
+    r.at<float>(static_cast<int>(rng() % height), static_cast<int>(rng() % width)) = -0.0f;
   return r;
 }
 
 FeatureOptions random_options(int width, int height, std::mt19937& rng) {
   FeatureOptions o;
   const int pick = static_cast<int>(rng() % 6);
-  o.max_features = pick == 0 ? 0 : pick == 1 ? 1 : pick == 2 ? 100000 : static_cast<int>(rng() % 300);
+  o.max_features = pick == 0   ? 0
+                   : pick == 1 ? 1
+                   : pick == 2 ? 100000
+                               : static_cast<int>(rng() % 300);
   o.min_distance = 1 + static_cast<int>(rng() % 12);
   o.margin = rng() % 3 == 0 ? 0 : static_cast<int>(rng() % 16);
   const double strengths[] = {0.0, -1.0, 0.25, 0.5, 1e-3, 3.0};
   o.min_strength = strengths[rng() % 6];
   const double relatives[] = {0.0, 0.01, 0.3, 1.0};
-  o.min_relative_strength = rng() % 2 ? relatives[rng() % 4] : std::uniform_real_distribution<double>(0, 1)(rng);
+  o.min_relative_strength =
+      rng() % 2 ? relatives[rng() % 4] : std::uniform_real_distribution<double>(0, 1)(rng);
   if (rng() % 3 == 0) {
     Rect roi;
     roi.width = 1 + static_cast<int>(rng() % width);
@@ -85,7 +91,8 @@ FeatureOptions random_options(int width, int height, std::mt19937& rng) {
     std::uniform_real_distribution<double> where(-0.5, 1.5);
     o.epipole = cv::Point2d(where(rng) * width, where(rng) * height);
     const double weights[] = {0.0, 1.0, 0.5};
-    o.epipole_weight = rng() % 2 ? weights[rng() % 3] : std::uniform_real_distribution<double>(0, 1)(rng);
+    o.epipole_weight =
+        rng() % 2 ? weights[rng() % 3] : std::uniform_real_distribution<double>(0, 1)(rng);
   }
   return o;
 }
@@ -94,22 +101,28 @@ std::string describe(const FeatureOptions& o) {
   std::ostringstream os;
   os << "max " << o.max_features << " dist " << o.min_distance << " margin " << o.margin << " min "
      << o.min_strength << " rel " << o.min_relative_strength;
-  if (o.roi) os << " roi " << o.roi->x << "," << o.roi->y << " " << o.roi->width << "x" << o.roi->height;
-  if (o.epipole) os << " epipole " << o.epipole->x << "," << o.epipole->y << " w " << o.epipole_weight;
+  if (o.roi)
+    os << " roi " << o.roi->x << "," << o.roi->y << " " << o.roi->width << "x" << o.roi->height;
+  if (o.epipole)
+    os << " epipole " << o.epipole->x << "," << o.epipole->y << " w " << o.epipole_weight;
   return os.str();
 }
 
-::testing::AssertionResult same_features(const std::vector<Feature>& expected, const std::vector<Feature>& actual) {
+::testing::AssertionResult same_features(const std::vector<Feature>& expected,
+                                         const std::vector<Feature>& actual) {
   if (expected.size() != actual.size()) {
-    return ::testing::AssertionFailure() << "expected " << expected.size() << " features, got " << actual.size();
+    return ::testing::AssertionFailure()
+           << "expected " << expected.size() << " features, got " << actual.size();
   }
   for (std::size_t i = 0; i < expected.size(); ++i) {
     const Feature &e = expected[i], &a = actual[i];
-    if (e.x != a.x || e.y != a.y || std::bit_cast<std::uint32_t>(e.strength) != std::bit_cast<std::uint32_t>(a.strength)) {
+    if (e.x != a.x || e.y != a.y ||
+        std::bit_cast<std::uint32_t>(e.strength) != std::bit_cast<std::uint32_t>(a.strength)) {
       return ::testing::AssertionFailure()
-             << "feature " << i << ": expected (" << e.x << ", " << e.y << ", " << e.strength << " 0x" << std::hex
-             << std::bit_cast<std::uint32_t>(e.strength) << std::dec << "), got (" << a.x << ", " << a.y << ", "
-             << a.strength << " 0x" << std::hex << std::bit_cast<std::uint32_t>(a.strength) << ")";
+             << "feature " << i << ": expected (" << e.x << ", " << e.y << ", " << e.strength
+             << " 0x" << std::hex << std::bit_cast<std::uint32_t>(e.strength) << std::dec
+             << "), got (" << a.x << ", " << a.y << ", " << a.strength << " 0x" << std::hex
+             << std::bit_cast<std::uint32_t>(a.strength) << ")";
     }
   }
   return ::testing::AssertionSuccess();
@@ -126,8 +139,8 @@ TEST(Selection, ScalarEqualsTheFormerAlgorithmOnRandomResponsesAndOptions) {
     const cv::Mat r = random_response(width, height, rng);
     FeatureOptions o = random_options(width, height, rng);
     o.backend = Backend::Scalar;
-    SCOPED_TRACE(::testing::Message() << "seed " << seed << " case " << i << ": " << width << "x" << height << " "
-                                      << describe(o));
+    SCOPED_TRACE(::testing::Message() << "seed " << seed << " case " << i << ": " << width << "x"
+                                      << height << " " << describe(o));
     ASSERT_TRUE(same_features(test::former_select_features(r, o), select_features(r, o)));
   }
 }
@@ -156,8 +169,8 @@ TEST(Selection, PartialSortRunsOutAndContinues) {
 
 // A hint changes how far the first pass looks, never the picks: for hints too high, too low, exact
 // and chained from the last call, every CPU backend returns the full selection's picks; and the
-// chained hint (a margin below the weakest pick's strength) completes on the frame it came from, so the fast
-// path is what the test exercises.
+// chained hint (a margin below the weakest pick's strength) completes on the frame it came from, so
+// the fast path is what the test exercises.
 TEST(Selection, AHintNeverChangesThePicks) {
   const std::uint32_t seed = test::test_seed();
   std::mt19937 rng(seed);
@@ -166,7 +179,8 @@ TEST(Selection, AHintNeverChangesThePicks) {
     const int width = 1 + static_cast<int>(rng() % 200), height = 1 + static_cast<int>(rng() % 150);
     cases.emplace_back(random_response(width, height, rng), random_options(width, height, rng));
   }
-  for (auto [w, h] : {std::pair{640, 480}, std::pair{1280, 720}}) {  // the closed loop's kind of selection
+  for (auto [w, h] :
+       {std::pair{640, 480}, std::pair{1280, 720}}) {  // the closed loop's kind of selection
     FeatureOptions o;
     o.max_features = 150;
     o.min_relative_strength = 1e-4;
@@ -179,15 +193,18 @@ TEST(Selection, AHintNeverChangesThePicks) {
       FeatureOptions o = options;
       o.backend = backend;
       const std::vector<Feature> expected = select_features(r, o);
-      const bool complete = o.max_features > 0 && expected.size() == static_cast<std::size_t>(o.max_features);
+      const bool complete =
+          o.max_features > 0 && expected.size() == static_cast<std::size_t>(o.max_features);
       const double weakest = expected.empty() ? 0.0 : expected.back().strength;
-      for (double strength : {0.0, 1e-30, weakest, std::nextafter(weakest, 1e30), 0.5 * weakest, 2.0 * weakest, 1.0,
-                              1e30, std::uniform_real_distribution<double>(0, 2 * weakest)(rng)}) {
+      for (double strength :
+           {0.0, 1e-30, weakest, std::nextafter(weakest, 1e30), 0.5 * weakest, 2.0 * weakest, 1.0,
+            1e30, std::uniform_real_distribution<double>(0, 2 * weakest)(rng)}) {
         for (int threads : {1, 2}) {
           set_num_threads(threads);
-          SCOPED_TRACE(::testing::Message() << "seed " << seed << " case " << i << ": " << r.cols << "x" << r.rows
-                                            << " " << describe(o) << " backend " << backend_name(backend)
-                                            << " hint " << strength << " threads " << threads);
+          SCOPED_TRACE(::testing::Message()
+                       << "seed " << seed << " case " << i << ": " << r.cols << "x" << r.rows << " "
+                       << describe(o) << " backend " << backend_name(backend) << " hint "
+                       << strength << " threads " << threads);
           detail::SelectionHint hint{strength};
           std::vector<Feature> picks;
           detail::select_features_into(r, o, picks, &hint);
@@ -233,7 +250,8 @@ TEST_P(SelectionBackend, EqualsTheFormerAlgorithmAtEveryThreadCount) {
   const int cases = GetParam().backend == Backend::OpenCL ? 60 : 150;
   for (int i = 0; i < cases; ++i) {
     // Widths around every vector width and the strip heights, and larger frames.
-    const int special[] = {1, 2, 3, 4, 5, 7, 8, 9, 15, 16, 17, 18, 31, 32, 33, 34, 63, 64, 65, 66, 127, 129};
+    const int special[] = {1,  2,  3,  4,  5,  7,  8,  9,  15, 16,  17,
+                           18, 31, 32, 33, 34, 63, 64, 65, 66, 127, 129};
     const int width = rng() % 2 ? special[rng() % 22] : 1 + static_cast<int>(rng() % 400);
     const int height = rng() % 3 == 0 ? special[rng() % 22] : 1 + static_cast<int>(rng() % 250);
     const cv::Mat r = random_response(width, height, rng);
@@ -241,8 +259,8 @@ TEST_P(SelectionBackend, EqualsTheFormerAlgorithmAtEveryThreadCount) {
     const std::vector<Feature> expected = test::former_select_features(r, o);
     for (int threads : thread_counts()) {
       set_num_threads(threads);
-      SCOPED_TRACE(::testing::Message() << "seed " << seed << " case " << i << ": " << width << "x" << height << " "
-                                        << describe(o) << " threads " << threads);
+      SCOPED_TRACE(::testing::Message() << "seed " << seed << " case " << i << ": " << width << "x"
+                                        << height << " " << describe(o) << " threads " << threads);
       ASSERT_TRUE(same_features(expected, run(r, o)));
     }
   }
@@ -254,7 +272,8 @@ TEST_P(SelectionBackend, EqualsTheReferenceOnHarrisResponsesOfFullFrames) {
     const cv::Mat r = harris(test::make_image(w, h, test::Texture::Natural, seed));
     // 1e-4: the closed loop's threshold, where thousands of candidates pass (the partial sort then
     // runs through many chunks; it must pick what the full sort does).
-    for (const auto& [max_features, relative] : {std::pair{200, 0.01}, std::pair{5000, 0.01}, std::pair{150, 1e-4}}) {
+    for (const auto& [max_features, relative] :
+         {std::pair{200, 0.01}, std::pair{5000, 0.01}, std::pair{150, 1e-4}}) {
       FeatureOptions o;
       o.max_features = max_features;
       o.min_relative_strength = relative;
@@ -264,8 +283,9 @@ TEST_P(SelectionBackend, EqualsTheReferenceOnHarrisResponsesOfFullFrames) {
       ASSERT_TRUE(same_features(test::former_select_features(r, o), expected));
       for (int threads : thread_counts()) {
         set_num_threads(threads);
-        SCOPED_TRACE(::testing::Message() << "seed " << seed << " " << w << "x" << h << " max " << max_features
-                                          << " relative " << relative << " threads " << threads);
+        SCOPED_TRACE(::testing::Message()
+                     << "seed " << seed << " " << w << "x" << h << " max " << max_features
+                     << " relative " << relative << " threads " << threads);
         ASSERT_TRUE(same_features(expected, run(r, o)));
         if (GetParam().backend == Backend::OpenCL) {
           ASSERT_TRUE(same_features(expected, run(r, o, true)));
@@ -281,7 +301,8 @@ TEST_P(SelectionBackend, RoiViewsAndStridedResponses) {
   for (int i = 0; i < 20; ++i) {
     const int width = 3 + static_cast<int>(rng() % 200), height = 3 + static_cast<int>(rng() % 150);
     const cv::Mat big = random_response(width + 7, height + 5, rng);
-    const cv::Mat view = big(cv::Rect(static_cast<int>(rng() % 8), static_cast<int>(rng() % 6), width, height));
+    const cv::Mat view =
+        big(cv::Rect(static_cast<int>(rng() % 8), static_cast<int>(rng() % 6), width, height));
     const FeatureOptions o = random_options(width, height, rng);
     SCOPED_TRACE(::testing::Message() << "seed " << seed << " case " << i << " " << describe(o));
     const std::vector<Feature> expected = test::former_select_features(view, o);
@@ -297,7 +318,8 @@ TEST_P(SelectionBackend, RoiViewsAndStridedResponses) {
 TEST_P(SelectionBackend, NonFiniteValuesAreTheFormerError) {
   const std::uint32_t seed = test::test_seed();
   std::mt19937 rng(seed);
-  const float bad[] = {std::numeric_limits<float>::quiet_NaN(), std::numeric_limits<float>::infinity(),
+  const float bad[] = {std::numeric_limits<float>::quiet_NaN(),
+                       std::numeric_limits<float>::infinity(),
                        -std::numeric_limits<float>::infinity()};
   for (int i = 0; i < 40; ++i) {
     const int width = 1 + static_cast<int>(rng() % 150), height = 1 + static_cast<int>(rng() % 100);
@@ -305,8 +327,9 @@ TEST_P(SelectionBackend, NonFiniteValuesAreTheFormerError) {
     const int x = static_cast<int>(rng() % width), y = static_cast<int>(rng() % height);
     r.at<float>(y, x) = bad[rng() % 3];
     const FeatureOptions o = random_options(width, height, rng);
-    SCOPED_TRACE(::testing::Message() << "seed " << seed << " case " << i << ": " << width << "x" << height
-                                      << " bad at " << x << "," << y << " " << describe(o));
+    SCOPED_TRACE(::testing::Message()
+                 << "seed " << seed << " case " << i << ": " << width << "x" << height << " bad at "
+                 << x << "," << y << " " << describe(o));
     std::string legacy;
     try {
       test::former_select_features(r, o);
@@ -322,14 +345,16 @@ TEST_P(SelectionBackend, NonFiniteValuesAreTheFormerError) {
       } catch (const Error& e) {
         const std::string message = e.what();
         EXPECT_EQ(message.rfind(legacy, 0), 0u) << message;
-        EXPECT_NE(message.find("at x=" + std::to_string(x) + ", y=" + std::to_string(y)), std::string::npos)
+        EXPECT_NE(message.find("at x=" + std::to_string(x) + ", y=" + std::to_string(y)),
+                  std::string::npos)
             << message;
       }
     }
   }
 }
 
-INSTANTIATE_TEST_SUITE_P(Backends, SelectionBackend, ::testing::ValuesIn(test::accelerated_configs()),
+INSTANTIATE_TEST_SUITE_P(Backends, SelectionBackend,
+                         ::testing::ValuesIn(test::accelerated_configs()),
                          [](const auto& info) { return info.param.name; });
 
 // ---- The SIMD candidate pass of every target against the reference pass ------------------------
@@ -347,15 +372,19 @@ struct PassOutput {
 };
 
 template <class Pass>
-PassOutput run_pass(Pass pass, const cv::Mat& r, Rect area, int y0, int y1, selection_kernel::Thresholds thresholds) {
+PassOutput run_pass(Pass pass, const cv::Mat& r, Rect area, int y0, int y1,
+                    selection_kernel::Thresholds thresholds) {
   PassOutput out;
-  const std::size_t capacity = selection_kernel::max_candidates(area.width, y1 - y0) + selection_kernel::kBufferSlack;
+  const std::size_t capacity =
+      selection_kernel::max_candidates(area.width, y1 - y0) + selection_kernel::kBufferSlack;
   out.x.assign(capacity, -1);
   out.y.assign(capacity, -1);
   out.value.assign(capacity, -1);
-  const selection_kernel::FloatView view{r.ptr<float>(), static_cast<std::ptrdiff_t>(r.step), r.cols, r.rows};
-  out.result = pass(view, area, y0, y1, thresholds,
-                    selection_kernel::CandidateBuffer{out.x.data(), out.y.data(), out.value.data()});
+  const selection_kernel::FloatView view{r.ptr<float>(), static_cast<std::ptrdiff_t>(r.step),
+                                         r.cols, r.rows};
+  out.result =
+      pass(view, area, y0, y1, thresholds,
+           selection_kernel::CandidateBuffer{out.x.data(), out.y.data(), out.value.data()});
   out.x.resize(out.result.count);
   out.y.resize(out.result.count);
   out.value.resize(out.result.count);
@@ -383,25 +412,32 @@ TEST_P(SelectionKernel, CandidatesEqualTheReferenceOnEveryStrip) {
     const double strengths[] = {0.0, -1.0, 0.25, 0.5, 1e-3, 1e300};
     const double relatives[] = {0.0, 0.0, 0.01, 0.3, 1.0};
     const selection_kernel::Thresholds thresholds{strengths[rng() % 6], relatives[rng() % 5]};
-    SCOPED_TRACE(::testing::Message() << "seed " << seed << " case " << i << ": " << width << "x" << height << " area "
-                                      << area.x << "," << area.y << " " << area.width << "x" << area.height << " rows "
-                                      << y0 << ".." << y1 << " min " << thresholds.min_strength << " relative "
-                                      << thresholds.relative);
-    const PassOutput expected = run_pass(selection_kernel::candidates_reference, r, area, y0, y1, thresholds);
-    const PassOutput actual = run_pass(selection_kernel::simd::candidates, r, area, y0, y1, thresholds);
+    SCOPED_TRACE(::testing::Message()
+                 << "seed " << seed << " case " << i << ": " << width << "x" << height << " area "
+                 << area.x << "," << area.y << " " << area.width << "x" << area.height << " rows "
+                 << y0 << ".." << y1 << " min " << thresholds.min_strength << " relative "
+                 << thresholds.relative);
+    const PassOutput expected =
+        run_pass(selection_kernel::candidates_reference, r, area, y0, y1, thresholds);
+    const PassOutput actual =
+        run_pass(selection_kernel::simd::candidates, r, area, y0, y1, thresholds);
     ASSERT_TRUE(expected.result.finite);
     ASSERT_EQ(expected.result.finite, actual.result.finite);
-    ASSERT_EQ(std::bit_cast<std::uint32_t>(expected.result.peak), std::bit_cast<std::uint32_t>(actual.result.peak));
+    ASSERT_EQ(std::bit_cast<std::uint32_t>(expected.result.peak),
+              std::bit_cast<std::uint32_t>(actual.result.peak));
     ASSERT_EQ(expected.result.count, actual.result.count);
     ASSERT_EQ(expected.x, actual.x);
     ASSERT_EQ(expected.y, actual.y);
     for (std::size_t k = 0; k < expected.value.size(); ++k)
-      ASSERT_EQ(std::bit_cast<std::uint32_t>(expected.value[k]), std::bit_cast<std::uint32_t>(actual.value[k]));
+      ASSERT_EQ(std::bit_cast<std::uint32_t>(expected.value[k]),
+                std::bit_cast<std::uint32_t>(actual.value[k]));
     // Without a relative threshold, the strips' lists concatenated are the list of one pass.
     if (y1 - y0 >= 2 && thresholds.relative == 0) {
       const int mid = y0 + 1 + static_cast<int>(rng() % (y1 - y0 - 1));
-      const PassOutput top = run_pass(selection_kernel::simd::candidates, r, area, y0, mid, thresholds);
-      const PassOutput bottom = run_pass(selection_kernel::simd::candidates, r, area, mid, y1, thresholds);
+      const PassOutput top =
+          run_pass(selection_kernel::simd::candidates, r, area, y0, mid, thresholds);
+      const PassOutput bottom =
+          run_pass(selection_kernel::simd::candidates, r, area, mid, y1, thresholds);
       std::vector<std::int32_t> xs = top.x;
       xs.insert(xs.end(), bottom.x.begin(), bottom.x.end());
       ASSERT_EQ(expected.x, xs);
@@ -417,7 +453,8 @@ TEST_P(SelectionKernel, NonFiniteValuesAreFoundAnywhereInTheRows) {
     const int width = 1 + static_cast<int>(rng() % 100), height = 1 + static_cast<int>(rng() % 20);
     cv::Mat r = random_response(width, height, rng);
     const int x = static_cast<int>(rng() % width), y = static_cast<int>(rng() % height);
-    const float bad[] = {std::numeric_limits<float>::quiet_NaN(), std::numeric_limits<float>::infinity(),
+    const float bad[] = {std::numeric_limits<float>::quiet_NaN(),
+                         std::numeric_limits<float>::infinity(),
                          -std::numeric_limits<float>::infinity()};
     r.at<float>(y, x) = bad[i % 3];
     Rect area;
@@ -427,33 +464,40 @@ TEST_P(SelectionKernel, NonFiniteValuesAreFoundAnywhereInTheRows) {
     area.y = static_cast<int>(rng() % (height - area.height + 1));
     SCOPED_TRACE(::testing::Message() << "seed " << seed << " case " << i);
     const selection_kernel::Thresholds none;
-    EXPECT_FALSE(run_pass(selection_kernel::simd::candidates, r, area, 0, height, none).result.finite);
-    EXPECT_FALSE(run_pass(selection_kernel::candidates_reference, r, area, 0, height, none).result.finite);
+    EXPECT_FALSE(
+        run_pass(selection_kernel::simd::candidates, r, area, 0, height, none).result.finite);
+    EXPECT_FALSE(
+        run_pass(selection_kernel::candidates_reference, r, area, 0, height, none).result.finite);
     if (y + 1 < height) {
-      EXPECT_TRUE(run_pass(selection_kernel::simd::candidates, r, area, y + 1, height, none).result.finite);
+      EXPECT_TRUE(
+          run_pass(selection_kernel::simd::candidates, r, area, y + 1, height, none).result.finite);
     }
   }
 }
 
 #ifdef SIGHTLINE_HAVE_OPENCL
-// The OpenCL pass (constant floor: relative = 0) against the reference pass, candidates in row-major
-// order after the host's sort.
-// The candidate pass fused into the Harris strips (the Tracker's top-up) gives the response of
-// harris() and the picks of select_features() on it, to the bit, on every SIMD target: images whose
-// sizes straddle the strips and vector widths, every block size class, random selection options and
-// the loop's, with and without a hint, at thread counts that make up to 12 strips (each boundary's
-// two rows are passed after the strips).
+// The OpenCL pass (constant floor: relative = 0) against the reference pass, candidates in
+// row-major order after the host's sort. The candidate pass fused into the Harris strips (the
+// Tracker's top-up) gives the response of harris() and the picks of select_features() on it, to the
+// bit, on every SIMD target: images whose sizes straddle the strips and vector widths, every block
+// size class, random selection options and the loop's, with and without a hint, at thread counts
+// that make up to 12 strips (each boundary's two rows are passed after the strips).
 TEST_P(SelectionKernel, FusedWithHarrisEqualsTheSeparateCalls) {
   const std::uint32_t seed = test::test_seed();
   std::mt19937 rng(seed);
   const int special[] = {1, 2, 3, 5, 16, 17, 31, 32, 33, 34, 63, 64, 65, 66, 67, 95, 96, 97, 130};
-  const test::Texture textures[] = {test::Texture::Natural, test::Texture::Noise, test::Texture::Smooth,
-                                    test::Texture::Constant, test::Texture::Extremes};
+  const test::Texture textures[] = {test::Texture::Natural, test::Texture::Noise,
+                                    test::Texture::Smooth, test::Texture::Constant,
+                                    test::Texture::Extremes};
   int fused_picks = 0;
   for (int i = 0; i < 60; ++i) {
     const bool full = i < 2;  // the loop's frame and selection first
-    const int width = full ? 640 : rng() % 2 ? special[rng() % 19] : 1 + static_cast<int>(rng() % 300);
-    const int height = full ? 480 : rng() % 2 ? special[rng() % 19] : 1 + static_cast<int>(rng() % 260);
+    const int width = full        ? 640
+                      : rng() % 2 ? special[rng() % 19]
+                                  : 1 + static_cast<int>(rng() % 300);
+    const int height = full        ? 480
+                       : rng() % 2 ? special[rng() % 19]
+                                   : 1 + static_cast<int>(rng() % 260);
     const cv::Mat image = test::make_image(width, height, textures[full ? i : rng() % 5], rng());
     HarrisOptions h;
     const int blocks[] = {3, 5, 7, 9};
@@ -484,20 +528,24 @@ TEST_P(SelectionKernel, FusedWithHarrisEqualsTheSeparateCalls) {
       set_num_threads(threads);
       detail::SelectionHint hint, separate_hint;
       for (int frame = 0; frame < 3; ++frame) {  // no hint, then the chained ones
-        SCOPED_TRACE(::testing::Message() << "seed " << seed << " case " << i << ": " << width << "x" << height
-                                          << " block " << h.block_size << " " << describe(o) << " threads "
-                                          << threads << " frame " << frame);
-        cv::Mat response(height, width, CV_32FC1, cv::Scalar(std::nanf("")));  // stale rows would show
+        SCOPED_TRACE(::testing::Message()
+                     << "seed " << seed << " case " << i << ": " << width << "x" << height
+                     << " block " << h.block_size << " " << describe(o) << " threads " << threads
+                     << " frame " << frame);
+        cv::Mat response(height, width, CV_32FC1,
+                         cv::Scalar(std::nanf("")));  // stale rows would show
         std::vector<Feature> picks;
         double harris_ms = -1;
         detail::harris_and_select_into(image, h, o, response, picks, &hint, &harris_ms);
         ASSERT_EQ(cv::norm(response, expected_response, cv::NORM_INF), 0.0);
-        ASSERT_EQ(0, std::memcmp(response.data, expected_response.data, response.total() * sizeof(float)));
+        ASSERT_EQ(0, std::memcmp(response.data, expected_response.data,
+                                 response.total() * sizeof(float)));
         ASSERT_TRUE(same_features(expected, picks));
         EXPECT_GE(harris_ms, 0.0);
         std::vector<Feature> separate;
         detail::select_features_into(expected_response, o, separate, &separate_hint);
-        EXPECT_EQ(hint.completed, separate_hint.completed);  // the fused first pass is the unfused one's
+        EXPECT_EQ(hint.completed,
+                  separate_hint.completed);  // the fused first pass is the unfused one's
         EXPECT_EQ(hint.strength, separate_hint.strength);
       }
     }
@@ -533,7 +581,8 @@ TEST_P(SelectionKernel, FusedWithHarrisReportsANonFiniteResponse) {
     } catch (const Error& e) {
       EXPECT_EQ(expected, e.what());
     }
-    EXPECT_EQ(0, std::memcmp(response.data, expected_response.data, response.total() * sizeof(float)));
+    EXPECT_EQ(0,
+              std::memcmp(response.data, expected_response.data, response.total() * sizeof(float)));
   }
   set_num_threads(0);
 }
@@ -558,20 +607,24 @@ TEST(SelectionKernelOpenCL, CandidatesEqualTheReference) {
     }
     const double strengths[] = {0.0, -1.0, 0.25, 1e-3};
     const selection_kernel::Thresholds thresholds{strengths[rng() % 4], 0.0};
-    SCOPED_TRACE(::testing::Message() << "seed " << seed << " case " << i << ": " << width << "x" << height);
-    const PassOutput expected = run_pass(selection_kernel::candidates_reference, r, area, 0, height, thresholds);
+    SCOPED_TRACE(::testing::Message()
+                 << "seed " << seed << " case " << i << ": " << width << "x" << height);
+    const PassOutput expected =
+        run_pass(selection_kernel::candidates_reference, r, area, 0, height, thresholds);
     std::vector<Feature> actual;
     cv::UMat u;
     r.copyTo(u);
-    const selection_kernel::StripResult result =
-        opencl::selection_candidates(u, area, selection_kernel::candidate_floor(thresholds.min_strength), actual);
+    const selection_kernel::StripResult result = opencl::selection_candidates(
+        u, area, selection_kernel::candidate_floor(thresholds.min_strength), actual);
     ASSERT_TRUE(result.finite);
-    ASSERT_EQ(std::bit_cast<std::uint32_t>(expected.result.peak), std::bit_cast<std::uint32_t>(result.peak));
+    ASSERT_EQ(std::bit_cast<std::uint32_t>(expected.result.peak),
+              std::bit_cast<std::uint32_t>(result.peak));
     ASSERT_EQ(expected.result.count, actual.size());
     for (std::size_t k = 0; k < actual.size(); ++k) {
       ASSERT_EQ(expected.x[k], actual[k].x);
       ASSERT_EQ(expected.y[k], actual[k].y);
-      ASSERT_EQ(std::bit_cast<std::uint32_t>(expected.value[k]), std::bit_cast<std::uint32_t>(actual[k].strength));
+      ASSERT_EQ(std::bit_cast<std::uint32_t>(expected.value[k]),
+                std::bit_cast<std::uint32_t>(actual[k].strength));
     }
   }
 }
@@ -609,7 +662,8 @@ TEST(Selection, BadInputIsAClearErrorOnEveryBackend) {
     o.backend = b;
     SCOPED_TRACE(std::string(backend_name(b)));
     EXPECT_NE(message(cv::Mat(), o).find("response is empty"), std::string::npos);
-    EXPECT_NE(message(cv::Mat(10, 10, CV_8UC1, cv::Scalar(0)), o).find("CV_8UC1"), std::string::npos);
+    EXPECT_NE(message(cv::Mat(10, 10, CV_8UC1, cv::Scalar(0)), o).find("CV_8UC1"),
+              std::string::npos);
     FeatureOptions f = o;
     f.min_distance = 0;
     EXPECT_NE(message(r, f).find("min_distance must be >= 1, got 0"), std::string::npos);

@@ -18,17 +18,23 @@ enum class Texture { Noise, Smooth, Constant, Extremes, Natural };
 
 // A fresh seed per run, or SIGHTLINE_TEST_SEED to replay one; tests print it on failure.
 inline std::uint32_t test_seed() {
-  if (const char* s = std::getenv("SIGHTLINE_TEST_SEED")) return static_cast<std::uint32_t>(std::stoul(s));
+  if (const char* s = std::getenv("SIGHTLINE_TEST_SEED"))
+    return static_cast<std::uint32_t>(std::stoul(s));
   return std::random_device{}();
 }
 
 inline const char* texture_name(Texture t) {
   switch (t) {
-    case Texture::Noise: return "noise";
-    case Texture::Smooth: return "smooth";
-    case Texture::Constant: return "constant";
-    case Texture::Extremes: return "extremes";
-    case Texture::Natural: return "natural";
+    case Texture::Noise:
+      return "noise";
+    case Texture::Smooth:
+      return "smooth";
+    case Texture::Constant:
+      return "constant";
+    case Texture::Extremes:
+      return "extremes";
+    case Texture::Natural:
+      return "natural";
   }
   return "?";
 }
@@ -40,7 +46,8 @@ inline cv::Mat make_image(int width, int height, Texture texture, std::uint32_t 
   switch (texture) {
     case Texture::Noise:
       for (int y = 0; y < height; ++y)
-        for (int x = 0; x < width; ++x) img.at<std::uint8_t>(y, x) = static_cast<std::uint8_t>(rng());
+        for (int x = 0; x < width; ++x)
+          img.at<std::uint8_t>(y, x) = static_cast<std::uint8_t>(rng());
       break;
     case Texture::Extremes:  // only 0 and 255: the largest gradients and sums
       for (int y = 0; y < height; ++y)
@@ -63,14 +70,17 @@ inline cv::Mat make_image(int width, int height, Texture texture, std::uint32_t 
       cv::Mat f(height, width, CV_32FC1);
       for (int y = 0; y < height; ++y)
         for (int x = 0; x < width; ++x) f.at<float>(y, x) = 60.f + 80.f * x / std::max(1, width);
-      std::uniform_int_distribution<int> px(0, std::max(0, width - 1)), py(0, std::max(0, height - 1));
-      std::uniform_int_distribution<int> grey(0, 255), extent(2, std::max(3, std::min(width, height) / 4));
+      std::uniform_int_distribution<int> px(0, std::max(0, width - 1)),
+          py(0, std::max(0, height - 1));
+      std::uniform_int_distribution<int> grey(0, 255),
+          extent(2, std::max(3, std::min(width, height) / 4));
       for (int i = 0; i < 12; ++i) {
         const cv::Point c(px(rng), py(rng));
         if (i % 3 == 0)
           cv::circle(f, c, extent(rng), cv::Scalar(grey(rng)), cv::FILLED, cv::LINE_AA);
         else
-          cv::rectangle(f, cv::Rect(c.x, c.y, extent(rng), extent(rng)), cv::Scalar(grey(rng)), cv::FILLED);
+          cv::rectangle(f, cv::Rect(c.x, c.y, extent(rng), extent(rng)), cv::Scalar(grey(rng)),
+                        cv::FILLED);
       }
       cv::Mat n(height, width, CV_32FC1);
       cv::RNG cvrng(seed + 1);
@@ -87,8 +97,9 @@ inline cv::Mat make_image(int width, int height, Texture texture, std::uint32_t 
 // Asserts two float images are identical bit for bit; reports the first mismatch's (x, y) and bits.
 inline ::testing::AssertionResult same_bits(const cv::Mat& expected, const cv::Mat& actual) {
   if (expected.size() != actual.size() || expected.type() != actual.type()) {
-    return ::testing::AssertionFailure() << "size/type differ: expected " << expected.cols << "x"
-                                         << expected.rows << ", got " << actual.cols << "x" << actual.rows;
+    return ::testing::AssertionFailure()
+           << "size/type differ: expected " << expected.cols << "x" << expected.rows << ", got "
+           << actual.cols << "x" << actual.rows;
   }
   for (int y = 0; y < expected.rows; ++y) {
     const float* e = expected.ptr<float>(y);

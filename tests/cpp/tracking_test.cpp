@@ -50,22 +50,26 @@ ErrorStats shift_experiment(SubpixelMethod method, std::uint32_t seed, int frame
       ++st.total;
       if (!results[i].ok()) continue;
       ++st.tracked;
-      errors.push_back(std::hypot(results[i].point.x - points[i].x - dx, results[i].point.y - points[i].y - dy));
+      errors.push_back(
+          std::hypot(results[i].point.x - points[i].x - dx, results[i].point.y - points[i].y - dy));
     }
   }
   std::sort(errors.begin(), errors.end());
   if (!errors.empty()) {
     st.median = errors[errors.size() / 2];
     st.p95 = errors[errors.size() * 95 / 100];
-    st.over_half_pixel = static_cast<double>(std::count_if(errors.begin(), errors.end(), [](double e) { return e > 0.5; })) / errors.size();
+    st.over_half_pixel = static_cast<double>(std::count_if(errors.begin(), errors.end(),
+                                                           [](double e) { return e > 0.5; })) /
+                         errors.size();
   }
   st.tracked_fraction = st.total ? static_cast<double>(st.tracked) / st.total : 0;
   return st;
 }
 
 std::ostream& operator<<(std::ostream& os, const ErrorStats& s) {
-  return os << "median " << s.median << " px, p95 " << s.p95 << " px, >0.5 px " << 100 * s.over_half_pixel
-            << "%, tracked " << s.tracked << "/" << s.total << " (" << 100 * s.tracked_fraction << "%)";
+  return os << "median " << s.median << " px, p95 " << s.p95 << " px, >0.5 px "
+            << 100 * s.over_half_pixel << "%, tracked " << s.tracked << "/" << s.total << " ("
+            << 100 * s.tracked_fraction << "%)";
 }
 
 TEST(SubpixelAccuracy, RefinedMeetsTheTargetsUnderBandLimitedShifts) {
@@ -75,7 +79,8 @@ TEST(SubpixelAccuracy, RefinedMeetsTheTargetsUnderBandLimitedShifts) {
   std::cout << "refined:     " << s << "\n";
   SCOPED_TRACE(::testing::Message() << "seed " << seed << ": " << s);
   // Lanczos-3 Lucas-Kanade measured median 0.009-0.011 px, p95 0.021, none over 0.5 px, 99.7-100%
-  // kept (the bilinear one it replaced: 0.025-0.067, p95 0.053-0.17, up to 0.5% wrong, 87-98% kept).
+  // kept (the bilinear one it replaced: 0.025-0.067, p95 0.053-0.17, up to 0.5% wrong, 87-98%
+  // kept).
   EXPECT_LT(s.median, 0.02);
   EXPECT_LT(s.p95, 0.05);
   EXPECT_LE(s.over_half_pixel, 0.005);
@@ -101,7 +106,8 @@ TEST(SubpixelAccuracy, RefinedTracksAreTheSameBitsOnOneAndTwoThreads) {
   FeatureOptions f;
   f.min_relative_strength = 0.001;  // the texture's corners too: enough features for several strips
   std::vector<cv::Point2d> points;
-  for (const Feature& p : select_features(harris(prev), f)) points.emplace_back(p.x + 0.25, p.y - 0.125);
+  for (const Feature& p : select_features(harris(prev), f))
+    points.emplace_back(p.x + 0.25, p.y - 0.125);
   ASSERT_GT(points.size(), 50u);
   set_num_threads(1);
   const auto one = track(prev, curr, points);
@@ -137,7 +143,8 @@ TEST(QuadricFit, RecoversAnExactQuadricAndItsPeak) {
 TEST(QuadricFit, ResidualIsTheVarianceOfWhatTheQuadricCannotExplain) {
   float n[9] = {0, 0, 0, 0, 1, 0, 0, 0, 0};  // a spike: no quadric through it
   const detail::QuadricFit q = detail::fit_quadric(n);
-  // Projection of the spike onto the 6-dimensional quadric space leaves 9 - 6 = 3 degrees of freedom.
+  // Projection of the spike onto the 6-dimensional quadric space leaves 9 - 6 = 3 degrees of
+  // freedom.
   double model_sum_sq = 0;
   for (int y = -1; y <= 1; ++y)
     for (int x = -1; x <= 1; ++x) {
@@ -170,13 +177,17 @@ TEST(FindPeak, EveryStatusForItsReason) {
   EXPECT_EQ(r.status, TrackStatus::Tracked);
   EXPECT_NEAR(r.offset.x, 1.3, 1e-4);
   EXPECT_NEAR(r.offset.y, -0.4, 1e-4);
-  EXPECT_EQ(detail::find_peak(surface_of(s, bowl(4.2, 0, 0.95)).data(), s, o).status, TrackStatus::PeakOnBorder);
-  EXPECT_EQ(detail::find_peak(surface_of(s, bowl(0, 0, 0.3)).data(), s, o).status, TrackStatus::LowScore);
-  // A centre that is the highest score but a saddle of the fitted quadric (high corners, low sides).
+  EXPECT_EQ(detail::find_peak(surface_of(s, bowl(4.2, 0, 0.95)).data(), s, o).status,
+            TrackStatus::PeakOnBorder);
+  EXPECT_EQ(detail::find_peak(surface_of(s, bowl(0, 0, 0.3)).data(), s, o).status,
+            TrackStatus::LowScore);
+  // A centre that is the highest score but a saddle of the fitted quadric (high corners, low
+  // sides).
   std::vector<float> saddle((2 * s + 1) * (2 * s + 1), 0.0f);
   const float patch[9] = {0.98f, 0.99f, 0.98f, 0.5f, 1.0f, 0.5f, 0.98f, 0.99f, 0.98f};
   for (int y = -1; y <= 1; ++y)
-    for (int x = -1; x <= 1; ++x) saddle[(s + y) * (2 * s + 1) + (s + x)] = patch[(y + 1) * 3 + (x + 1)];
+    for (int x = -1; x <= 1; ++x)
+      saddle[(s + y) * (2 * s + 1) + (s + x)] = patch[(y + 1) * 3 + (x + 1)];
   EXPECT_EQ(detail::find_peak(saddle.data(), s, o).status, TrackStatus::NotAMaximum);
   // A checkerboard ripple on a bowl: still a maximum, but the quadric cannot explain the ripple
   // (its residual variance is 16 A^2 * 4/27 = 1.5e-3 for A = 0.025).
@@ -184,23 +195,29 @@ TEST(FindPeak, EveryStatusForItsReason) {
     return bowl(0, 0, 0.95)(x, y) + 0.025 * (((x + y) % 2 == 0) ? 1 : -1);
   });
   EXPECT_EQ(detail::find_peak(rippled.data(), s, o).status, TrackStatus::BadFit);
-  // A rival peak outside the 5 x 5 main lobe: Ambiguous when (1 - best) / (1 - second) > max_ambiguity.
+  // A rival peak outside the 5 x 5 main lobe: Ambiguous when (1 - best) / (1 - second) >
+  // max_ambiguity.
   const auto two_peaks = [&](double second_top) {
     return surface_of(s, [=](int x, int y) {
-      return std::max(bowl(-1, 0, 0.95)(x, y), bowl(2, 0, second_top)(x, y));  // 3 apart: outside 5 x 5
+      return std::max(bowl(-1, 0, 0.95)(x, y),
+                      bowl(2, 0, second_top)(x, y));  // 3 apart: outside 5 x 5
     });
   };
   TrackOptions a = o;
   a.max_ambiguity = 0.4;
-  EXPECT_EQ(detail::find_peak(two_peaks(0.94).data(), s, a).status, TrackStatus::Ambiguous);  // 0.05 / 0.06
-  EXPECT_EQ(detail::find_peak(two_peaks(0.80).data(), s, a).status, TrackStatus::Tracked);    // 0.05 / 0.2
+  EXPECT_EQ(detail::find_peak(two_peaks(0.94).data(), s, a).status,
+            TrackStatus::Ambiguous);  // 0.05 / 0.06
+  EXPECT_EQ(detail::find_peak(two_peaks(0.80).data(), s, a).status,
+            TrackStatus::Tracked);  // 0.05 / 0.2
   a.max_ambiguity = 0;
-  EXPECT_EQ(detail::find_peak(two_peaks(0.94).data(), s, a).status, TrackStatus::Tracked);  // check off
+  EXPECT_EQ(detail::find_peak(two_peaks(0.94).data(), s, a).status,
+            TrackStatus::Tracked);  // check off
   EXPECT_FALSE(detail::ambiguous(1.0f, 0.5f, 0.4));
   EXPECT_TRUE(detail::ambiguous(1.0f, 1.0f, 0.4));  // equal scores: a ratio of 1
   // Inside the 5 x 5 main lobe nothing counts as a rival.
   auto lobe = surface_of(s, bowl(0, 0, 0.95));
-  EXPECT_FLOAT_EQ(detail::second_peak_score(lobe.data(), s, s, s), static_cast<float>(bowl(0, 0, 0.95)(3, 0)));
+  EXPECT_FLOAT_EQ(detail::second_peak_score(lobe.data(), s, s, s),
+                  static_cast<float>(bowl(0, 0, 0.95)(3, 0)));
   // Ties: the first in row-major order wins.
   auto flat = surface_of(s, [](int, int) { return 0.9; });
   EXPECT_EQ(detail::find_peak(flat.data(), s, o).peak, cv::Point(-s, -s));
@@ -224,7 +241,8 @@ YawPair yaw_pair(std::uint32_t seed, double yaw_deg, int width = 640, int height
   const cv::Matx33d r(std::cos(a), 0, std::sin(a), 0, 1, 0, -std::sin(a), 0, std::cos(a));
   y.homography = k * r * k.inv();
   cv::Mat warped;
-  cv::warpPerspective(base, warped, cv::Mat(y.homography), base.size(), cv::INTER_CUBIC, cv::BORDER_REFLECT_101);
+  cv::warpPerspective(base, warped, cv::Mat(y.homography), base.size(), cv::INTER_CUBIC,
+                      cv::BORDER_REFLECT_101);
   warped.convertTo(y.curr, CV_8UC1);
   for (const Feature& p : select_features(harris(y.prev))) {
     y.points.emplace_back(p.x, p.y);
@@ -245,7 +263,8 @@ PeriodicPair periodic_pair() {
   cv::Mat pattern(240, 320, CV_32FC1);
   for (int y = 0; y < pattern.rows; ++y)
     for (int x = 0; x < pattern.cols; ++x)
-      pattern.at<float>(y, x) = static_cast<float>(128 + 50 * std::sin(2 * CV_PI * x / 8) * std::sin(2 * CV_PI * y / 8));
+      pattern.at<float>(y, x) =
+          static_cast<float>(128 + 50 * std::sin(2 * CV_PI * x / 8) * std::sin(2 * CV_PI * y / 8));
   pattern.convertTo(p.prev, CV_8UC1);
   p.curr = test::shifted_8bit(pattern, 1.3, -0.6);
   for (int y = 40; y < 200; y += 13)
@@ -256,7 +275,8 @@ PeriodicPair periodic_pair() {
 class TrackBackend : public test::BackendTest {};
 
 TEST_P(TrackBackend, WrongCorrelationChecksEqualTheScalarBackendsExactly) {
-  const YawPair y = yaw_pair(1, 1.0);  // wrong correlations under a yaw, half of them predicted right
+  const YawPair y =
+      yaw_pair(1, 1.0);  // wrong correlations under a yaw, half of them predicted right
   std::vector<cv::Point2d> predicted = y.points;
   for (std::size_t i = 0; i < y.points.size(); i += 2) predicted[i] = y.truth[i];
   const PeriodicPair p = periodic_pair();  // ambiguous everywhere
@@ -266,7 +286,8 @@ TEST_P(TrackBackend, WrongCorrelationChecksEqualTheScalarBackendsExactly) {
   };
   for (const auto& [ambiguity, forward_backward] : {std::pair{0.4, 1.0}, {0.0, 1.0}, {0.4, 0.0}}) {
     int rejected = 0;
-    for (const Pair& frames : {Pair{y.prev, y.curr, y.points, predicted}, Pair{p.prev, p.curr, p.points, p.points}}) {
+    for (const Pair& frames :
+         {Pair{y.prev, y.curr, y.points, predicted}, Pair{p.prev, p.curr, p.points, p.points}}) {
       TrackOptions o;
       o.max_ambiguity = ambiguity;
       o.max_forward_backward = forward_backward;
@@ -276,8 +297,10 @@ TEST_P(TrackBackend, WrongCorrelationChecksEqualTheScalarBackendsExactly) {
       const auto actual = track(frames.prev, frames.curr, frames.points, frames.predicted, o);
       ASSERT_EQ(actual.size(), expected.size());
       for (std::size_t i = 0; i < actual.size(); ++i) {
-        SCOPED_TRACE(::testing::Message() << "feature " << i << " ambiguity " << ambiguity << " fb " << forward_backward);
-        rejected += expected[i].status == TrackStatus::Ambiguous || expected[i].status == TrackStatus::Inconsistent;
+        SCOPED_TRACE(::testing::Message() << "feature " << i << " ambiguity " << ambiguity << " fb "
+                                          << forward_backward);
+        rejected += expected[i].status == TrackStatus::Ambiguous ||
+                    expected[i].status == TrackStatus::Inconsistent;
         EXPECT_EQ(actual[i].status, expected[i].status);
         EXPECT_EQ(actual[i].score, expected[i].score);
         EXPECT_EQ(std::memcmp(&actual[i].point, &expected[i].point, sizeof(cv::Point2d)), 0);
@@ -296,8 +319,8 @@ TEST_P(TrackBackend, TracksEqualTheScalarBackendsExactly) {
   const cv::Mat curr = test::shifted_8bit(base, 1.7, -2.2);
   std::vector<cv::Point2d> points;
   for (const Feature& f : select_features(harris(prev))) points.emplace_back(f.x + 0.25, f.y - 0.5);
-  points.emplace_back(2, 2);        // template does not fit
-  points.emplace_back(NAN, 10);     // invalid
+  points.emplace_back(2, 2);     // template does not fit
+  points.emplace_back(NAN, 10);  // invalid
   for (SubpixelMethod method : {SubpixelMethod::Biquadratic, SubpixelMethod::Refined}) {
     TrackOptions o;
     o.subpixel = method;
@@ -320,7 +343,9 @@ TEST_P(TrackBackend, TracksEqualTheScalarBackendsExactly) {
 }
 
 INSTANTIATE_TEST_SUITE_P(Backends, TrackBackend, ::testing::ValuesIn(test::accelerated_configs()),
-                         [](const ::testing::TestParamInfo<test::Config>& info) { return info.param.name; });
+                         [](const ::testing::TestParamInfo<test::Config>& info) {
+                           return info.param.name;
+                         });
 
 TEST(Track, FollowsAPredictionAndKeepsRejectedPointsInPlace) {
   const cv::Mat base = test::photo_like(320, 240, 11);
@@ -346,7 +371,8 @@ TEST(Track, FollowsAPredictionAndKeepsRejectedPointsInPlace) {
     EXPECT_NEAR(with[i].point.y - points[i].y, -9.6, 0.3);
   }
   EXPECT_GT(ok, static_cast<int>(0.8 * points.size()));
-  // Without the prediction the true match lies outside the search area: nothing may be "tracked" there.
+  // Without the prediction the true match lies outside the search area: nothing may be "tracked"
+  // there.
   int wrongly_tracked = 0;
   for (const TrackResult& r : track(prev, curr, points)) wrongly_tracked += r.ok();
   EXPECT_LT(wrongly_tracked, static_cast<int>(0.1 * points.size()));
@@ -395,7 +421,8 @@ TEST(Track, RejectsTheWrongCorrelationsOfAYawBeyondTheSearchArea) {
   EXPECT_GE(worst_error(track(y.prev, y.curr, y.points, {}, off), tracked_off), 5.0)
       << "without the checks, wrong correlations come back tracked";
   EXPECT_GT(tracked_off, 0);
-  EXPECT_LE(worst_error(track(y.prev, y.curr, y.points), tracked_on), 1.0) << tracked_on << " tracked";
+  EXPECT_LE(worst_error(track(y.prev, y.curr, y.points), tracked_on), 1.0)
+      << tracked_on << " tracked";
   // Each check alone catches some of them.
   for (const auto& [ambiguity, forward_backward] : {std::pair{0.4, 0.0}, {0.0, 1.0}}) {
     TrackOptions one = off;
@@ -407,7 +434,8 @@ TEST(Track, RejectsTheWrongCorrelationsOfAYawBeyondTheSearchArea) {
   }
   // With the right prediction the same frames track, and the checks keep nearly all of it.
   std::vector<cv::Point2d> predicted;
-  for (const cv::Point2d& t : y.truth) predicted.emplace_back(std::round(t.x) + 0.3, std::round(t.y) - 0.2);
+  for (const cv::Point2d& t : y.truth)
+    predicted.emplace_back(std::round(t.x) + 0.3, std::round(t.y) - 0.2);
   int right_off = 0, right_on = 0;
   worst_error(track(y.prev, y.curr, y.points, predicted, off), right_off);
   EXPECT_LE(worst_error(track(y.prev, y.curr, y.points, predicted), right_on), 1.0);
@@ -427,15 +455,16 @@ TEST(Track, ARepetitivePatternIsAmbiguous) {
   int tracked_off = 0, wrong_off = 0;
   for (std::size_t i = 0; i < points.size(); ++i) {
     tracked_off += results_off[i].ok();
-    wrong_off += results_off[i].ok() &&
-                 std::hypot(results_off[i].point.x - points[i].x - 1.3, results_off[i].point.y - points[i].y + 0.6) > 1;
+    wrong_off += results_off[i].ok() && std::hypot(results_off[i].point.x - points[i].x - 1.3,
+                                                   results_off[i].point.y - points[i].y + 0.6) > 1;
   }
   EXPECT_GE(tracked_off, static_cast<int>(0.9 * points.size()));
   EXPECT_GT(wrong_off, 0) << "the old failure";
   TrackOptions ambiguity_only = off;
   ambiguity_only.max_ambiguity = TrackOptions{}.max_ambiguity;
   int ambiguous = 0;
-  for (const TrackResult& r : track(prev, curr, points, {}, ambiguity_only)) ambiguous += r.status == TrackStatus::Ambiguous;
+  for (const TrackResult& r : track(prev, curr, points, {}, ambiguity_only))
+    ambiguous += r.status == TrackStatus::Ambiguous;
   EXPECT_GE(ambiguous, static_cast<int>(0.9 * points.size()));
   int tracked = 0;
   for (const TrackResult& r : track(prev, curr, points)) tracked += r.ok();
@@ -461,7 +490,8 @@ TEST(Track, TheChecksKeepCorrectTracksOfATranslation) {
     for (const Feature& p : select_features(harris(prev))) points.emplace_back(p.x, p.y);
     const auto without = track(prev, curr, points, {}, off), with = track(prev, curr, points);
     for (std::size_t i = 0; i < points.size(); ++i) {
-      if (!without[i].ok() || std::hypot(without[i].point.x - points[i].x - dx, without[i].point.y - points[i].y - dy) > 1)
+      if (!without[i].ok() || std::hypot(without[i].point.x - points[i].x - dx,
+                                         without[i].point.y - points[i].y - dy) > 1)
         continue;
       ++correct;
       kept += with[i].ok();
@@ -475,8 +505,8 @@ TEST(Track, TheChecksKeepCorrectTracksOfATranslation) {
   EXPECT_GE(kept, 0.98 * correct);
 }
 
-// The paper's selection, literally: repeatedly take the strongest remaining local maximum and zero its
-// neighbourhood. O(n^2), for checking the fast one.
+// The paper's selection, literally: repeatedly take the strongest remaining local maximum and zero
+// its neighbourhood. O(n^2), for checking the fast one.
 std::vector<Feature> naive_selection(const cv::Mat& r, const FeatureOptions& o) {
   double peak = 0;
   const cv::Rect inner(o.margin, o.margin, r.cols - 2 * o.margin, r.rows - 2 * o.margin);
@@ -507,14 +537,17 @@ std::vector<Feature> naive_selection(const cv::Mat& r, const FeatureOptions& o) 
       if (taken[i]) continue;
       const Feature& c = candidates[i];
       if (best < 0 || c.strength > candidates[best].strength ||
-          (c.strength == candidates[best].strength && (c.y < candidates[best].y || (c.y == candidates[best].y && c.x < candidates[best].x))))
+          (c.strength == candidates[best].strength &&
+           (c.y < candidates[best].y || (c.y == candidates[best].y && c.x < candidates[best].x))))
         best = static_cast<int>(i);
     }
     if (best < 0) break;
     const Feature b = candidates[best];
     picked.push_back(b);
     for (std::size_t i = 0; i < candidates.size(); ++i)
-      if (std::max(std::abs(candidates[i].x - b.x), std::abs(candidates[i].y - b.y)) <= o.min_distance) taken[i] = true;
+      if (std::max(std::abs(candidates[i].x - b.x), std::abs(candidates[i].y - b.y)) <=
+          o.min_distance)
+        taken[i] = true;
   }
   return picked;
 }
@@ -523,9 +556,10 @@ TEST(SelectFeatures, EqualsThePapersGreedySuppression) {
   const std::uint32_t seed = test::test_seed();
   std::mt19937 rng(seed);
   for (int round = 0; round < 6; ++round) {
-    const cv::Mat img = test::make_image(std::uniform_int_distribution<int>(40, 300)(rng),
-                                         std::uniform_int_distribution<int>(40, 200)(rng),
-                                         round % 2 ? test::Texture::Natural : test::Texture::Noise, seed + round);
+    const cv::Mat img =
+        test::make_image(std::uniform_int_distribution<int>(40, 300)(rng),
+                         std::uniform_int_distribution<int>(40, 200)(rng),
+                         round % 2 ? test::Texture::Natural : test::Texture::Noise, seed + round);
     FeatureOptions o;
     o.max_features = std::uniform_int_distribution<int>(1, 300)(rng);
     o.min_distance = std::uniform_int_distribution<int>(1, 12)(rng);
@@ -556,7 +590,8 @@ TEST(SelectFeatures, RespectsRoiMarginDistanceAndEpipoleWeighting) {
   }
   for (std::size_t i = 0; i < inside.size(); ++i)
     for (std::size_t j = 0; j < i; ++j)
-      EXPECT_GT(std::max(std::abs(inside[i].x - inside[j].x), std::abs(inside[i].y - inside[j].y)), 6);
+      EXPECT_GT(std::max(std::abs(inside[i].x - inside[j].x), std::abs(inside[i].y - inside[j].y)),
+                6);
   // Full weighting: strength falls to zero at the epipole, so nothing is chosen right beside it.
   FeatureOptions e;
   e.epipole = cv::Point2d(160, 120);
@@ -568,7 +603,13 @@ TEST(SelectFeatures, RespectsRoiMarginDistanceAndEpipoleWeighting) {
     const double d = std::hypot(f.x - 160.0, f.y - 120.0);
     EXPECT_FLOAT_EQ(f.strength, static_cast<float>(r.at<float>(f.y, f.x) * (d / d_max)));
   }
-  EXPECT_TRUE(select_features(r, [] { FeatureOptions f; f.max_features = 0; return f; }()).empty());
+  EXPECT_TRUE(select_features(r,
+                              [] {
+                                FeatureOptions f;
+                                f.max_features = 0;
+                                return f;
+                              }())
+                  .empty());
 }
 
 TEST(SelectFeatures, BadInputIsAClearError) {
@@ -578,7 +619,13 @@ TEST(SelectFeatures, BadInputIsAClearError) {
   cv::Mat bad = r.clone();
   bad.at<float>(3, 3) = NAN;
   EXPECT_THROW(select_features(bad), Error);
-  EXPECT_THROW(select_features(r, [] { FeatureOptions f; f.min_distance = 0; return f; }()), Error);
+  EXPECT_THROW(select_features(r,
+                               [] {
+                                 FeatureOptions f;
+                                 f.min_distance = 0;
+                                 return f;
+                               }()),
+               Error);
   FeatureOptions roi;
   roi.roi = Rect{50, 40, 30, 30};
   EXPECT_THROW(select_features(r, roi), Error);
@@ -591,7 +638,9 @@ TEST(SelectFeatures, BadInputIsAClearError) {
 std::vector<cv::Mat> panning(cv::Point2d step, int frames, std::uint32_t seed) {
   const cv::Mat scene = test::photo_like(480, 360, seed);
   std::vector<cv::Mat> out;
-  for (int k = 0; k < frames; ++k) out.push_back(test::shifted_8bit(scene, k * step.x, k * step.y)(cv::Rect(80, 60, 320, 240)).clone());
+  for (int k = 0; k < frames; ++k)
+    out.push_back(
+        test::shifted_8bit(scene, k * step.x, k * step.y)(cv::Rect(80, 60, 320, 240)).clone());
   return out;
 }
 
@@ -609,7 +658,8 @@ TEST(Tracker, FollowsAPanDropsWhatLeavesAndTopsUp) {
   for (std::size_t k = 1; k < frames.size(); ++k) {
     const auto& tracks = tracker.update(frames[k]);
     EXPECT_EQ(tracks.size(), 80u) << "topped up to the target";
-    for (const LostTrack& l : tracker.lost()) lost_out_of_image += l.status == TrackStatus::OutOfImage;
+    for (const LostTrack& l : tracker.lost())
+      lost_out_of_image += l.status == TrackStatus::OutOfImage;
     for (const Track& t : tracks) {
       EXPECT_EQ(t.window.size(), cv::Size(11, 11));
       max_id = std::max(max_id, t.id);
@@ -663,12 +713,13 @@ TEST(Tracker, TopUpEqualsTheSeparateCalls) {
         const auto beside = [&](const cv::Point2d& p) {
           return std::max(std::abs(p.x - c.x), std::abs(p.y - c.y)) <= f.min_distance;
         };
-        if (std::any_of(taken.begin(), taken.end(), beside) || std::any_of(expected.begin(), expected.end(), beside))
+        if (std::any_of(taken.begin(), taken.end(), beside) ||
+            std::any_of(expected.begin(), expected.end(), beside))
           continue;
         expected.emplace_back(c.x, c.y);
       }
-      SCOPED_TRACE(::testing::Message() << backend_name(backend) << " frame " << k << ": " << taken.size()
-                                        << " tracks kept");
+      SCOPED_TRACE(::testing::Message() << backend_name(backend) << " frame " << k << ": "
+                                        << taken.size() << " tracks kept");
       ASSERT_EQ(added, expected);
       topped_up += !added.empty();
     }
@@ -678,14 +729,15 @@ TEST(Tracker, TopUpEqualsTheSeparateCalls) {
 
 // Steady sub-pixel motion followed frame after frame: each frame's sub-pixel error must not add up
 // (the frame-to-frame matches alone drifted 0.3 px refined, 1-2 px biquadratic, in 30 frames).
-double median_drift(SubpixelMethod method, const cv::Point2d& step, int frames, std::uint32_t seed, int& started,
-                    int& survivors) {
+double median_drift(SubpixelMethod method, const cv::Point2d& step, int frames, std::uint32_t seed,
+                    int& started, int& survivors) {
   const auto sequence = panning(step, frames + 1, seed);
   TrackerOptions o;
   o.tracking.subpixel = method;
   o.target_count = 100;
   // The texture's corners, not just the shapes': at 0.001 (OpenCV's qualityLevel scale) some seeds'
-  // scenes gave only 54-75 of the 100 tracks asked (4% of seeds); 1e-4 is the closed loop's threshold.
+  // scenes gave only 54-75 of the 100 tracks asked (4% of seeds); 1e-4 is the closed loop's
+  // threshold.
   o.features.min_relative_strength = 1e-4;
   Tracker tracker(o);
   tracker.update(sequence[0]);
@@ -711,15 +763,17 @@ TEST(Tracker, SteadySubpixelMotionDoesNotDrift) {
   const cv::Point2d step(0.37, -0.23);
   int started = 0, survivors = 0;
   const double refined = median_drift(SubpixelMethod::Refined, step, 30, seed, started, survivors);
-  std::cout << "refined: median error after 30 frames " << refined << " px, " << survivors << " of " << started
-            << " tracks\n";
+  std::cout << "refined: median error after 30 frames " << refined << " px, " << survivors << " of "
+            << started << " tracks\n";
   EXPECT_LT(refined, 0.05) << "seed " << seed;
   EXPECT_GE(started, 80) << "seed " << seed;
   EXPECT_GE(survivors, 0.7 * started) << "seed " << seed;
-  const double biquadratic = median_drift(SubpixelMethod::Biquadratic, step, 30, seed, started, survivors);
-  std::cout << "biquadratic: median error after 30 frames " << biquadratic << " px, " << survivors << " of "
-            << started << " tracks\n";
-  EXPECT_LT(biquadratic, 0.2) << "seed " << seed << ": the paper's method is worse, but bounded too";
+  const double biquadratic =
+      median_drift(SubpixelMethod::Biquadratic, step, 30, seed, started, survivors);
+  std::cout << "biquadratic: median error after 30 frames " << biquadratic << " px, " << survivors
+            << " of " << started << " tracks\n";
+  EXPECT_LT(biquadratic, 0.2) << "seed " << seed
+                              << ": the paper's method is worse, but bounded too";
   EXPECT_GE(survivors, 0.5 * started) << "seed " << seed;
 }
 

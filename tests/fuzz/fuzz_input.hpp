@@ -47,11 +47,12 @@ class Input {
 };
 
 // A file in the temporary folder, unique to this process, rewritten by each call.
-inline std::string scratch_file(const std::string& extension, const std::uint8_t* data, std::size_t size) {
+inline std::string scratch_file(const std::string& extension, const std::uint8_t* data,
+                                std::size_t size) {
   const auto path = std::filesystem::temp_directory_path() /
                     ("sightline_fuzz_" + std::to_string(::getpid()) + extension);
-  std::ofstream(path, std::ios::binary | std::ios::trunc).write(reinterpret_cast<const char*>(data),
-                                                                static_cast<std::streamsize>(size));
+  std::ofstream(path, std::ios::binary | std::ios::trunc)
+      .write(reinterpret_cast<const char*>(data), static_cast<std::streamsize>(size));
   return path.string();
 }
 

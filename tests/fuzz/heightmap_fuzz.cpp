@@ -1,4 +1,5 @@
-// Terrain::from_heightmap_file on arbitrary PNG and TIFF files and geometries: a terrain or an Error.
+// Terrain::from_heightmap_file on arbitrary PNG and TIFF files and geometries: a terrain or an
+// Error.
 #include <cstdint>
 
 #include "fuzz_input.hpp"

@@ -87,7 +87,8 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
   } catch (const Error&) {
     response = cv::Mat(std::max(height, 1), std::max(width, 1), CV_32FC1);
     for (int y = 0; y < response.rows; ++y)
-      for (int x = 0; x < response.cols; ++x) response.at<float>(y, x) = static_cast<float>(in.number(-1, 1));
+      for (int x = 0; x < response.cols; ++x)
+        response.at<float>(y, x) = static_cast<float>(in.number(-1, 1));
   }
   FeatureOptions f;
   f.max_features = in.in(-1, 300);

@@ -19,10 +19,13 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
     yaml = text.substr(0, nul);
   }
   try {
-    const sightline::sim::Scenario s = sightline::sim::parse_scenario(yaml, "fuzz.yaml", overrides, "/nonexistent");
+    const sightline::sim::Scenario s =
+        sightline::sim::parse_scenario(yaml, "fuzz.yaml", overrides, "/nonexistent");
     const std::string json = sightline::sim::scenario_to_json(s);
-    const sightline::sim::Scenario again = sightline::sim::parse_scenario(json, "fuzz.json", {}, "/nonexistent");
-    if (sightline::sim::scenario_to_json(again) != json) std::abort();  // the round trip lost something
+    const sightline::sim::Scenario again =
+        sightline::sim::parse_scenario(json, "fuzz.json", {}, "/nonexistent");
+    if (sightline::sim::scenario_to_json(again) != json)
+      std::abort();  // the round trip lost something
   } catch (const sightline::Error&) {
   }
   return 0;

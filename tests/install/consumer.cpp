@@ -15,7 +15,8 @@ int main() {
   const cv::Mat r = sightline::harris(img);
   const float corner = r.at<float>(16, 16), flat = r.at<float>(4, 4);
   std::printf("backends:");
-  for (auto b : sightline::available_backends()) std::printf(" %s", sightline::backend_name(b).data());
+  for (auto b : sightline::available_backends())
+    std::printf(" %s", sightline::backend_name(b).data());
   std::printf("\ncorner %g, flat %g\n", corner, flat);
   if (!(corner > 0 && flat == 0)) return 1;
 
@@ -32,13 +33,14 @@ int main() {
   for (int i = 0; i < 90; ++i) {
     const double t = i / scenario.camera.frame_rate;
     sightline::Pose pose;
-    pose.position = Eigen::Vector3d(0, -170 + scenario.vehicle.airspeed * t, -scenario.vehicle.start.altitude);
+    pose.position =
+        Eigen::Vector3d(0, -170 + scenario.vehicle.airspeed * t, -scenario.vehicle.start.altitude);
     pose.yaw = scenario.vehicle.start.course;
     const sightline::FrameResult& frame = pipeline.process(renderer.render(pose, i).image, t, pose);
     located += static_cast<int>(frame.map.located.size());
   }
   const sightline::FrameResult& last = pipeline.last();
-  std::printf("pipeline: %d localisations, %zu map points, %zu cylinders\n", located, last.map.points.size(),
-              last.map.cylinders.size());
+  std::printf("pipeline: %d localisations, %zu map points, %zu cylinders\n", located,
+              last.map.points.size(), last.map.cylinders.size());
   return located > 100 && !last.map.cylinders.empty() ? 0 : 1;
 }

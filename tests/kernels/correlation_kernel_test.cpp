@@ -21,7 +21,8 @@ Image shifted(const Image& a, int dx, int dy, std::uint32_t seed, int pad) {
   for (int y = 0; y < a.height; ++y)
     for (int x = 0; x < a.width; ++x) {
       const int sx = std::clamp(x - dx, 0, a.width - 1), sy = std::clamp(y - dy, 0, a.height - 1);
-      const int v = a.pixels[static_cast<std::size_t>(sy) * a.stride + sx] + static_cast<int>(rng() % 5) - 2;
+      const int v =
+          a.pixels[static_cast<std::size_t>(sy) * a.stride + sx] + static_cast<int>(rng() % 5) - 2;
       b.at(x, y) = static_cast<std::uint8_t>(std::clamp(v, 0, 255));
     }
   return b;
@@ -29,7 +30,8 @@ Image shifted(const Image& a, int dx, int dy, std::uint32_t seed, int pad) {
 
 // Queries whose template and search area fit (fallback/correlation.hpp's requirements), some at the
 // very edges.
-std::vector<Query> random_queries(std::mt19937& rng, int width, int height, const Params& p, int count) {
+std::vector<Query> random_queries(std::mt19937& rng, int width, int height, const Params& p,
+                                  int count) {
   const int h = p.template_size / 2, reach = h + p.search_radius;
   std::vector<Query> q(static_cast<std::size_t>(count));
   for (Query& f : q) {
@@ -41,19 +43,23 @@ std::vector<Query> random_queries(std::mt19937& rng, int width, int height, cons
   return q;
 }
 
-std::vector<float> reference(const Image& a, const Image& b, const std::vector<Query>& q, const Params& p) {
+std::vector<float> reference(const Image& a, const Image& b, const std::vector<Query>& q,
+                             const Params& p) {
   std::vector<float> out(q.size() * p.surface_size());
   correlation_kernel::surfaces_reference(a.view(), b.view(), q, p, out.data());
   return out;
 }
 
-std::vector<float> simd(const Image& a, const Image& b, const std::vector<Query>& q, const Params& p, int calls) {
+std::vector<float> simd(const Image& a, const Image& b, const std::vector<Query>& q,
+                        const Params& p, int calls) {
   std::vector<float> out(q.size() * p.surface_size(), -1.0f);
-  const std::size_t per_call = (q.size() + static_cast<std::size_t>(calls) - 1) / static_cast<std::size_t>(calls);
+  const std::size_t per_call =
+      (q.size() + static_cast<std::size_t>(calls) - 1) / static_cast<std::size_t>(calls);
   for (std::size_t begin = 0; begin < q.size(); begin += per_call) {
     const std::size_t n = std::min(per_call, q.size() - begin);
     Scratch scratch(correlation_kernel::simd::workspace_bytes(p));
-    correlation_kernel::simd::surfaces(a.view(), b.view(), std::span<const Query>(q).subspan(begin, n), p,
+    correlation_kernel::simd::surfaces(a.view(), b.view(),
+                                       std::span<const Query>(q).subspan(begin, n), p,
                                        out.data() + begin * p.surface_size(), scratch.data);
   }
   return out;
@@ -72,18 +78,23 @@ TEST_P(CorrelationKernel, EqualsReferenceOnRandomFramesWindowsAndRadii) {
     p.search_radius = round < 4 ? std::array{1, 2, 31, 32}[round] : uniform(rng, 1, 20);
     if (round < 4) p.template_size = std::array{3, 31, 3, 31}[round];
     const int reach = p.template_size / 2 + p.search_radius;
-    const int width = uniform(rng, 2 * reach + 1, 2 * reach + 160), height = uniform(rng, 2 * reach + 1, 2 * reach + 120);
+    const int width = uniform(rng, 2 * reach + 1, 2 * reach + 160),
+              height = uniform(rng, 2 * reach + 1, 2 * reach + 120);
     const Texture texture = kTextures[round % 5];
-    const int pad_a = rng() % 2 ? uniform(rng, 1, 40) : 0, pad_b = rng() % 2 ? uniform(rng, 1, 40) : 0;
+    const int pad_a = rng() % 2 ? uniform(rng, 1, 40) : 0,
+              pad_b = rng() % 2 ? uniform(rng, 1, 40) : 0;
     const Image a = make_image(width, height, texture, rng(), pad_a);
     const Image b = shifted(a, uniform(rng, -3, 3), uniform(rng, -3, 3), rng(), pad_b);
     const std::vector<Query> q = random_queries(rng, width, height, p, uniform(rng, 1, 40));
     const int calls = uniform(rng, 1, 3);
-    SCOPED_TRACE(::testing::Message() << "seed " << seed << " round " << round << " " << width << "x" << height << " "
-                                      << texture_name(texture) << " w " << p.template_size << " s " << p.search_radius
-                                      << " queries " << q.size() << " calls " << calls);
-    const std::vector<float>& expected = memoized_reference("correlation.random", round, [&] { return reference(a, b, q, p); });
-    ASSERT_TRUE(same_bits(expected.data(), simd(a, b, q, p, calls).data(), expected.size(), p.side()));
+    SCOPED_TRACE(::testing::Message()
+                 << "seed " << seed << " round " << round << " " << width << "x" << height << " "
+                 << texture_name(texture) << " w " << p.template_size << " s " << p.search_radius
+                 << " queries " << q.size() << " calls " << calls);
+    const std::vector<float>& expected =
+        memoized_reference("correlation.random", round, [&] { return reference(a, b, q, p); });
+    ASSERT_TRUE(
+        same_bits(expected.data(), simd(a, b, q, p, calls).data(), expected.size(), p.side()));
   }
 }
 
@@ -103,7 +114,8 @@ TEST_P(CorrelationKernel, BlackAndSaturatedWindows) {
   }
 }
 
-INSTANTIATE_TEST_SUITE_P(Targets, CorrelationKernel, ::testing::ValuesIn(targets_under_test()), target_test_name);
+INSTANTIATE_TEST_SUITE_P(Targets, CorrelationKernel, ::testing::ValuesIn(targets_under_test()),
+                         target_test_name);
 
 }  // namespace
 }  // namespace sightline::kernel_test

@@ -1,5 +1,6 @@
 // Which SIMD targets this machine runs, proven by dispatch: a target that silently fell back to
-// another (a missing CPU feature, a target not compiled in, a forcing that does not take) fails here.
+// another (a missing CPU feature, a target not compiled in, a forcing that does not take) fails
+// here.
 //
 // With SIGHTLINE_EXPECT_TARGETS (comma-separated, best first, e.g. "sve2,sve,neon,emu128") the
 // supported targets must be exactly those; with SIGHTLINE_EXPECT_VECTOR_BYTES the best target's
@@ -29,8 +30,8 @@ const char* env(const char* name) {
 TEST(SimdTargets, SupportedTargetsAreTheExpectedOnes) {
   const std::vector<std::string> supported = simd::supported_targets();
   ASSERT_FALSE(supported.empty());
-  std::cout << "[ targets  ] supported: " << joined(supported) << "; best: " << supported.front() << ", "
-            << simd::dispatched_vector_bytes() << "-byte vectors\n";
+  std::cout << "[ targets  ] supported: " << joined(supported) << "; best: " << supported.front()
+            << ", " << simd::dispatched_vector_bytes() << "-byte vectors\n";
   if (const char* expected = env("SIGHTLINE_EXPECT_TARGETS")) {
     EXPECT_EQ(joined(supported), expected);
   }
@@ -50,8 +51,10 @@ TEST(SimdTargets, AForcedTargetIsTheOneThatRuns) {
   for (const std::string& t : simd::supported_targets()) {
     ASSERT_TRUE(simd::try_force_target(t)) << t;
     EXPECT_EQ(simd::current_target(), t);
-    EXPECT_EQ(simd::dispatched_target(), t) << "forced " << t << ", dispatched " << simd::dispatched_target();
-    std::cout << "[ targets  ] " << t << " runs with " << simd::dispatched_vector_bytes() << "-byte vectors\n";
+    EXPECT_EQ(simd::dispatched_target(), t)
+        << "forced " << t << ", dispatched " << simd::dispatched_target();
+    std::cout << "[ targets  ] " << t << " runs with " << simd::dispatched_vector_bytes()
+              << "-byte vectors\n";
   }
   ASSERT_TRUE(simd::try_force_target("auto"));
 }

@@ -113,8 +113,9 @@ py::tuple pixel_to_ray_py(const Camera& camera, const Pose& pose, const py::obje
   bool single = false;
   const std::vector<cv::Point2d> points =
       convert::points_of(pixels, "pixel_to_ray: pixels", &single, true);
-  const std::vector<Ray> rays = convert::calling(
-      "pixel_to_ray", [&] { return pixels_to_rays(camera, pose, gimbal.value_or(Gimbal{}), points); });
+  const std::vector<Ray> rays = convert::calling("pixel_to_ray", [&] {
+    return pixels_to_rays(camera, pose, gimbal.value_or(Gimbal{}), points);
+  });
   if (single)
     return py::make_tuple(convert::vector_array<3>(rays[0].origin),
                           convert::vector_array<3>(rays[0].direction));
@@ -302,7 +303,8 @@ The default looks straight ahead along the body's x axis. NaN or infinite values
              "A gimbal from azimuth and elevation (radians) and the camera's body-frame offset.");
   convert::def_number(gimbal, "azimuth", &Gimbal::azimuth,
                       "Azimuth in radians, positive to the right.");
-  convert::def_number(gimbal, "elevation", &Gimbal::elevation, "Elevation in radians, positive up.");
+  convert::def_number(gimbal, "elevation", &Gimbal::elevation,
+                      "Elevation in radians, positive up.");
   convert::def_vector<Gimbal, 3>(gimbal, "offset", &Gimbal::offset, "Gimbal",
                                  "The camera centre in the body frame (forward, right, down), "
                                  "metres, a read-only float64 array (assign the whole vector).");
@@ -401,7 +403,8 @@ k1, k2  the distances along the (unit) directions from each origin to its closes
           },
           "The sightline.RayStatus.")
       .def_property_readonly(
-          "point", [](const RayIntersection& r) { return convert::vector_array<3>(r.point, false); },
+          "point",
+          [](const RayIntersection& r) { return convert::vector_array<3>(r.point, false); },
           "The midpoint of the closest points, NED (3,), a read-only array.")
       .def_readonly("gap", &RayIntersection::gap, "The distance between the closest points.")
       .def_readonly("k1", &RayIntersection::k1, "Distance along the first ray's unit direction.")

@@ -166,8 +166,9 @@ AvoidanceManager make_manager(const py::object& waypoints, const std::optional<V
   p.orbit.epsilon = epsilon;
   p.path = path_params(chi_inf, k_path);
   const std::vector<Waypoint> path = waypoints_of(waypoints, "AvoidanceManager");
-  return convert::calling("AvoidanceManager",
-                          [&] { return AvoidanceManager(path, model.value_or(VehicleModel{}), p); });
+  return convert::calling("AvoidanceManager", [&] {
+    return AvoidanceManager(path, model.value_or(VehicleModel{}), p);
+  });
 }
 
 std::string status_repr(const AvoidanceStatus& s) {
@@ -324,7 +325,8 @@ or dt.)doc")
           "max_airspeed", [](const VehicleModel& v) { return v.params().limits.max_airspeed; },
           "Highest commanded airspeed, m/s.")
       .def_property_readonly(
-          "wind", [](const VehicleModel& v) { return convert::vector_array<2>(v.params().wind, false); },
+          "wind",
+          [](const VehicleModel& v) { return convert::vector_array<2>(v.params().wind, false); },
           "Wind (north, east), m/s, a read-only float64 array.")
       .def("__repr__", &model_repr, "VehicleModel(alpha_course=..., ..., wind=(n, e)).");
 
@@ -536,8 +538,9 @@ resumes toward that waypoint.)doc")
           [](AvoidanceManager& a, const VehicleState& s, const py::object& cylinders,
              double airspeed) {
             require_positive(airspeed, "AvoidanceManager.update: airspeed");
-            return a.update(
-                s, convert::cylinders_of(cylinders, "AvoidanceManager.update: cylinders"), airspeed);
+            return a.update(s,
+                            convert::cylinders_of(cylinders, "AvoidanceManager.update: cylinders"),
+                            airspeed);
           },
           py::arg("state"), py::arg("cylinders"), py::arg("airspeed"),
           R"doc(update(state, cylinders, airspeed) -> VehicleCommand

@@ -33,25 +33,26 @@ py::array harris_py(const py::object& img, int block_size, double k, const std::
   // before it looks at dst, so nothing is allocated for a bogus ROI.
   const int width = src.mat.cols, height = src.mat.rows;
   const Rect r = options.roi.value_or(Rect{0, 0, width, height});
-  const bool roi_inside = !r.empty() && r.x >= 0 && r.y >= 0 && r.x <= width - r.width &&
-                          r.y <= height - r.height;
+  const bool roi_inside =
+      !r.empty() && r.x >= 0 && r.y >= 0 && r.x <= width - r.width && r.y <= height - r.height;
   py::array result;
   cv::Mat dst;
   if (roi_inside) {
-    const py::object target = out.is_none() ? py::object(py::array_t<float>(
-                                                  {static_cast<py::ssize_t>(r.height),
-                                                   static_cast<py::ssize_t>(r.width)}))
-                                            : out;
+    const py::object target =
+        out.is_none() ? py::object(py::array_t<float>({static_cast<py::ssize_t>(r.height),
+                                                       static_cast<py::ssize_t>(r.width)}))
+                      : out;
     const convert::Image written =
         convert::output_of(target, CV_32FC1, r.height, r.width, who, "out");
-    if (convert::overlaps(src.mat, written.mat)) throw Error("harris: out must not share memory with img");
+    if (convert::overlaps(src.mat, written.mat))
+      throw Error("harris: out must not share memory with img");
     result = written.array;
     dst = written.mat;
   }
 
   const GrayView src_view = src.gray();
-  const FloatImageView dst_view{dst.ptr<float>(), static_cast<std::ptrdiff_t>(dst.step[0]), dst.cols,
-                                dst.rows};
+  const FloatImageView dst_view{dst.ptr<float>(), static_cast<std::ptrdiff_t>(dst.step[0]),
+                                dst.cols, dst.rows};
   {
     py::gil_scoped_release release;
     if (options.backend == Backend::OpenCL && roi_inside) {

@@ -126,7 +126,8 @@ std::optional<std::size_t> nearest_crossing_py(const py::object& cylinder_list,
   const auto cylinders = convert::cylinders_of(cylinder_list, "nearest_crossing: cylinders");
   const Eigen::Vector3d a = convert::vector3_of(start, "nearest_crossing: start");
   const Eigen::Vector3d b = convert::vector3_of(end, "nearest_crossing: end");
-  return convert::calling("nearest_crossing", [&] { return nearest_crossing(cylinders, a, b, margin); });
+  return convert::calling("nearest_crossing",
+                          [&] { return nearest_crossing(cylinders, a, b, margin); });
 }
 
 // The feature map.
@@ -187,7 +188,7 @@ std::unique_ptr<Terrain> from_heightmap_py(const py::object& heightmap, const py
     return std::make_unique<Terrain>(Terrain::from_heightmap_file(*path, g));
   }
   const auto a = convert::reals_of(heightmap, "Terrain.from_heightmap: heightmap",
-                                "a 2-D array-like of numbers or a path");
+                                   "a 2-D array-like of numbers or a path");
   if (a.ndim() != 2) {
     throw py::type_error("Terrain.from_heightmap: heightmap must be a 2-D array, got " +
                          convert::describe_array(a));
@@ -439,7 +440,9 @@ bounding_cylinders() makes them; AvoidanceManager.update() flies around them.)do
           "floor_altitude is the same, up positive.")
       .def_property(
           "top_altitude", &Cylinder::top_altitude,
-          [](Cylinder& c, double altitude) { convert::assign_validated(c, &Cylinder::top, -altitude); },
+          [](Cylinder& c, double altitude) {
+            convert::assign_validated(c, &Cylinder::top, -altitude);
+          },
           "The altitude of the top in metres, up positive: -top (40 for a 40 m wall on ground at "
           "0).")
       .def_property(

@@ -83,7 +83,8 @@ py::dict tables(const sim::ReplayResult& r) {
   cylinders["center_e"] = column(c, [](const auto& x) { return x.cylinder.centre.y(); });
   cylinders["radius"] = column(c, [](const auto& x) { return x.cylinder.radius; });
   cylinders["top"] = column(c, [](const auto& x) { return -x.cylinder.top; });
-  cylinders["bottom"] = column(c, [nan](const auto& x) { return x.cylinder.floor ? -*x.cylinder.floor : nan; });
+  cylinders["bottom"] =
+      column(c, [nan](const auto& x) { return x.cylinder.floor ? -*x.cylinder.floor : nan; });
   cylinders["avoided"] = column(c, [](const auto& x) { return x.avoided; });
 
   py::dict decisions;
@@ -95,12 +96,17 @@ py::dict tables(const sim::ReplayResult& r) {
   decisions["command_altitude"] = column(d, [](const auto& x) { return x.altitude; });
   decisions["command_airspeed"] = column(d, [](const auto& x) { return x.airspeed; });
   decisions["target_waypoint"] = column(d, [](const auto& x) { return x.target_waypoint; });
-  decisions["obstacle_label"] = column(d, [](const auto& x) { return x.obstacle ? x.obstacle->label : -1; });
-  decisions["obstacle_n"] = column(d, [nan](const auto& x) { return x.obstacle ? x.obstacle->centre.x() : nan; });
-  decisions["obstacle_e"] = column(d, [nan](const auto& x) { return x.obstacle ? x.obstacle->centre.y() : nan; });
-  decisions["obstacle_radius"] = column(d, [nan](const auto& x) { return x.obstacle ? x.obstacle->radius : nan; });
+  decisions["obstacle_label"] =
+      column(d, [](const auto& x) { return x.obstacle ? x.obstacle->label : -1; });
+  decisions["obstacle_n"] =
+      column(d, [nan](const auto& x) { return x.obstacle ? x.obstacle->centre.x() : nan; });
+  decisions["obstacle_e"] =
+      column(d, [nan](const auto& x) { return x.obstacle ? x.obstacle->centre.y() : nan; });
+  decisions["obstacle_radius"] =
+      column(d, [nan](const auto& x) { return x.obstacle ? x.obstacle->radius : nan; });
   decisions["direction"] = column(d, [](const auto& x) { return x.direction; });
-  decisions["orbit_radius"] = column(d, [nan](const auto& x) { return x.avoiding ? x.orbit_radius : nan; });
+  decisions["orbit_radius"] =
+      column(d, [nan](const auto& x) { return x.avoiding ? x.orbit_radius : nan; });
   decisions["cannot_avoid"] = column(d, [](const auto& x) { return x.cannot_avoid; });
 
   py::dict trajectory;
@@ -124,11 +130,14 @@ py::dict tables(const sim::ReplayResult& r) {
   return out;
 }
 
-py::dict replay(const std::string& video, const std::string& telemetry, const std::string& calibration, const std::string& mount,
-                const std::string& terrain, const std::string& waypoints, const std::string& settings,
-                const std::vector<std::string>& overrides, std::optional<double> fps, double time_offset,
-                std::optional<std::array<double, 3>> origin, const std::optional<std::string>& out_dir, const std::string& backend,
-                int threads, bool video_out) {
+py::dict replay(const std::string& video, const std::string& telemetry,
+                const std::string& calibration, const std::string& mount,
+                const std::string& terrain, const std::string& waypoints,
+                const std::string& settings, const std::vector<std::string>& overrides,
+                std::optional<double> fps, double time_offset,
+                std::optional<std::array<double, 3>> origin,
+                const std::optional<std::string>& out_dir, const std::string& backend, int threads,
+                bool video_out) {
   if (threads < 0) throw Error("replay: threads must be >= 0, got " + std::to_string(threads));
   sim::ReplayInputs in;
   in.video = video;
@@ -159,8 +168,9 @@ py::dict replay(const std::string& video, const std::string& telemetry, const st
   return tables(result);
 }
 
-std::string record(const std::string& yaml_text, const std::string& source, const std::vector<std::string>& overrides,
-                   const std::string& base_dir, const std::string& record_dir, const std::optional<std::string>& out_dir,
+std::string record(const std::string& yaml_text, const std::string& source,
+                   const std::vector<std::string>& overrides, const std::string& base_dir,
+                   const std::string& record_dir, const std::optional<std::string>& out_dir,
                    const std::string& backend, int threads, bool video) {
   if (threads < 0) throw Error("simulate: threads must be >= 0, got " + std::to_string(threads));
   const sim::Scenario scenario = sim::parse_scenario(yaml_text, source, overrides, base_dir);
@@ -183,17 +193,21 @@ std::string record(const std::string& yaml_text, const std::string& source, cons
 }  // namespace
 
 void bind_replay(py::module_& m) {
-  m.def("_replay", &replay, py::arg("video"), py::arg("telemetry"), py::arg("calibration"), py::arg("mount"), py::arg("terrain"),
-        py::arg("waypoints"), py::arg("settings"), py::arg("overrides"), py::arg("fps"), py::arg("time_offset"), py::arg("origin"),
-        py::arg("out_dir"), py::arg("backend"), py::arg("threads"), py::arg("video_out"),
-        R"doc(_replay(video, telemetry, calibration, mount, terrain, waypoints, settings, overrides, fps, time_offset, origin, out_dir, backend, threads, video_out) -> dict
+  m.def(
+      "_replay", &replay, py::arg("video"), py::arg("telemetry"), py::arg("calibration"),
+      py::arg("mount"), py::arg("terrain"), py::arg("waypoints"), py::arg("settings"),
+      py::arg("overrides"), py::arg("fps"), py::arg("time_offset"), py::arg("origin"),
+      py::arg("out_dir"), py::arg("backend"), py::arg("threads"), py::arg("video_out"),
+      R"doc(_replay(video, telemetry, calibration, mount, terrain, waypoints, settings, overrides, fps, time_offset, origin, out_dir, backend, threads, video_out) -> dict
 
 A recorded flight through the pipeline (empty strings: not given). Returns {"features", "cylinders",
 "decisions", "trajectory": dicts of 1-D arrays named and in the units of the CSV columns,
 "summary_json": str}. Use sightline.replay().)doc");
-  m.def("_record", &record, py::arg("yaml_text"), py::arg("source"), py::arg("overrides"), py::arg("base_dir"),
-        py::arg("record_dir"), py::arg("out_dir"), py::arg("backend"), py::arg("threads"), py::arg("video"),
-        R"doc(_record(yaml_text, source, overrides, base_dir, record_dir, out_dir, backend, threads, video) -> str
+  m.def(
+      "_record", &record, py::arg("yaml_text"), py::arg("source"), py::arg("overrides"),
+      py::arg("base_dir"), py::arg("record_dir"), py::arg("out_dir"), py::arg("backend"),
+      py::arg("threads"), py::arg("video"),
+      R"doc(_record(yaml_text, source, overrides, base_dir, record_dir, out_dir, backend, threads, video) -> str
 
 Flies the scenario and writes it as a recording into record_dir (video.mkv, telemetry.csv,
 calibration.yaml, mount.yaml, waypoints.csv, settings.json); returns summary.json's text. Use

@@ -78,8 +78,8 @@ sim::Scenario parsed(const std::string& yaml_text, const std::string& source,
 
 std::string simulate(const std::string& yaml_text, const std::string& source,
                      const std::vector<std::string>& overrides, const std::string& base_dir,
-                     const std::optional<std::string>& out_dir, const std::string& backend, int threads,
-                     bool video, const py::object& progress) {
+                     const std::optional<std::string>& out_dir, const std::string& backend,
+                     int threads, bool video, const py::object& progress) {
   if (threads < 0) throw Error("simulate: threads must be >= 0, got " + std::to_string(threads));
   const sim::Scenario scenario = parsed(yaml_text, source, overrides, base_dir);
   Reporter reporter(progress);
@@ -100,10 +100,11 @@ std::string simulate(const std::string& yaml_text, const std::string& source,
 }  // namespace
 
 void bind_sim(py::module_& m) {
-  m.def("_simulate", &simulate, py::arg("yaml_text"), py::arg("source"), py::arg("overrides"),
-        py::arg("base_dir"), py::arg("out_dir"), py::arg("backend"), py::arg("threads"), py::arg("video"),
-        py::arg("progress"),
-        R"doc(_simulate(yaml_text: str, source: str, overrides: list[str], base_dir: str, out_dir: str | None, backend: str, threads: int, video: bool, progress: Callable[[dict], None] | None) -> str
+  m.def(
+      "_simulate", &simulate, py::arg("yaml_text"), py::arg("source"), py::arg("overrides"),
+      py::arg("base_dir"), py::arg("out_dir"), py::arg("backend"), py::arg("threads"),
+      py::arg("video"), py::arg("progress"),
+      R"doc(_simulate(yaml_text: str, source: str, overrides: list[str], base_dir: str, out_dir: str | None, backend: str, threads: int, video: bool, progress: Callable[[dict], None] | None) -> str
 
 Flies the scenario given as YAML text (named `source` in errors; relative paths against base_dir)
 with "key.path=value" overrides and returns summary.json's text; with out_dir it writes the run's
@@ -112,8 +113,10 @@ message, event) is called about every 0.5 s and at mode changes. Use sightline.s
 
   m.def(
       "_scenario_json",
-      [](const std::string& yaml_text, const std::string& source, const std::vector<std::string>& overrides,
-         const std::string& base_dir) { return sim::scenario_to_json(parsed(yaml_text, source, overrides, base_dir)); },
+      [](const std::string& yaml_text, const std::string& source,
+         const std::vector<std::string>& overrides, const std::string& base_dir) {
+        return sim::scenario_to_json(parsed(yaml_text, source, overrides, base_dir));
+      },
       py::arg("yaml_text"), py::arg("source"), py::arg("overrides"), py::arg("base_dir"),
       R"doc(_scenario_json(yaml_text: str, source: str, overrides: list[str], base_dir: str) -> str
 

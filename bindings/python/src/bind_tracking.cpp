@@ -1,8 +1,8 @@
 // sightline.select_features, correlation_surface(s), track and Tracker: numpy in, numpy out.
 //
-// Arguments are converted by convert.hpp: frames and responses are viewed in place (a cv::Mat header
-// over the numpy buffer) where a (pointer, row stride) view describes them, else copied once;
-// points come as (N, 2), (N, 1, 2) or (N, 3). The GIL is released while the library computes.
+// Arguments are converted by convert.hpp: frames and responses are viewed in place (a cv::Mat
+// header over the numpy buffer) where a (pointer, row stride) view describes them, else copied
+// once; points come as (N, 2), (N, 1, 2) or (N, 3). The GIL is released while the library computes.
 #include <climits>
 #include <cmath>
 #include <cstdint>
@@ -195,13 +195,14 @@ py::array correlation_surfaces_py(const py::object& prev, const py::object& curr
   return float_array_owning(std::move(rows), {static_cast<py::ssize_t>(t.size()), side, side});
 }
 
-py::array correlation_surface_py(const py::object& prev, const py::object& curr, const py::object& x,
-                                 const py::object& y,
-                                 int template_size, int search_radius, const std::string& backend,
+py::array correlation_surface_py(const py::object& prev, const py::object& curr,
+                                 const py::object& x, const py::object& y, int template_size,
+                                 int search_radius, const std::string& backend,
                                  const py::object& predicted) {
   const std::string who = "correlation_surface";
   const Image f1 = frame_of(prev, who, "prev"), f2 = frame_of(curr, who, "curr");
-  const cv::Point at(convert::int_of(x, who + ": x", "an int"), convert::int_of(y, who + ": y", "an int"));
+  const cv::Point at(convert::int_of(x, who + ": x", "an int"),
+                     convert::int_of(y, who + ": y", "an int"));
   const cv::Point search =
       predicted.is_none() ? at : convert::int_pair_of(predicted, who + ": predicted");
   const CorrelationOptions o = correlation_options(template_size, search_radius, backend, who);
@@ -233,7 +234,8 @@ TrackOptions track_options(int template_size, int search_radius, double min_scor
 TrackResults track_py(const py::object& prev, const py::object& curr, const py::object& points,
                       int template_size, int search_radius, const py::object& predicted,
                       double min_score, double max_residual, const std::string& subpixel,
-                      const std::string& backend, double max_ambiguity, double max_forward_backward) {
+                      const std::string& backend, double max_ambiguity,
+                      double max_forward_backward) {
   const std::string who = "track";
   const Image f1 = frame_of(prev, who, "prev"), f2 = frame_of(curr, who, "curr");
   const std::vector<cv::Point2d> p = convert::points_of(points, who + ": points");
@@ -244,9 +246,8 @@ TrackResults track_py(const py::object& prev, const py::object& curr, const py::
     throw Error(who + ": predicted must be None or as long as points (" + std::to_string(q.size()) +
                 " and " + std::to_string(p.size()) + ")");
   }
-  const TrackOptions o =
-      track_options(template_size, search_radius, min_score, max_residual, subpixel, backend,
-                    max_ambiguity, max_forward_backward, who);
+  const TrackOptions o = track_options(template_size, search_radius, min_score, max_residual,
+                                       subpixel, backend, max_ambiguity, max_forward_backward, who);
   std::vector<TrackResult> results;
   {
     py::gil_scoped_release release;
@@ -287,9 +288,8 @@ std::unique_ptr<PyTracker> make_tracker(int template_size, int search_radius, in
                                         const std::string& border) {
   const std::string who = "Tracker";
   TrackerOptions o;
-  o.tracking =
-      track_options(template_size, search_radius, min_score, max_residual, subpixel, backend,
-                    max_ambiguity, max_forward_backward, who);
+  o.tracking = track_options(template_size, search_radius, min_score, max_residual, subpixel,
+                             backend, max_ambiguity, max_forward_backward, who);
   o.target_count = target_count;
   o.max_history = max_history;
   o.features.min_distance = min_distance;
@@ -317,7 +317,8 @@ std::vector<Track> update_py(PyTracker& self, const py::object& frame, const py:
   std::optional<cv::Matx33d> h;
   if (!homography.is_none()) {
     const Eigen::Matrix3d m = convert::matrix3_of(homography, who + ": homography");
-    h = cv::Matx33d(m(0, 0), m(0, 1), m(0, 2), m(1, 0), m(1, 1), m(1, 2), m(2, 0), m(2, 1), m(2, 2));
+    h = cv::Matx33d(m(0, 0), m(0, 1), m(0, 2), m(1, 0), m(1, 1), m(1, 2), m(2, 0), m(2, 1),
+                    m(2, 2));
   }
   std::optional<std::vector<cv::Point2d>> q;
   if (!predicted.is_none()) q = convert::points_of(predicted, who + ": predicted");

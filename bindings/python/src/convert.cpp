@@ -78,8 +78,8 @@ int int_of(const py::handle& obj, const std::string& name, const std::string& wa
   } else {
     PyErr_Clear();
     // A float with an integral value (OpenCV hands out float pixels): 2.0 is a pixel, 2.5 is not.
-    const bool real =
-        PyFloat_Check(obj.ptr()) || py::isinstance(obj, py::module_::import("numpy").attr("floating"));
+    const bool real = PyFloat_Check(obj.ptr()) ||
+                      py::isinstance(obj, py::module_::import("numpy").attr("floating"));
     if (!real) {
       throw py::type_error(name + " must be " + wanted + ", got " + repr_of(obj));
     }
@@ -236,8 +236,8 @@ void require_finite_rows(const double* p, py::ssize_t n, int d, const std::strin
         if (j) row += ", ";
         row += number(p[d * i + j]);
       }
-      throw Error(name + (one_vector ? "" : " row " + std::to_string(i)) +
-                  " must be finite, got " + row + ")");
+      throw Error(name + (one_vector ? "" : " row " + std::to_string(i)) + " must be finite, got " +
+                  row + ")");
     }
   }
 }
@@ -280,8 +280,8 @@ std::vector<cv::Point2d> points_of(const py::object& obj, const std::string& nam
     points[static_cast<std::size_t>(i)] = {p[step * i], p[step * i + 1]};
     if (finite && !(std::isfinite(p[step * i]) && std::isfinite(p[step * i + 1]))) {
       throw Error(name + ((single && *single) ? "" : " row " + std::to_string(i)) +
-                  " must be finite, got (" + number(p[step * i]) + ", " +
-                  number(p[step * i + 1]) + ")");
+                  " must be finite, got (" + number(p[step * i]) + ", " + number(p[step * i + 1]) +
+                  ")");
     }
   }
   return points;
@@ -300,14 +300,16 @@ std::vector<cv::Point> pixels_of(const py::object& obj, const std::string& name)
     if (!std::isfinite(v) || v != std::floor(v))
       throw Error(name + " must be integers, got " + number(v) + " in row " + std::to_string(row));
     if (v < INT_MIN || v > INT_MAX)
-      throw Error(name + " values must fit in an int, got " + number(v) + " in row " + std::to_string(row));
+      throw Error(name + " values must fit in an int, got " + number(v) + " in row " +
+                  std::to_string(row));
     return static_cast<int>(v);
   };
   if (raw.dtype().kind() == 'f') {
     const auto a = py::array_t<double, py::array::c_style | py::array::forcecast>::ensure(raw);
     if (!a) throw py::error_already_set();
     for (py::ssize_t i = 0; i < n; ++i)
-      pixels[static_cast<std::size_t>(i)] = {pixel(a.data()[step * i], i), pixel(a.data()[step * i + 1], i)};
+      pixels[static_cast<std::size_t>(i)] = {pixel(a.data()[step * i], i),
+                                             pixel(a.data()[step * i + 1], i)};
     return pixels;
   }
   const auto a = py::array_t<long long, py::array::c_style | py::array::forcecast>::ensure(raw);

@@ -46,7 +46,7 @@ namespace py = pybind11;
 
 std::string type_name(const py::handle& obj);
 std::string describe_array(const py::array& a);  // "uint8 with shape (3, 4)"
-std::string describe(const py::handle& obj);       // an array's dtype and shape, else its type
+std::string describe(const py::handle& obj);     // an array's dtype and shape, else its type
 std::string repr_of(const py::handle& obj);
 std::string number(double v);  // as Python writes it: 0.1, 13.0, nan
 
@@ -113,8 +113,7 @@ Eigen::Matrix<double, D, 1> vector_of(const py::object& obj, const std::string& 
                                       bool finite = true) {
   const auto a = reals_of(obj, name, "a sequence of " + std::to_string(D) + " numbers");
   if (a.ndim() != 1 || a.shape(0) != D) {
-    throw Error(name + " must have shape (" + std::to_string(D) + ",), got " +
-                describe_array(a));
+    throw Error(name + " must have shape (" + std::to_string(D) + ",), got " + describe_array(a));
   }
   Eigen::Matrix<double, D, 1> v;
   for (int i = 0; i < D; ++i) v[i] = a.data()[i];

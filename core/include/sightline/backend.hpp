@@ -1,8 +1,9 @@
 // The backend registry: which implementation of the kernels runs, and with how many threads.
 //
 // Names are stable and lowercase, shared by the C++ API, the environment, the CLI, Python and the
-// test names: "scalar" (the fallback/ reference, always there), "simd" (the best SIMD target of this
-// CPU, or the forced one), "opencl" (OpenCV's OpenCL device), and "auto" (OpenCL on a GPU, else SIMD).
+// test names: "scalar" (the fallback/ reference, always there), "simd" (the best SIMD target of
+// this CPU, or the forced one), "opencl" (OpenCV's OpenCL device), and "auto" (OpenCL on a GPU,
+// else SIMD).
 //
 // Environment (read once, at the first call that needs it):
 //   SIGHTLINE_SIMD_TARGET   force a SIMD target ("avx2", "sse4", ...); unknown names are an Error
@@ -24,8 +25,8 @@ Backend parse_backend(std::string_view name);
 // The concrete backends that work on this machine, in the order scalar, simd, opencl.
 std::vector<Backend> available_backends();
 bool backend_available(Backend backend);
-// Auto becomes OpenCL on a GPU device, else Simd; a concrete backend that is unavailable is an Error
-// that says why and lists the available ones. Never a silent fallback.
+// Auto becomes OpenCL on a GPU device, else Simd; a concrete backend that is unavailable is an
+// Error that says why and lists the available ones. Never a silent fallback.
 Backend resolve_backend(Backend backend);
 
 // SIMD targets compiled in and supported by this CPU, best first ("avx3_dl", "avx3", "avx2", ...).

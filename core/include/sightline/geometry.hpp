@@ -1,6 +1,6 @@
-// Camera, gimbal and vehicle frames (docs/architecture.md, "Frames and units"), rays through pixels,
-// and the localisation of a feature from its rays (reference paper, II.E, eqs. 7-12, and beyond it,
-// N rays).
+// Camera, gimbal and vehicle frames (docs/architecture.md, "Frames and units"), rays through
+// pixels, and the localisation of a feature from its rays (reference paper, II.E, eqs. 7-12, and
+// beyond it, N rays).
 //
 // Metres, radians. Inertial frame north-east-down (NED). Body attitude yaw psi, pitch theta, roll
 // phi (Z-Y-X): R_body_to_ned = Rz(psi) Ry(theta) Rx(phi). Gimbal azimuth (about body z, positive to
@@ -26,21 +26,22 @@ struct Camera {
   int width = 0, height = 0;
   std::vector<double> distortion;  // empty, 4, 5 or 8 coefficients
 
-  // A distortion-free camera with the given horizontal field of view, principal point at the centre.
+  // A distortion-free camera with the given horizontal field of view, principal point at the
+  // centre.
   static Camera from_fov(int width, int height, double horizontal_fov);
   cv::Matx33d matrix() const;
   void validate() const;  // throws Error naming the bad field
 };
 
 struct Gimbal {
-  double azimuth = 0, elevation = 0;           // radians
+  double azimuth = 0, elevation = 0;                 // radians
   Eigen::Vector3d offset = Eigen::Vector3d::Zero();  // camera centre in the body frame, metres
   void validate() const;  // throws Error naming the non-finite field ("Gimbal: offset ...")
 };
 
 struct Pose {
   Eigen::Vector3d position = Eigen::Vector3d::Zero();  // NED, metres (down = -altitude)
-  double yaw = 0, pitch = 0, roll = 0;                  // radians
+  double yaw = 0, pitch = 0, roll = 0;                 // radians
   void validate() const;  // throws Error naming the non-finite field ("Pose: position ...")
 };
 
@@ -67,15 +68,18 @@ std::vector<Ray> pixels_to_rays(const Camera& camera, const Pose& pose, const Gi
 // The pixel a point projects to (with distortion), or nullopt when it lies behind the camera.
 std::optional<cv::Point2d> project(const Camera& camera, const Pose& pose, const Gimbal& gimbal,
                                    const Eigen::Vector3d& point);
-std::vector<std::optional<cv::Point2d>> project(const Camera& camera, const Pose& pose, const Gimbal& gimbal,
+std::vector<std::optional<cv::Point2d>> project(const Camera& camera, const Pose& pose,
+                                                const Gimbal& gimbal,
                                                 std::span<const Eigen::Vector3d> points);
 
 // The rotation-only homography K R K^-1 that maps pixels of the first pose's image to the second's
-// for points at infinity (distortion ignored): the tracker's search prediction while the vehicle turns.
-cv::Matx33d rotation_homography(const Camera& camera, const Pose& from, const Pose& to, const Gimbal& gimbal);
+// for points at infinity (distortion ignored): the tracker's search prediction while the vehicle
+// turns.
+cv::Matx33d rotation_homography(const Camera& camera, const Pose& from, const Pose& to,
+                                const Gimbal& gimbal);
 
-// Why a feature could not be localised. NoBaseline: every ray starts at the same origin, so there is
-// no parallax whatever the directions (reported before Parallel and BehindCamera).
+// Why a feature could not be localised. NoBaseline: every ray starts at the same origin, so there
+// is no parallax whatever the directions (reported before Parallel and BehindCamera).
 enum class RayStatus : std::uint8_t { Ok, Parallel, BehindCamera, NonFinite, NoBaseline };
 std::string_view ray_status_name(RayStatus status) noexcept;
 
@@ -91,8 +95,9 @@ struct RayIntersection {
 // RayStatus::Parallel.
 RayIntersection closest_points(const Ray& a, const Ray& b, double min_angle = 1e-4);
 // The same, throwing Error (a ValueError in Python) on parallel, behind-camera or non-finite rays.
-RayIntersection intersect_rays(const Eigen::Vector3d& p1, const Eigen::Vector3d& v1, const Eigen::Vector3d& p2,
-                               const Eigen::Vector3d& v2, double min_angle = 1e-4);
+RayIntersection intersect_rays(const Eigen::Vector3d& p1, const Eigen::Vector3d& v1,
+                               const Eigen::Vector3d& p2, const Eigen::Vector3d& v2,
+                               double min_angle = 1e-4);
 
 // Beyond the paper: the least-squares point closest to all of a feature's rays, weighted by the
 // angular pixel noise at each ray's range, with its covariance
@@ -105,6 +110,7 @@ struct Triangulation {
   Eigen::Vector3d point = Eigen::Vector3d::Zero();
   Eigen::Matrix3d covariance = Eigen::Matrix3d::Zero();
 };
-Triangulation triangulate(std::span<const Ray> rays, double sigma_angle = 1e-3, double min_angle = 1e-4);
+Triangulation triangulate(std::span<const Ray> rays, double sigma_angle = 1e-3,
+                          double min_angle = 1e-4);
 
 }  // namespace sightline

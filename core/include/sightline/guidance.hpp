@@ -23,16 +23,16 @@ double wrap_angle(double a) noexcept;
 
 struct VehicleLimits {
   double max_bank = 30.0 * 3.14159265358979323846 / 180.0;  // radians, > 0 and < pi/2
-  double max_climb_rate = 3.0;                               // m/s
-  double min_airspeed = 8.0, max_airspeed = 25.0;            // m/s
+  double max_climb_rate = 3.0;                              // m/s
+  double min_airspeed = 8.0, max_airspeed = 25.0;           // m/s
 };
 
 // Beard & McLain's kinematic guidance model (ch. 9) with a first-order course response and wind:
 //   chi' = alpha_chi (chi_c - chi)   limited to the coordinated-turn rate g tan(max_bank) / V_g
 //   h'   = alpha_h (h_c - h)         limited to max_climb_rate
 //   Va'  = alpha_v (Va_c - Va)
-// Heading and ground speed come from the wind triangle; roll follows the turn (phi = atan(V_g chi' /
-// g)), pitch the climb (theta = asin(h' / Va)), so a camera on the body banks with the aircraft.
+// Heading and ground speed come from the wind triangle; roll follows the turn (phi = atan(V_g chi'
+// / g)), pitch the climb (theta = asin(h' / Va)), so a camera on the body banks with the aircraft.
 struct VehicleState {
   double north = 0, east = 0, altitude = 0;  // altitude up positive (NED down = -altitude)
   double course = 0;                         // chi
@@ -40,7 +40,7 @@ struct VehicleState {
   // Derived by the model after each step:
   double heading = 0, ground_speed = 13, roll = 0, pitch = 0, course_rate = 0, climb_rate = 0;
   Eigen::Vector3d position() const { return {north, east, -altitude}; }
-  Pose pose() const;  // for the camera: position, yaw = heading, pitch, roll
+  Pose pose() const;      // for the camera: position, yaw = heading, pitch, roll
   void validate() const;  // throws Error naming a non-finite field or a non-positive airspeed
 };
 
@@ -72,7 +72,7 @@ class VehicleModel {
 };
 
 struct Waypoint {
-  double north = 0, east = 0, altitude = 0;  // altitude up positive
+  double north = 0, east = 0, altitude = 0;                              // altitude up positive
   Eigen::Vector3d position() const { return {north, east, -altitude}; }  // NED
   void validate() const;  // throws Error naming the non-finite field ("Waypoint: altitude ...")
 };
@@ -110,20 +110,21 @@ class WaypointFollower {
 // The sliding-mode orbit law (eqs. 13-14, derived in guidance.cpp): flies a circle of radius r
 // around centre, clockwise for direction +1, counter-clockwise for -1.
 struct OrbitParams {
-  double k = 0.05;        // 1/m: convergence of the vector field, > 0
-  double kappa = 0.6;     // rad/s: reaction to course error, > 0
-  double epsilon = 0.1;   // rad: width of the sliding band, > 0
-  double alpha = 1.5;     // 1/s: the course model's bandwidth (the vehicle's alpha_course)
+  double k = 0.05;       // 1/m: convergence of the vector field, > 0
+  double kappa = 0.6;    // rad/s: reaction to course error, > 0
+  double epsilon = 0.1;  // rad: width of the sliding band, > 0
+  double alpha = 1.5;    // 1/s: the course model's bandwidth (the vehicle's alpha_course)
 };
 
 class OrbitController {
  public:
   explicit OrbitController(OrbitParams params = {});
   // The field's desired course at a position.
-  double desired_course(const Eigen::Vector2d& north_east, const Eigen::Vector2d& centre, double radius,
-                        int direction) const;
+  double desired_course(const Eigen::Vector2d& north_east, const Eigen::Vector2d& centre,
+                        double radius, int direction) const;
   // The commanded course for the state (uses ground speed and course from the state).
-  double command(const VehicleState& state, const Eigen::Vector2d& centre, double radius, int direction) const;
+  double command(const VehicleState& state, const Eigen::Vector2d& centre, double radius,
+                 int direction) const;
   const OrbitParams& params() const noexcept { return params_; }
 
  private:
@@ -137,12 +138,12 @@ struct AvoidanceStatus {
   int direction = 0;                 // +1 clockwise, -1 counter-clockwise (0 when not avoiding)
   double orbit_radius = 0;           // cylinder radius + margin, raised to the minimum turn radius
   bool radius_raised = false;        // the orbit was tighter than the vehicle can fly
-  bool cannot_avoid = false;         // the crossing is too close to turn away in time, or we are inside
-  std::string message;               // a human-readable account of the above
+  bool cannot_avoid = false;  // the crossing is too close to turn away in time, or we are inside
+  std::string message;        // a human-readable account of the above
 };
 
 struct AvoidanceParams {
-  double safety_margin = 15.0;  // metres added to the cylinder's radius, >= 0
+  double safety_margin = 15.0;         // metres added to the cylinder's radius, >= 0
   double association_distance = 30.0;  // an updated cylinder within this of the avoided one is it
   // Only a crossing at most this far ahead along the path (metres) starts an avoidance; 0: any. An
   // obstacle straight ahead lies at the epipole, where motion gives no parallax: its middle is
@@ -158,8 +159,10 @@ struct AvoidanceParams {
 // is clear, then waypoint following resumes toward that waypoint.
 class AvoidanceManager {
  public:
-  AvoidanceManager(std::vector<Waypoint> waypoints, VehicleModel model, AvoidanceParams params = {});
-  VehicleCommand update(const VehicleState& state, std::span<const Cylinder> cylinders, double airspeed);
+  AvoidanceManager(std::vector<Waypoint> waypoints, VehicleModel model,
+                   AvoidanceParams params = {});
+  VehicleCommand update(const VehicleState& state, std::span<const Cylinder> cylinders,
+                        double airspeed);
   const AvoidanceStatus& status() const noexcept { return status_; }
   const WaypointFollower& follower() const noexcept { return follower_; }
   bool finished() const noexcept { return follower_.finished(); }

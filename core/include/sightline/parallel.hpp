@@ -1,5 +1,6 @@
-// Row-strip parallelism over the library's threads (oneTBB), honouring sightline::set_num_threads().
-// Public so that layers above the core (the simulator's renderer) share the same threads.
+// Row-strip parallelism over the library's threads (oneTBB), honouring
+// sightline::set_num_threads(). Public so that layers above the core (the simulator's renderer)
+// share the same threads.
 #pragma once
 
 #include <memory>
@@ -8,15 +9,18 @@
 namespace sightline {
 
 // A reference to a callable body(begin, end), which must outlive the call it is passed to (a lambda
-// written in the call does): neither copied nor allocated, so that a frame's parallel stages make no
-// heap allocation (a std::function of a lambda capturing more than two references does).
+// written in the call does): neither copied nor allocated, so that a frame's parallel stages make
+// no heap allocation (a std::function of a lambda capturing more than two references does).
 class StripBody {
  public:
   template <class F>
-    requires(!std::is_same_v<std::remove_cvref_t<F>, StripBody> && std::is_invocable_v<F&, int, int>)
-  StripBody(F&& body) noexcept  // NOLINT(google-explicit-constructor): lambdas convert in the call
+  requires(!std::is_same_v<std::remove_cvref_t<F>, StripBody> && std::is_invocable_v<F&, int, int>)
+      StripBody(F&& body)
+  noexcept  // NOLINT(google-explicit-constructor): lambdas convert in the call
       : body_(const_cast<void*>(static_cast<const void*>(std::addressof(body)))),
-        call_([](void* b, int begin, int end) { (*static_cast<std::remove_reference_t<F>*>(b))(begin, end); }) {}
+        call_([](void* b, int begin, int end) {
+          (*static_cast<std::remove_reference_t<F>*>(b))(begin, end);
+        }) {}
   void operator()(int begin, int end) const { call_(body_, begin, end); }
 
  private:
@@ -24,8 +28,9 @@ class StripBody {
   void (*call_)(void*, int, int);
 };
 
-// Calls body(begin, end) over a partition of [0, rows) into strips of at least min_rows rows, on up to
-// num_threads() threads. Returns when every strip is done; the first exception thrown is rethrown.
+// Calls body(begin, end) over a partition of [0, rows) into strips of at least min_rows rows, on up
+// to num_threads() threads. Returns when every strip is done; the first exception thrown is
+// rethrown.
 void parallel_strips(int rows, int min_rows, StripBody body);
 
 }  // namespace sightline

@@ -1,11 +1,11 @@
 // The per-frame pipeline, as one public API: a frame and the telemetry pose it was taken from in,
-// a FrameResult out. Inside, in order: the Tracker (Harris, selection, correlation tracking with the
-// rotation homography from the telemetry's attitude change as prediction), the FeatureLocalizer
-// (epipolar and ray checks, triangulation), the map clustered into bounding cylinders over the known
-// terrain (the Mapper), and, given waypoints, the AvoidanceManager's command. Compute only: no file,
-// video or clock beyond the stage timings. `sightline fly`, `sightline replay`, the loop benchmark and
-// Python's `sightline.Pipeline` all run this class, so a recorded flight replays through exactly the
-// code the live loop ran.
+// a FrameResult out. Inside, in order: the Tracker (Harris, selection, correlation tracking with
+// the rotation homography from the telemetry's attitude change as prediction), the FeatureLocalizer
+// (epipolar and ray checks, triangulation), the map clustered into bounding cylinders over the
+// known terrain (the Mapper), and, given waypoints, the AvoidanceManager's command. Compute only:
+// no file, video or clock beyond the stage timings. `sightline fly`, `sightline replay`, the loop
+// benchmark and Python's `sightline.Pipeline` all run this class, so a recorded flight replays
+// through exactly the code the live loop ran.
 #pragma once
 
 #include <optional>
@@ -27,12 +27,12 @@ namespace sightline {
 // Every parameter of the pipeline's stages (a scenario file's tracking, harris, features,
 // localization, mapping and avoidance sections).
 struct PipelineSpec {
-  TrackerOptions tracker;         // tracking, harris, features, target_count, max_history
+  TrackerOptions tracker;  // tracking, harris, features, target_count, max_history
   LocalizationOptions localization;
   double cluster_threshold = 12;  // metres (agglomerative cut)
   Linkage linkage = Linkage::Single;
-  int min_cluster_size = 8;       // smaller clusters are ignored as noise
-  bool terrain_floors = true;     // cylinders stand on the known terrain (else open)
+  int min_cluster_size = 8;    // smaller clusters are ignored as noise
+  bool terrain_floors = true;  // cylinders stand on the known terrain (else open)
   AvoidanceParams avoidance;
 };
 
@@ -59,10 +59,12 @@ class Mapper {
  public:
   // floors: the terrain the cylinders stand on when spec.terrain_floors (nullptr: open); it must
   // outlive the Mapper.
-  Mapper(const Camera& camera, const Gimbal& gimbal, const PipelineSpec& spec, const Terrain* floors);
+  Mapper(const Camera& camera, const Gimbal& gimbal, const PipelineSpec& spec,
+         const Terrain* floors);
 
   // One frame's tracks (the Tracker's live set after frame `frame`, taken at `time` from `pose`).
-  // The views in the result stay valid until the next update. Drop result.rejected from the tracker.
+  // The views in the result stay valid until the next update. Drop result.rejected from the
+  // tracker.
   const MapUpdate& update(int frame, double time, const Pose& pose, std::span<const Track> tracks);
 
   const MapUpdate& last() const noexcept { return update_; }
@@ -90,7 +92,7 @@ struct PipelineConfig {
   Backend backend = Backend::Auto;  // resolved when the pipeline is made
   std::vector<Waypoint> waypoints;  // empty: no avoidance decisions (mapping only)
   VehicleParams vehicle;
-  double airspeed = 13;             // commanded airspeed, m/s
+  double airspeed = 13;  // commanded airspeed, m/s
 };
 
 // A track that began this frame, at the pixel of its first observation.
@@ -101,16 +103,16 @@ struct StartedTrack {
 
 // One frame's result. The views stay valid until the next process() call.
 struct FrameResult {
-  int frame = -1;                        // the tracker's frame index, from 0
-  double time = 0;                       // seconds, as given
-  std::span<const Track> tracks;         // the live tracks after localisation dropped its rejects
-  std::span<const LostTrack> lost;       // tracks the tracker ended this frame, with why
-  std::span<const StartedTrack> started; // tracks that began this frame
-  MapUpdate map;                         // localisation and the map's cylinders
-  std::optional<VehicleCommand> command; // with waypoints
+  int frame = -1;                         // the tracker's frame index, from 0
+  double time = 0;                        // seconds, as given
+  std::span<const Track> tracks;          // the live tracks after localisation dropped its rejects
+  std::span<const LostTrack> lost;        // tracks the tracker ended this frame, with why
+  std::span<const StartedTrack> started;  // tracks that began this frame
+  MapUpdate map;                          // localisation and the map's cylinders
+  std::optional<VehicleCommand> command;  // with waypoints
   const AvoidanceStatus* avoidance = nullptr;  // with waypoints: what the manager is doing
-  std::optional<int> avoided_label;      // the label of the cylinder being flown around, if any
-  StageTimes times;                      // this frame's
+  std::optional<int> avoided_label;  // the label of the cylinder being flown around, if any
+  StageTimes times;                  // this frame's
 };
 
 class FramePipeline {
@@ -121,7 +123,8 @@ class FramePipeline {
   // One frame: `image` (CV_8UC1, the size of the first) taken at `time` (seconds, never decreasing)
   // from the telemetry pose `reported`; `state` is what the navigation filter reports (position,
   // course, speeds) and is used only with waypoints. Frames are consecutive: every frame is given.
-  const FrameResult& process(const cv::Mat& image, double time, const Pose& reported, const VehicleState& state = {});
+  const FrameResult& process(const cv::Mat& image, double time, const Pose& reported,
+                             const VehicleState& state = {});
 
   const FrameResult& last() const noexcept { return result_; }
   const PipelineConfig& config() const noexcept { return config_; }
@@ -130,7 +133,7 @@ class FramePipeline {
   const Mapper& mapper() const noexcept { return mapper_; }
   const FeatureLocalizer& localizer() const noexcept { return mapper_.localizer(); }
   bool guided() const noexcept { return manager_.has_value(); }
-  const AvoidanceManager& manager() const;  // an Error without waypoints
+  const AvoidanceManager& manager() const;                     // an Error without waypoints
   const Pose& reported() const noexcept { return reported_; }  // the last frame's pose
 
  private:

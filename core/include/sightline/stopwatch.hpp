@@ -1,5 +1,5 @@
-// Wall-clock time of a stage, for reports only: no result may depend on it (a run is a pure function
-// of its inputs; only timing figures read the clock).
+// Wall-clock time of a stage, for reports only: no result may depend on it (a run is a pure
+// function of its inputs; only timing figures read the clock).
 #pragma once
 
 #include <chrono>
@@ -12,7 +12,9 @@ class Stopwatch {
 
   Stopwatch() noexcept : start_(Clock::now()) {}
   // Milliseconds since construction or the last lap().
-  double ms() const noexcept { return std::chrono::duration<double, std::milli>(Clock::now() - start_).count(); }
+  double ms() const noexcept {
+    return std::chrono::duration<double, std::milli>(Clock::now() - start_).count();
+  }
   // ms(), then starts again from now.
   double lap() noexcept {
     const Clock::time_point now = Clock::now();

@@ -34,8 +34,8 @@ class Terrain {
  public:
   // A horizontal plane at `altitude` (up positive), half_extent metres around the origin each way.
   static Terrain flat(double altitude, double half_extent = 1e5);
-  // A grid of two triangles per cell from altitudes (CV_16UC1, CV_32FC1 or CV_64FC1, at least 2 x 2;
-  // NaN or infinite values are an Error).
+  // A grid of two triangles per cell from altitudes (CV_16UC1, CV_32FC1 or CV_64FC1, at least 2 x
+  // 2; NaN or infinite values are an Error).
   static Terrain from_heightmap(const cv::Mat& values, const HeightmapGeometry& geometry);
   // The same from a 16-bit (or 8-bit) one-channel PNG or TIFF.
   static Terrain from_heightmap_file(const std::string& path, const HeightmapGeometry& geometry);
@@ -43,7 +43,8 @@ class Terrain {
   // (north, east, altitude). Polygons are fanned into triangles.
   static Terrain from_mesh(const std::string& path);
   // The same from vertices (north, east, altitude) and triangles (vertex indices).
-  static Terrain from_triangles(std::span<const Eigen::Vector3d> vertices, std::span<const Eigen::Vector3i> triangles);
+  static Terrain from_triangles(std::span<const Eigen::Vector3d> vertices,
+                                std::span<const Eigen::Vector3i> triangles);
 
   // The altitude of the highest ground at (north, east), or none where there is no ground.
   std::optional<double> height_at(double north, double east) const;

@@ -1,6 +1,7 @@
-// Plain data shared by every layer: image views, rectangles, border policies and the library's error.
-// No OpenCV here. The kernels' own types (Border, border_index, Rect, GrayView, FloatImageView) are
-// defined once in fallback/kernel_types.hpp, the ground floor, and are sightline:: types here too.
+// Plain data shared by every layer: image views, rectangles, border policies and the library's
+// error. No OpenCV here. The kernels' own types (Border, border_index, Rect, GrayView,
+// FloatImageView) are defined once in fallback/kernel_types.hpp, the ground floor, and are
+// sightline:: types here too.
 #pragma once
 
 #include <stdexcept>

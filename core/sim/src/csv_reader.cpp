@@ -22,7 +22,8 @@ std::vector<std::string> split(const std::string& line) {
   std::size_t start = 0;
   while (true) {
     const std::size_t comma = line.find(',', start);
-    cells.push_back(trimmed(std::string_view(line).substr(start, comma == std::string::npos ? std::string::npos : comma - start)));
+    cells.push_back(trimmed(std::string_view(line).substr(
+        start, comma == std::string::npos ? std::string::npos : comma - start)));
     if (comma == std::string::npos) break;
     start = comma + 1;
   }
@@ -41,18 +42,21 @@ std::size_t CsvFile::column(std::string_view name) const {
   if (const auto i = find(name)) return *i;
   std::string columns;
   for (const std::string& h : header_) columns += (columns.empty() ? "" : ",") + h;
-  throw Error(name_ + ": missing column '" + std::string(name) + "' (its columns: " + columns + ")");
+  throw Error(name_ + ": missing column '" + std::string(name) + "' (its columns: " + columns +
+              ")");
 }
 
 double CsvFile::number(std::size_t row, std::size_t column) const {
   const std::string& cell = cells_[row][column];
-  const std::string where = name_ + ":" + std::to_string(lines_[row]) + ": column '" + header_[column] + "'";
+  const std::string where =
+      name_ + ":" + std::to_string(lines_[row]) + ": column '" + header_[column] + "'";
   if (cell.empty()) throw Error(where + ": empty");
   char* end = nullptr;
   errno = 0;
   const double v = std::strtod(cell.c_str(), &end);
   if (end != cell.c_str() + cell.size()) throw Error(where + ": not a number: '" + cell + "'");
-  if (!std::isfinite(v) || (errno == ERANGE && std::abs(v) > 1)) throw Error(where + ": not a finite number: '" + cell + "'");
+  if (!std::isfinite(v) || (errno == ERANGE && std::abs(v) > 1))
+    throw Error(where + ": not a finite number: '" + cell + "'");
   return v;
 }
 
@@ -72,12 +76,14 @@ CsvFile read_csv(const std::filesystem::path& path, const std::string& what) {
       continue;
     }
     if (cells.size() != csv.header_.size())
-      throw Error(csv.name_ + ":" + std::to_string(line_number) + ": " + std::to_string(cells.size()) + " cells for " +
+      throw Error(csv.name_ + ":" + std::to_string(line_number) + ": " +
+                  std::to_string(cells.size()) + " cells for " +
                   std::to_string(csv.header_.size()) + " columns");
     csv.cells_.push_back(std::move(cells));
     csv.lines_.push_back(line_number);
   }
-  if (csv.header_.empty()) throw Error(csv.name_ + " is empty (a CSV file with a header row is expected)");
+  if (csv.header_.empty())
+    throw Error(csv.name_ + " is empty (a CSV file with a header row is expected)");
   return csv;
 }
 

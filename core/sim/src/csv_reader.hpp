@@ -1,5 +1,6 @@
-// Reading the CSV files of a recorded flight (telemetry, PX4's ulog2csv output, waypoints): a header
-// row, then rows of cells; every error names the file, the line and the column. Private to the simulator.
+// Reading the CSV files of a recorded flight (telemetry, PX4's ulog2csv output, waypoints): a
+// header row, then rows of cells; every error names the file, the line and the column. Private to
+// the simulator.
 #pragma once
 
 #include <cstddef>
@@ -32,8 +33,8 @@ class CsvFile {
   std::vector<int> lines_;
 };
 
-// Reads the whole file; `what` names it in errors ("telemetry"). Blank lines are skipped; a row with
-// another number of cells than the header is an Error.
+// Reads the whole file; `what` names it in errors ("telemetry"). Blank lines are skipped; a row
+// with another number of cells than the header is an Error.
 CsvFile read_csv(const std::filesystem::path& path, const std::string& what);
 
 }  // namespace sightline::sim::detail

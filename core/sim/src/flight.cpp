@@ -1,5 +1,6 @@
-// The closed loop (see flight.hpp): one class holds the loop's state; each frame is a short sequence
-// of stages, timed one by one; the truth is used only by the scorer at the end of each frame.
+// The closed loop (see flight.hpp): one class holds the loop's state; each frame is a short
+// sequence of stages, timed one by one; the truth is used only by the scorer at the end of each
+// frame.
 #include "sightline/sim/flight.hpp"
 
 #include <algorithm>
@@ -27,7 +28,8 @@ constexpr double kDeg = 180.0 / std::numbers::pi;
 
 // The stages of summary.json's stages_ms, in loop order.
 enum Stage { kRender, kHarris, kSelect, kTrack, kLocate, kCluster, kGuidance, kStageCount };
-constexpr const char* kStageNames[kStageCount] = {"render", "harris", "select", "track", "locate", "cluster", "guidance"};
+constexpr const char* kStageNames[kStageCount] = {"render", "harris",  "select",  "track",
+                                                  "locate", "cluster", "guidance"};
 
 class Flight {
  public:
@@ -39,7 +41,8 @@ class Flight {
   Pose reported_pose(const Pose& truth);
   VehicleState reported_state(const VehicleState& truth) const;
   void score(const FrameResult& result, const Pose& truth, const detail::RunEvent& event);
-  void record_trajectory(int frame, const VehicleState& truth, const VehicleCommand& command, double clearance);
+  void record_trajectory(int frame, const VehicleState& truth, const VehicleCommand& command,
+                         double clearance);
 
   const Scenario& scenario_;
   const FlightOptions& options_;
@@ -83,11 +86,30 @@ Flight::Flight(const Scenario& s, const FlightOptions& o)
       model_(s.vehicle.model),
       telemetry_rng_(s.seed ^ 0x7e1e3e7a9ULL),
       scorer_(s, terrain_),
-      writer_({o.out_dir, o.video, cv::Size(s.camera.camera.width, s.camera.camera.height), s.camera.frame_rate, o.progress}),
-      trajectory_({"frame", "time", "north", "east", "altitude", "course", "heading", "roll", "pitch", "airspeed",
-                   "ground_speed", "reported_north", "reported_east", "reported_altitude", "reported_yaw",
-                   "reported_pitch", "reported_roll", "command_course", "command_altitude", "command_airspeed",
-                   "mode", "clearance"}) {
+      writer_({o.out_dir, o.video, cv::Size(s.camera.camera.width, s.camera.camera.height),
+               s.camera.frame_rate, o.progress}),
+      trajectory_({"frame",
+                   "time",
+                   "north",
+                   "east",
+                   "altitude",
+                   "course",
+                   "heading",
+                   "roll",
+                   "pitch",
+                   "airspeed",
+                   "ground_speed",
+                   "reported_north",
+                   "reported_east",
+                   "reported_altitude",
+                   "reported_yaw",
+                   "reported_pitch",
+                   "reported_roll",
+                   "command_course",
+                   "command_altitude",
+                   "command_airspeed",
+                   "mode",
+                   "clearance"}) {
   VehicleCommand hold{s.vehicle.start.course, s.vehicle.start.altitude, s.vehicle.airspeed};
   state_ = model_.derive(s.vehicle.start, hold);
   if (!o.record_dir.empty()) recorder_ = std::make_unique<detail::FlightRecorder>(o.record_dir, s);
@@ -129,17 +151,34 @@ void Flight::score(const FrameResult& r, const Pose& truth, const detail::RunEve
   const AvoidanceStatus& status = *r.avoidance;
   if (event.changed && status.avoiding) scorer_.avoidance_began(r.time, status);
   if (event.changed && !status.avoiding) scorer_.avoidance_ended(r.time);
-  if (status.avoiding && status.obstacle) scorer_.avoided_cylinder(*status.obstacle, r.map.points, r.map.labels, status.orbit_radius);
+  if (status.avoiding && status.obstacle)
+    scorer_.avoided_cylinder(*status.obstacle, r.map.points, r.map.labels, status.orbit_radius);
 }
 
-void Flight::record_trajectory(int frame, const VehicleState& s, const VehicleCommand& c, double clearance) {
+void Flight::record_trajectory(int frame, const VehicleState& s, const VehicleCommand& c,
+                               double clearance) {
   using detail::number;
-  trajectory_.row({std::to_string(frame), number(frame / scenario_.camera.frame_rate), number(s.north), number(s.east),
-                   number(s.altitude), number(s.course * kDeg), number(s.heading * kDeg), number(s.roll * kDeg),
-                   number(s.pitch * kDeg), number(s.airspeed), number(s.ground_speed), number(reported_.position.x()),
-                   number(reported_.position.y()), number(-reported_.position.z()), number(reported_.yaw * kDeg),
-                   number(reported_.pitch * kDeg), number(reported_.roll * kDeg), number(c.course * kDeg),
-                   number(c.altitude), number(c.airspeed), pipeline_.manager().status().avoiding ? "avoiding" : "following",
+  trajectory_.row({std::to_string(frame),
+                   number(frame / scenario_.camera.frame_rate),
+                   number(s.north),
+                   number(s.east),
+                   number(s.altitude),
+                   number(s.course * kDeg),
+                   number(s.heading * kDeg),
+                   number(s.roll * kDeg),
+                   number(s.pitch * kDeg),
+                   number(s.airspeed),
+                   number(s.ground_speed),
+                   number(reported_.position.x()),
+                   number(reported_.position.y()),
+                   number(-reported_.position.z()),
+                   number(reported_.yaw * kDeg),
+                   number(reported_.pitch * kDeg),
+                   number(reported_.roll * kDeg),
+                   number(c.course * kDeg),
+                   number(c.altitude),
+                   number(c.airspeed),
+                   pipeline_.manager().status().avoiding ? "avoiding" : "following",
                    std::isfinite(clearance) ? number(clearance) : ""});
 }
 
@@ -166,7 +205,8 @@ bool Flight::step(int frame) {
 }
 
 FlightSummary Flight::run() {
-  const int max_frames = std::max(1, static_cast<int>(std::ceil(scenario_.duration * scenario_.camera.frame_rate)));
+  const int max_frames =
+      std::max(1, static_cast<int>(std::ceil(scenario_.duration * scenario_.camera.frame_rate)));
   const Stopwatch wall;
   int frames = 0;
   while (frames < max_frames) {
@@ -175,11 +215,14 @@ FlightSummary Flight::run() {
     if (!go_on) break;
   }
   const double wall_s = wall.ms() / 1000;
-  FlightSummary summary = scorer_.summary(frames, frames / scenario_.camera.frame_rate, pipeline_.manager().finished());
+  FlightSummary summary =
+      scorer_.summary(frames, frames / scenario_.camera.frame_rate, pipeline_.manager().finished());
   summary.fps = wall_s > 0 ? frames / wall_s : 0;
   const StageTimes& t = pipeline_ms_;
-  const double stage_ms[kStageCount] = {render_ms_, t.harris, t.select, t.track, t.locate, t.cluster, t.guidance};
-  for (int i = 0; i < kStageCount; ++i) summary.stages_ms.emplace_back(kStageNames[i], stage_ms[i] / frames);
+  const double stage_ms[kStageCount] = {render_ms_, t.harris,  t.select,  t.track,
+                                        t.locate,   t.cluster, t.guidance};
+  for (int i = 0; i < kStageCount; ++i)
+    summary.stages_ms.emplace_back(kStageNames[i], stage_ms[i] / frames);
   detail::JsonObject meta;
   meta.add_string("backend", backend_name(backend_));
   meta.add("threads", num_threads());
@@ -197,7 +240,8 @@ FlightSummary Flight::run() {
 
 FlightSummary fly(const Scenario& scenario, const FlightOptions& options) {
   const bool existed = options.out_dir.empty() || std::filesystem::exists(options.out_dir);
-  const bool record_existed = options.record_dir.empty() || std::filesystem::exists(options.record_dir);
+  const bool record_existed =
+      options.record_dir.empty() || std::filesystem::exists(options.record_dir);
   if (!options.out_dir.empty()) detail::check_output_folder(options.out_dir);
   if (!options.record_dir.empty()) detail::check_output_folder(options.record_dir);
   try {

@@ -26,10 +26,18 @@ std::string json_string(std::string_view text) {
   std::string out = "\"";
   for (char c : text) {
     switch (c) {
-      case '"': out += "\\\""; break;
-      case '\\': out += "\\\\"; break;
-      case '\n': out += "\\n"; break;
-      case '\t': out += "\\t"; break;
+      case '"':
+        out += "\\\"";
+        break;
+      case '\\':
+        out += "\\\\";
+        break;
+      case '\n':
+        out += "\\n";
+        break;
+      case '\t':
+        out += "\\t";
+        break;
       default:
         if (static_cast<unsigned char>(c) < 0x20) {
           char u[8];
@@ -75,7 +83,8 @@ std::string array(const std::vector<std::string>& items, bool one_per_line, int 
 void check_output_folder(const std::filesystem::path& dir) {
   std::error_code error;
   std::filesystem::create_directories(dir, error);
-  if (error) throw Error("output folder " + dir.string() + " cannot be created: " + error.message());
+  if (error)
+    throw Error("output folder " + dir.string() + " cannot be created: " + error.message());
   const std::filesystem::path probe = dir / ".sightline-write-check";
   try {
     write_file_atomically(probe, std::string_view("ok"));
@@ -88,7 +97,9 @@ void check_output_folder(const std::filesystem::path& dir) {
 CsvTable::CsvTable(std::vector<std::string> columns) : columns_(columns.size()) { row(columns); }
 
 void CsvTable::row(const std::vector<std::string>& cells) {
-  if (cells.size() != columns_) throw Error("CsvTable: a row has " + std::to_string(cells.size()) + " cells for " + std::to_string(columns_) + " columns");
+  if (cells.size() != columns_)
+    throw Error("CsvTable: a row has " + std::to_string(cells.size()) + " cells for " +
+                std::to_string(columns_) + " columns");
   for (std::size_t i = 0; i < cells.size(); ++i) {
     text_ += cells[i];
     text_ += i + 1 < cells.size() ? ',' : '\n';
@@ -106,17 +117,22 @@ std::filesystem::path partial_path(const std::filesystem::path& path) {
 
 }  // namespace
 
-VideoFormat mpeg4_colour() { return {cv::VideoWriter::fourcc('m', 'p', '4', 'v'), true, "an MPEG-4"}; }
+VideoFormat mpeg4_colour() {
+  return {cv::VideoWriter::fourcc('m', 'p', '4', 'v'), true, "an MPEG-4"};
+}
 VideoFormat ffv1_gray() { return {cv::VideoWriter::fourcc('F', 'F', 'V', '1'), false, "an FFV1"}; }
 
-OverlayVideo::OverlayVideo(const std::filesystem::path& path, cv::Size size, double fps, VideoFormat format)
+OverlayVideo::OverlayVideo(const std::filesystem::path& path, cv::Size size, double fps,
+                           VideoFormat format)
     : path_(path), temporary_(partial_path(path)) {
   auto writer = std::make_unique<cv::VideoWriter>();
-  const bool opened = writer->open(temporary_.string(), cv::CAP_FFMPEG, format.fourcc, fps, size, format.color);
+  const bool opened =
+      writer->open(temporary_.string(), cv::CAP_FFMPEG, format.fourcc, fps, size, format.color);
   if (opened && writer->isOpened()) {
     writer_ = std::move(writer);
   } else {
-    reason_ = std::string("OpenCV cannot write ") + format.name + " video here (no FFmpeg backend or codec)";
+    reason_ = std::string("OpenCV cannot write ") + format.name +
+              " video here (no FFmpeg backend or codec)";
     std::error_code ignored;
     std::filesystem::remove(temporary_, ignored);
   }
@@ -139,7 +155,9 @@ void OverlayVideo::finish() {
   writer_.reset();
   std::error_code error;
   std::filesystem::rename(temporary_, path_, error);
-  if (error) throw Error("overlay video: cannot rename " + temporary_.string() + " to " + path_.string() + ": " + error.message());
+  if (error)
+    throw Error("overlay video: cannot rename " + temporary_.string() + " to " + path_.string() +
+                ": " + error.message());
   finished_ = true;
 }
 
@@ -147,9 +165,11 @@ namespace {
 
 // The cylinder's outline: its top and bottom circles and the vertical edges at the sides, each
 // drawn where it lies in front of the camera.
-void draw_cylinder(cv::Mat& image, const Cylinder& c, const Camera& camera, const Pose& pose, const Gimbal& gimbal) {
+void draw_cylinder(cv::Mat& image, const Cylinder& c, const Camera& camera, const Pose& pose,
+                   const Gimbal& gimbal) {
   const double top = c.top;
-  const double bottom = c.floor.value_or(pose.position.z() + 30.0);  // an open cylinder: to below the camera
+  const double bottom =
+      c.floor.value_or(pose.position.z() + 30.0);  // an open cylinder: to below the camera
   constexpr int kSegments = 48;
   const cv::Scalar colour(0, 0, 255);
   std::vector<std::optional<cv::Point2d>> upper, lower;
@@ -159,11 +179,13 @@ void draw_cylinder(cv::Mat& image, const Cylinder& c, const Camera& camera, cons
     upper.push_back(project(camera, pose, gimbal, Eigen::Vector3d(p.x(), p.y(), top)));
     lower.push_back(project(camera, pose, gimbal, Eigen::Vector3d(p.x(), p.y(), bottom)));
   }
-  const auto segment = [&](const std::optional<cv::Point2d>& a, const std::optional<cv::Point2d>& b) {
+  const auto segment = [&](const std::optional<cv::Point2d>& a,
+                           const std::optional<cv::Point2d>& b) {
     if (!a || !b) return;
     // Very long segments come from points just in front of the camera: skip them.
     if (std::hypot(a->x - b->x, a->y - b->y) > 4.0 * (image.cols + image.rows)) return;
-    cv::line(image, cv::Point(cvRound(a->x), cvRound(a->y)), cv::Point(cvRound(b->x), cvRound(b->y)), colour, 1, cv::LINE_AA);
+    cv::line(image, cv::Point(cvRound(a->x), cvRound(a->y)),
+             cv::Point(cvRound(b->x), cvRound(b->y)), colour, 1, cv::LINE_AA);
   };
   for (int i = 0; i < kSegments; ++i) {
     segment(upper[i], upper[i + 1]);
@@ -174,14 +196,16 @@ void draw_cylinder(cv::Mat& image, const Cylinder& c, const Camera& camera, cons
 
 }  // namespace
 
-cv::Mat draw_overlay(const cv::Mat& gray, const OverlayContent& content, const Camera& camera, const Pose& pose,
-                     const Gimbal& gimbal) {
+cv::Mat draw_overlay(const cv::Mat& gray, const OverlayContent& content, const Camera& camera,
+                     const Pose& pose, const Gimbal& gimbal) {
   cv::Mat bgr;
   cv::cvtColor(gray, bgr, cv::COLOR_GRAY2BGR);
   const int arm = std::max(2, gray.cols / 160);
   if (content.tracks) {
     for (const Track& t : *content.tracks) {
-      const bool located = content.located_ids && std::binary_search(content.located_ids->begin(), content.located_ids->end(), t.id);
+      const bool located =
+          content.located_ids &&
+          std::binary_search(content.located_ids->begin(), content.located_ids->end(), t.id);
       const cv::Scalar colour = located ? cv::Scalar(0, 165, 255) : cv::Scalar(0, 220, 0);
       const cv::Point p(cvRound(t.position().x), cvRound(t.position().y));
       cv::line(bgr, p - cv::Point(arm, 0), p + cv::Point(arm, 0), colour, 1);
@@ -191,8 +215,10 @@ cv::Mat draw_overlay(const cv::Mat& gray, const OverlayContent& content, const C
   if (content.cylinder) draw_cylinder(bgr, *content.cylinder, camera, pose, gimbal);
   if (!content.caption.empty()) {
     const double scale = std::max(0.35, gray.cols / 1400.0);
-    cv::putText(bgr, content.caption, {6, 6 + cvRound(22 * scale)}, cv::FONT_HERSHEY_SIMPLEX, scale, {0, 0, 0}, 3, cv::LINE_AA);
-    cv::putText(bgr, content.caption, {6, 6 + cvRound(22 * scale)}, cv::FONT_HERSHEY_SIMPLEX, scale, {255, 255, 255}, 1, cv::LINE_AA);
+    cv::putText(bgr, content.caption, {6, 6 + cvRound(22 * scale)}, cv::FONT_HERSHEY_SIMPLEX, scale,
+                {0, 0, 0}, 3, cv::LINE_AA);
+    cv::putText(bgr, content.caption, {6, 6 + cvRound(22 * scale)}, cv::FONT_HERSHEY_SIMPLEX, scale,
+                {255, 255, 255}, 1, cv::LINE_AA);
   }
   return bgr;
 }

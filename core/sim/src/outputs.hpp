@@ -25,21 +25,30 @@ namespace sightline::sim::detail {
 std::string number(double value);
 std::string json_string(std::string_view text);  // a JSON string literal
 
-// A JSON object built in insertion order; values are raw JSON text (number(), json_string(), another
-// object's str(), an array()).
+// A JSON object built in insertion order; values are raw JSON text (number(), json_string(),
+// another object's str(), an array()).
 class JsonObject {
  public:
   JsonObject& add(std::string_view key, std::string_view raw_json);
-  JsonObject& add(std::string_view key, double value) { return add(key, std::string_view(number(value))); }
-  JsonObject& add(std::string_view key, int value) { return add(key, std::string_view(std::to_string(value))); }
-  JsonObject& add(std::string_view key, bool value) { return add(key, std::string_view(value ? "true" : "false")); }
-  JsonObject& add_string(std::string_view key, std::string_view text) { return add(key, std::string_view(json_string(text))); }
+  JsonObject& add(std::string_view key, double value) {
+    return add(key, std::string_view(number(value)));
+  }
+  JsonObject& add(std::string_view key, int value) {
+    return add(key, std::string_view(std::to_string(value)));
+  }
+  JsonObject& add(std::string_view key, bool value) {
+    return add(key, std::string_view(value ? "true" : "false"));
+  }
+  JsonObject& add_string(std::string_view key, std::string_view text) {
+    return add(key, std::string_view(json_string(text)));
+  }
   std::string str(int indent = 0) const;
 
  private:
   std::vector<std::pair<std::string, std::string>> members_;
 };
-std::string array(const std::vector<std::string>& raw_items, bool one_per_line = false, int indent = 0);
+std::string array(const std::vector<std::string>& raw_items, bool one_per_line = false,
+                  int indent = 0);
 
 // Makes the folder and checks it can be written, before a run starts (an Error naming it otherwise;
 // nothing is left behind).
@@ -57,10 +66,10 @@ class CsvTable {
   std::string text_;
 };
 
-// The overlay video (MPEG-4, colour) or a recorded flight's camera (FFV1, gray, lossless): written to
-// a hidden temporary file in the output folder and renamed into place by finish(), so a failed run
-// leaves no partial video. Without a usable codec it stays closed and says why (available() false,
-// reason()).
+// The overlay video (MPEG-4, colour) or a recorded flight's camera (FFV1, gray, lossless): written
+// to a hidden temporary file in the output folder and renamed into place by finish(), so a failed
+// run leaves no partial video. Without a usable codec it stays closed and says why (available()
+// false, reason()).
 struct VideoFormat {
   int fourcc;
   bool color;
@@ -71,7 +80,8 @@ VideoFormat ffv1_gray();
 
 class OverlayVideo {
  public:
-  OverlayVideo(const std::filesystem::path& path, cv::Size size, double fps, VideoFormat format = mpeg4_colour());
+  OverlayVideo(const std::filesystem::path& path, cv::Size size, double fps,
+               VideoFormat format = mpeg4_colour());
   ~OverlayVideo();  // removes the temporary file unless finish() ran
   bool available() const noexcept { return writer_ != nullptr; }
   const std::string& reason() const noexcept { return reason_; }
@@ -92,7 +102,7 @@ struct OverlayContent {
   std::optional<Cylinder> cylinder;               // the avoided one, projected into the image
   std::string caption;
 };
-cv::Mat draw_overlay(const cv::Mat& gray, const OverlayContent& content, const Camera& camera, const Pose& pose,
-                     const Gimbal& gimbal);
+cv::Mat draw_overlay(const cv::Mat& gray, const OverlayContent& content, const Camera& camera,
+                     const Pose& pose, const Gimbal& gimbal);
 
 }  // namespace sightline::sim::detail

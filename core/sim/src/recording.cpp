@@ -46,13 +46,16 @@ Camera read_calibration(const fs::path& path) {
   if (!in.isOpened()) throw Error(name + ": not a file OpenCV's FileStorage reads (YAML or XML)");
   const auto node = [&](const char* key) {
     cv::FileNode n = in[key];
-    if (n.empty() || n.isNone()) throw Error(name + ": missing " + key + " (OpenCV's calibration writes camera_matrix, "
-                                             "distortion_coefficients, image_width, image_height)");
+    if (n.empty() || n.isNone())
+      throw Error(name + ": missing " + key +
+                  " (OpenCV's calibration writes camera_matrix, "
+                  "distortion_coefficients, image_width, image_height)");
     return n;
   };
   const auto size = [&](const char* key) {
     cv::FileNode n = node(key);
-    if (!n.isInt() || static_cast<int>(n) <= 0) throw Error(name + ": " + key + " must be a positive integer");
+    if (!n.isInt() || static_cast<int>(n) <= 0)
+      throw Error(name + ": " + key + " must be a positive integer");
     return static_cast<int>(n);
   };
   const auto matrix = [&](const char* key) {
@@ -70,13 +73,16 @@ Camera read_calibration(const fs::path& path) {
   c.width = size("image_width");
   c.height = size("image_height");
   const cv::Mat k = matrix("camera_matrix");
-  if (k.rows != 3 || k.cols != 3) throw Error(name + ": camera_matrix must be 3x3, got " + std::to_string(k.rows) + "x" + std::to_string(k.cols));
+  if (k.rows != 3 || k.cols != 3)
+    throw Error(name + ": camera_matrix must be 3x3, got " + std::to_string(k.rows) + "x" +
+                std::to_string(k.cols));
   c.fx = k.at<double>(0, 0);
   c.fy = k.at<double>(1, 1);
   c.cx = k.at<double>(0, 2);
   c.cy = k.at<double>(1, 2);
   const cv::Mat d = matrix("distortion_coefficients");
-  if (d.rows != 1 && d.cols != 1) throw Error(name + ": distortion_coefficients must be a row or a column");
+  if (d.rows != 1 && d.cols != 1)
+    throw Error(name + ": distortion_coefficients must be a row or a column");
   bool any = false;
   for (int i = 0; i < static_cast<int>(d.total()); ++i) {
     c.distortion.push_back(d.at<double>(i));
@@ -92,15 +98,18 @@ Camera read_calibration(const fs::path& path) {
 }
 
 std::string mount_text(const Gimbal& g) {
-  // Degrees when they read back to the same radians (as the scenario's own numbers do), else radians.
+  // Degrees when they read back to the same radians (as the scenario's own numbers do), else
+  // radians.
   const auto angle = [](const std::string& key, double radians) {
     const std::string degrees = yaml::format_degrees(radians);
-    if (yaml::deg_to_rad(std::strtod(degrees.c_str(), nullptr)) == radians) return key + "_deg: " + degrees + "\n";
+    if (yaml::deg_to_rad(std::strtod(degrees.c_str(), nullptr)) == radians)
+      return key + "_deg: " + degrees + "\n";
     return key + "_rad: " + yaml::format_number(radians) + "\n";
   };
-  return "# The camera's mounting on the body (sightline replay --mount; docs/telemetry.md).\n" + angle("azimuth", g.azimuth) +
-         angle("elevation", g.elevation) + "offset_m: [" + yaml::format_number(g.offset.x()) + ", " +
-         yaml::format_number(g.offset.y()) + ", " + yaml::format_number(g.offset.z()) + "]\n";
+  return "# The camera's mounting on the body (sightline replay --mount; docs/telemetry.md).\n" +
+         angle("azimuth", g.azimuth) + angle("elevation", g.elevation) + "offset_m: [" +
+         yaml::format_number(g.offset.x()) + ", " + yaml::format_number(g.offset.y()) + ", " +
+         yaml::format_number(g.offset.z()) + "]\n";
 }
 
 Gimbal read_mount(const fs::path& path) {
@@ -110,16 +119,21 @@ Gimbal read_mount(const fs::path& path) {
   try {
     root = YAML::LoadFile(path.string());
   } catch (const YAML::Exception& e) {
-    throw ScenarioError(path.string(), e.mark.is_null() ? 0 : e.mark.line + 1, "", "YAML syntax error: " + e.msg);
+    throw ScenarioError(path.string(), e.mark.is_null() ? 0 : e.mark.line + 1, "",
+                        "YAML syntax error: " + e.msg);
   }
   if (root.IsDefined() && !root.IsNull() && !root.IsMap())
-    origin.fail(root, "", "a mount file is a map (azimuth_deg, elevation_deg, offset_m), got " + yaml::describe(root));
-  const yaml::Section s(yaml::Field{&origin, root, ""},
-                        {"azimuth_deg", "azimuth_rad", "elevation_deg", "elevation_rad", "offset_m"});
+    origin.fail(root, "",
+                "a mount file is a map (azimuth_deg, elevation_deg, offset_m), got " +
+                    yaml::describe(root));
+  const yaml::Section s(
+      yaml::Field{&origin, root, ""},
+      {"azimuth_deg", "azimuth_rad", "elevation_deg", "elevation_rad", "offset_m"});
   Gimbal g;
   for (const auto& [deg, rad, out] : {std::tuple{"azimuth_deg", "azimuth_rad", &g.azimuth},
                                       std::tuple{"elevation_deg", "elevation_rad", &g.elevation}}) {
-    if (s.has(deg) && s.has(rad)) s.fail(rad, std::string("give ") + deg + " or " + rad + ", not both");
+    if (s.has(deg) && s.has(rad))
+      s.fail(rad, std::string("give ") + deg + " or " + rad + ", not both");
     s.read_degrees(deg, *out);
     s.read(rad, *out);
   }
@@ -129,7 +143,8 @@ Gimbal read_mount(const fs::path& path) {
 
 std::string waypoints_text(const std::vector<Waypoint>& waypoints) {
   CsvTable table({"north", "east", "altitude"});
-  for (const Waypoint& w : waypoints) table.row({number(w.north), number(w.east), number(w.altitude)});
+  for (const Waypoint& w : waypoints)
+    table.row({number(w.north), number(w.east), number(w.altitude)});
   return table.text();
 }
 
@@ -138,28 +153,35 @@ std::vector<Waypoint> read_waypoints(const fs::path& path) {
   const CsvFile csv = read_csv(path, "waypoints");
   const std::size_t n = csv.column("north"), e = csv.column("east"), a = csv.column("altitude");
   std::vector<Waypoint> out;
-  for (std::size_t r = 0; r < csv.rows(); ++r) out.push_back({csv.number(r, n), csv.number(r, e), csv.number(r, a)});
-  if (out.size() < 2) throw Error("waypoints " + path.string() + ": needs at least two waypoints, got " + std::to_string(out.size()));
+  for (std::size_t r = 0; r < csv.rows(); ++r)
+    out.push_back({csv.number(r, n), csv.number(r, e), csv.number(r, a)});
+  if (out.size() < 2)
+    throw Error("waypoints " + path.string() + ": needs at least two waypoints, got " +
+                std::to_string(out.size()));
   return out;
 }
 
 std::vector<std::string> recorded_telemetry_columns() {
-  return {"time", "north", "east", "down", "roll_rad", "pitch_rad", "yaw_rad", "course_rad", "ground_speed", "airspeed"};
+  return {"time",      "north",   "east",       "down",         "roll_rad",
+          "pitch_rad", "yaw_rad", "course_rad", "ground_speed", "airspeed"};
 }
 
 FlightRecorder::FlightRecorder(const fs::path& dir, const Scenario& scenario)
     : dir_(dir),
       scenario_(scenario),
-      video_(dir / "video.mkv", cv::Size(scenario.camera.camera.width, scenario.camera.camera.height), scenario.camera.frame_rate,
-             ffv1_gray()),
+      video_(dir / "video.mkv",
+             cv::Size(scenario.camera.camera.width, scenario.camera.camera.height),
+             scenario.camera.frame_rate, ffv1_gray()),
       telemetry_(recorded_telemetry_columns()) {
   if (!video_.available()) throw Error("cannot record the flight: " + video_.reason());
 }
 
-void FlightRecorder::frame(double time, const cv::Mat& image, const Pose& p, const VehicleState& s) {
+void FlightRecorder::frame(double time, const cv::Mat& image, const Pose& p,
+                           const VehicleState& s) {
   video_.write(image);
-  telemetry_.row({number(time), number(p.position.x()), number(p.position.y()), number(p.position.z()), number(p.roll),
-                  number(p.pitch), number(p.yaw), number(s.course), number(s.ground_speed), number(s.airspeed)});
+  telemetry_.row({number(time), number(p.position.x()), number(p.position.y()),
+                  number(p.position.z()), number(p.roll), number(p.pitch), number(p.yaw),
+                  number(s.course), number(s.ground_speed), number(s.airspeed)});
 }
 
 void FlightRecorder::finish() {

@@ -17,8 +17,8 @@
 
 namespace sightline::sim::detail {
 
-// calibration.yaml as OpenCV's calibration writes it: image_width, image_height, camera_matrix (3x3),
-// distortion_coefficients (1xN; zeros when the camera has none). Doubles keep all 17 digits.
+// calibration.yaml as OpenCV's calibration writes it: image_width, image_height, camera_matrix
+// (3x3), distortion_coefficients (1xN; zeros when the camera has none). Doubles keep all 17 digits.
 std::string calibration_text(const Camera& camera);
 // Reads one (YAML or XML); every problem is an Error naming the file and the field. All-zero
 // distortion coefficients give a camera without distortion (the same rays, computed the same way).
@@ -29,7 +29,8 @@ Camera read_calibration(const std::filesystem::path& path);
 std::string mount_text(const Gimbal& gimbal);
 Gimbal read_mount(const std::filesystem::path& path);
 
-// waypoints.csv: north,east,altitude (metres, altitude up positive), one waypoint a row, at least two.
+// waypoints.csv: north,east,altitude (metres, altitude up positive), one waypoint a row, at least
+// two.
 std::string waypoints_text(const std::vector<Waypoint>& waypoints);
 std::vector<Waypoint> read_waypoints(const std::filesystem::path& path);
 

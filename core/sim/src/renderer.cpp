@@ -12,8 +12,8 @@
 
 #include <opencv2/calib3d.hpp>
 
-#include "scene.hpp"
 #include "embree_scene.hpp"
+#include "scene.hpp"
 #include "sightline/parallel.hpp"
 #include "texture.hpp"
 
@@ -25,8 +25,8 @@
 namespace sightline::sim {
 namespace {
 
-constexpr int kTile = 4;              // 4x4 pixels: one rtcIntersect16 packet
-constexpr double kMinCosine = 0.2;    // the footprint grows at most 5x at grazing incidence
+constexpr int kTile = 4;               // 4x4 pixels: one rtcIntersect16 packet
+constexpr double kMinCosine = 0.2;     // the footprint grows at most 5x at grazing incidence
 constexpr float kFacadeNoise = 0.03f;  // a facade is nearly uniform between its windows
 constexpr float kKnee = 0.8f;          // reflectance where the soft limit towards 1 starts
 
@@ -42,19 +42,23 @@ class FlushDenormals {
 #endif
 };
 
-// Texture value T = base (0.5) + noise of standard deviation `contrast`; reflectance = 2 albedo T, so
-// noise spans about 0.5 +- 0.36 at two sigma (strong corners), plain ground 0.5 +- 0.14.
+// Texture value T = base (0.5) + noise of standard deviation `contrast`; reflectance = 2 albedo T,
+// so noise spans about 0.5 +- 0.36 at two sigma (strong corners), plain ground 0.5 +- 0.14.
 float contrast_of(Texture kind) {
   switch (kind) {
-    case Texture::Noise: return 0.18f;
-    case Texture::Plain: return 0.07f;
-    case Texture::Facade: return kFacadeNoise;
+    case Texture::Noise:
+      return 0.18f;
+    case Texture::Plain:
+      return 0.07f;
+    case Texture::Facade:
+      return kFacadeNoise;
   }
   return 0.0f;
 }
 
 bool finite_pose(const Pose& p) {
-  return p.position.allFinite() && std::isfinite(p.yaw) && std::isfinite(p.pitch) && std::isfinite(p.roll);
+  return p.position.allFinite() && std::isfinite(p.yaw) && std::isfinite(p.pitch) &&
+         std::isfinite(p.roll);
 }
 
 struct Frame {
@@ -84,8 +88,9 @@ struct Renderer::Impl {
   Camera camera;
   Gimbal gimbal;
   detail::Scene scene;
-  // Unit camera-frame direction through each pixel centre (undistorted), row-major: rotated per frame
-  // it is pixel_to_ray's direction up to double rounding, with no square root per pixel and frame.
+  // Unit camera-frame direction through each pixel centre (undistorted), row-major: rotated per
+  // frame it is pixel_to_ray's direction up to double rounding, with no square root per pixel and
+  // frame.
   std::vector<Eigen::Vector3d> directions;
   Lighting lighting;
   double noise_sigma = 0;
@@ -94,18 +99,25 @@ struct Renderer::Impl {
 
   explicit Impl(const Scenario& s);
   void render_tile(const Frame& f, int x0, int y0, float* grey, RenderedFrame& out) const;
-  void render_tile_row(const Frame& f, int ty, std::vector<float>& grey, std::vector<float>& noise, RenderedFrame& out) const;
+  void render_tile_row(const Frame& f, int ty, std::vector<float>& grey, std::vector<float>& noise,
+                       RenderedFrame& out) const;
   void shade_lane(const Ray& ray, unsigned geom, unsigned prim, float t, int k, TileShade& shade,
                   detail::TextureLanes& lanes) const;
   void write_tile(const TileShade& shade, int x0, int y0, float* grey, RenderedFrame& out) const;
 };
 
 Renderer::Impl::Impl(const Scenario& s)
-    : camera(s.camera.camera), gimbal(s.camera.gimbal), scene(s), lighting(s.lighting),
-      noise_sigma(s.image_noise.sigma), seed(s.seed) {
+    : camera(s.camera.camera),
+      gimbal(s.camera.gimbal),
+      scene(s),
+      lighting(s.lighting),
+      noise_sigma(s.image_noise.sigma),
+      seed(s.seed) {
   camera.validate();
-  if (!(noise_sigma >= 0) || !std::isfinite(noise_sigma)) throw Error("Renderer: image_noise.sigma must be >= 0");
-  if (!lighting.sun.allFinite() || lighting.sun.norm() == 0) throw Error("Renderer: lighting.sun must be a finite, non-zero vector");
+  if (!(noise_sigma >= 0) || !std::isfinite(noise_sigma))
+    throw Error("Renderer: image_noise.sigma must be >= 0");
+  if (!lighting.sun.allFinite() || lighting.sun.norm() == 0)
+    throw Error("Renderer: lighting.sun must be a finite, non-zero vector");
   lighting.sun.normalize();
   pixel_angle = 1.0 / std::max(camera.fx, camera.fy);
   // The same undistortion as pixels_to_rays (geometry.cpp), once for every pixel centre.
@@ -113,21 +125,28 @@ Renderer::Impl::Impl(const Scenario& s)
   pixels.reserve(static_cast<std::size_t>(camera.width) * camera.height);
   for (int y = 0; y < camera.height; ++y)
     for (int x = 0; x < camera.width; ++x) pixels.emplace_back(x, y);
-  const cv::Mat distortion = camera.distortion.empty() ? cv::Mat() : cv::Mat(camera.distortion, true).reshape(1, 1);
-  cv::undistortPoints(pixels, normalised, camera.matrix(), distortion, cv::noArray(), cv::noArray(),
-                      cv::TermCriteria(cv::TermCriteria::COUNT | cv::TermCriteria::EPS, 200, 1e-14));
+  const cv::Mat distortion =
+      camera.distortion.empty() ? cv::Mat() : cv::Mat(camera.distortion, true).reshape(1, 1);
+  cv::undistortPoints(
+      pixels, normalised, camera.matrix(), distortion, cv::noArray(), cv::noArray(),
+      cv::TermCriteria(cv::TermCriteria::COUNT | cv::TermCriteria::EPS, 200, 1e-14));
   directions.reserve(normalised.size());
-  for (const auto& n : normalised) directions.push_back(Eigen::Vector3d(n.x, n.y, 1.0).normalized());
+  for (const auto& n : normalised)
+    directions.push_back(Eigen::Vector3d(n.x, n.y, 1.0).normalized());
 }
 
-// Traces and shades one 4x4 tile; grey levels (before noise) go to grey (4 rows of the image's width).
-void Renderer::Impl::render_tile(const Frame& f, int x0, int y0, float* grey, RenderedFrame& out) const {
+// Traces and shades one 4x4 tile; grey levels (before noise) go to grey (4 rows of the image's
+// width).
+void Renderer::Impl::render_tile(const Frame& f, int x0, int y0, float* grey,
+                                 RenderedFrame& out) const {
   alignas(64) RTCRayHit16 packet;
   TileRays tile;
   for (int k = 0; k < detail::kLanes; ++k) {
     const int x = x0 + k % kTile, y = y0 + k / kTile;
     tile.valid[k] = x < camera.width && y < camera.height ? -1 : 0;
-    const Eigen::Vector3d& n = directions[static_cast<std::size_t>(std::min(y, camera.height - 1)) * camera.width + std::min(x, camera.width - 1)];
+    const Eigen::Vector3d& n =
+        directions[static_cast<std::size_t>(std::min(y, camera.height - 1)) * camera.width +
+                   std::min(x, camera.width - 1)];
     tile.rays[k] = {f.origin, f.rotation * n};
     embree::set_packet_lane(packet, k, f.origin, tile.rays[k].direction);
   }
@@ -146,15 +165,16 @@ void Renderer::Impl::render_tile(const Frame& f, int x0, int y0, float* grey, Re
     lanes.wrap[k] = 0;
     lanes.seed[k] = 0;
     if (tile.valid[k] && packet.hit.geomID[k] != RTC_INVALID_GEOMETRY_ID)
-      shade_lane(tile.rays[k], packet.hit.geomID[k], packet.hit.primID[k], packet.ray.tfar[k], k, shade, lanes);
+      shade_lane(tile.rays[k], packet.hit.geomID[k], packet.hit.primID[k], packet.ray.tfar[k], k,
+                 shade, lanes);
   }
   detail::noise_lanes(lanes, shade.octaves, shade.texture);
   write_tile(shade, x0, y0, grey, out);
 }
 
 // The truth point of one hit, its light, and its texture lane.
-void Renderer::Impl::shade_lane(const Ray& ray, unsigned geom, unsigned prim, float t_float, int k, TileShade& shade,
-                                detail::TextureLanes& lanes) const {
+void Renderer::Impl::shade_lane(const Ray& ray, unsigned geom, unsigned prim, float t_float, int k,
+                                TileShade& shade, detail::TextureLanes& lanes) const {
   const double t = scene.refine(geom, prim, ray, t_float);
   const Eigen::Vector3d p = ray.origin + t * ray.direction;
   shade.object[k] = static_cast<int>(geom);
@@ -173,16 +193,21 @@ void Renderer::Impl::shade_lane(const Ray& ray, unsigned geom, unsigned prim, fl
   lanes.contrast[k] = contrast_of(tex.kind);
   lanes.wrap[k] = tex.wrap;
   lanes.seed[k] = tex.seed;
-  shade.octaves = std::max(shade.octaves, detail::octaves_needed(tex.frequency, lanes.footprint[k]));
-  shade.light[k] = static_cast<float>(lighting.ambient + (1 - lighting.ambient) * std::max(0.0, s.normal.dot(lighting.sun)));
+  shade.octaves =
+      std::max(shade.octaves, detail::octaves_needed(tex.frequency, lanes.footprint[k]));
+  shade.light[k] = static_cast<float>(
+      lighting.ambient + (1 - lighting.ambient) * std::max(0.0, s.normal.dot(lighting.sun)));
   shade.albedo[k] = tex.albedo;
-  // Facade: glass (0.25) inside the window grid, wall (0.75) around it, filtered over the footprint.
+  // Facade: glass (0.25) inside the window grid, wall (0.75) around it, filtered over the
+  // footprint.
   shade.base[k] = tex.kind == Texture::Facade
-                      ? 0.25f + 0.5f * detail::facade_coverage(lanes.u[k], lanes.v[k], tex.pitch, lanes.footprint[k])
+                      ? 0.25f + 0.5f * detail::facade_coverage(lanes.u[k], lanes.v[k], tex.pitch,
+                                                               lanes.footprint[k])
                       : 0.5f;
 }
 
-void Renderer::Impl::write_tile(const TileShade& shade, int x0, int y0, float* grey, RenderedFrame& out) const {
+void Renderer::Impl::write_tile(const TileShade& shade, int x0, int y0, float* grey,
+                                RenderedFrame& out) const {
   const float nan = std::numeric_limits<float>::quiet_NaN();
   const int columns = std::min(kTile, camera.width - x0);
   for (int row = 0; row < kTile && y0 + row < camera.height; ++row) {
@@ -198,31 +223,37 @@ void Renderer::Impl::write_tile(const TileShade& shade, int x0, int y0, float* g
         points[c] = cv::Vec3f(nan, nan, nan);
         continue;
       }
-      float reflectance = std::max(2.0f * shade.albedo[k] * (shade.base[k] + shade.texture[k]), 0.0f);
-      // A soft knee instead of a hard clip at 1: bright albedos keep their texture (no flat patches).
+      float reflectance =
+          std::max(2.0f * shade.albedo[k] * (shade.base[k] + shade.texture[k]), 0.0f);
+      // A soft knee instead of a hard clip at 1: bright albedos keep their texture (no flat
+      // patches).
       if (reflectance > kKnee) {
         const float over = (reflectance - kKnee) / (1.0f - kKnee);
         reflectance = kKnee + (1.0f - kKnee) * over / (1.0f + over);
       }
       level[c] = 255.0f * reflectance * shade.light[k];
       const Eigen::Vector3d& p = shade.point[k];
-      points[c] = cv::Vec3f(static_cast<float>(p.x()), static_cast<float>(p.y()), static_cast<float>(p.z()));
+      points[c] = cv::Vec3f(static_cast<float>(p.x()), static_cast<float>(p.y()),
+                            static_cast<float>(p.z()));
     }
   }
 }
 
 // One row of tiles, then the image noise and the rounding of its (up to) four image rows.
-void Renderer::Impl::render_tile_row(const Frame& f, int ty, std::vector<float>& grey, std::vector<float>& noise,
-                                     RenderedFrame& out) const {
+void Renderer::Impl::render_tile_row(const Frame& f, int ty, std::vector<float>& grey,
+                                     std::vector<float>& noise, RenderedFrame& out) const {
   const int width = camera.width, y0 = ty * kTile;
   for (int x0 = 0; x0 < width; x0 += kTile) render_tile(f, x0, y0, grey.data(), out);
   for (int row = 0; row < kTile && y0 + row < camera.height; ++row) {
     const int y = y0 + row;
     const float* level = grey.data() + static_cast<std::size_t>(row) * width;
-    if (noise_sigma > 0) detail::gaussian_noise(seed, f.index, static_cast<std::uint64_t>(y) * width, width, noise.data());
+    if (noise_sigma > 0)
+      detail::gaussian_noise(seed, f.index, static_cast<std::uint64_t>(y) * width, width,
+                             noise.data());
     const auto sigma = static_cast<float>(noise_sigma);
     auto* image = out.image.ptr<std::uint8_t>(y);
-    for (int x = 0; x < width; ++x) image[x] = cv::saturate_cast<std::uint8_t>(level[x] + sigma * noise[x]);
+    for (int x = 0; x < width; ++x)
+      image[x] = cv::saturate_cast<std::uint8_t>(level[x] + sigma * noise[x]);
   }
 }
 
@@ -235,7 +266,8 @@ const Camera& Renderer::camera() const noexcept { return impl_->camera; }
 const Gimbal& Renderer::gimbal() const noexcept { return impl_->gimbal; }
 
 void Renderer::render(const Pose& pose, std::uint64_t frame_index, RenderedFrame& out) const {
-  if (!finite_pose(pose)) throw Error("Renderer.render: pose has a NaN or infinite position or angle");
+  if (!finite_pose(pose))
+    throw Error("Renderer.render: pose has a NaN or infinite position or angle");
   const Impl& m = *impl_;
   const int width = m.camera.width, height = m.camera.height;
   out.image.create(height, width, CV_8UC1);
@@ -263,7 +295,8 @@ Hit Renderer::trace(const Pose& pose, cv::Point2d pixel) const {
 
 Hit Renderer::trace(const Ray& ray) const {
   if (!ray.origin.allFinite() || !ray.direction.allFinite() || ray.direction.squaredNorm() == 0)
-    throw Error("Renderer.trace: the ray has a non-finite origin or a zero or non-finite direction");
+    throw Error(
+        "Renderer.trace: the ray has a non-finite origin or a zero or non-finite direction");
   const Ray unit{ray.origin, ray.direction.normalized()};
   const FlushDenormals flush;
   RTCRayHit rh{};

@@ -11,8 +11,8 @@
 #include <opencv2/imgproc.hpp>
 #include <opencv2/videoio.hpp>
 
-#include "overhead_map.hpp"
 #include "outputs.hpp"
+#include "overhead_map.hpp"
 #include "recording.hpp"
 #include "run_writer.hpp"
 #include "sightline/pipeline.hpp"
@@ -38,22 +38,28 @@ bool is_pattern(const fs::path& p) { return p.filename().string().find('%') != s
 
 cv::VideoCapture open_video(const fs::path& path) {
   std::error_code ec;
-  if (!is_pattern(path) && !fs::exists(path, ec)) throw Error("video " + path.string() + " does not exist");
+  if (!is_pattern(path) && !fs::exists(path, ec))
+    throw Error("video " + path.string() + " does not exist");
   cv::VideoCapture capture;
   try {
     capture.open(path.string(), cv::CAP_ANY);
   } catch (const cv::Exception&) {
   }
   if (!capture.isOpened())
-    throw Error("video " + path.string() + " cannot be opened by OpenCV's VideoCapture (not a video or image sequence it decodes)");
+    throw Error(
+        "video " + path.string() +
+        " cannot be opened by OpenCV's VideoCapture (not a video or image sequence it decodes)");
   return capture;
 }
 
 cv::Mat to_gray(const cv::Mat& frame) {
   cv::Mat gray;
-  if (frame.channels() == 3) cv::cvtColor(frame, gray, cv::COLOR_BGR2GRAY);
-  else if (frame.channels() == 4) cv::cvtColor(frame, gray, cv::COLOR_BGRA2GRAY);
-  else gray = frame;
+  if (frame.channels() == 3)
+    cv::cvtColor(frame, gray, cv::COLOR_BGR2GRAY);
+  else if (frame.channels() == 4)
+    cv::cvtColor(frame, gray, cv::COLOR_BGRA2GRAY);
+  else
+    gray = frame;
   if (gray.depth() != CV_8U) gray.convertTo(gray, CV_8U, gray.depth() == CV_16U ? 1.0 / 257 : 1.0);
   return gray;
 }
@@ -75,7 +81,8 @@ VideoTimes scan_video(const fs::path& path, const std::optional<double>& fps) {
     if (stamps.empty() && !capture.retrieve(first)) break;
     stamps.push_back(capture.get(cv::CAP_PROP_POS_MSEC) / 1000);
   }
-  if (stamps.empty() || first.empty()) throw Error("video " + path.string() + " has no frames OpenCV can decode");
+  if (stamps.empty() || first.empty())
+    throw Error("video " + path.string() + " has no frames OpenCV can decode");
   v.size = first.size();
   const std::size_t n = stamps.size();
   if (fps) {
@@ -83,10 +90,12 @@ VideoTimes scan_video(const fs::path& path, const std::optional<double>& fps) {
     return v;
   }
   if (is_pattern(path) || capture.getBackendName() == "CV_IMAGES")
-    throw Error("video " + path.string() + " is an image sequence, which has no timestamps: give the frame rate (--fps)");
+    throw Error("video " + path.string() +
+                " is an image sequence, which has no timestamps: give the frame rate (--fps)");
   const double rate = capture.get(cv::CAP_PROP_FPS);
   bool constant = rate > 0 && std::isfinite(rate);
-  for (std::size_t i = 0; constant && i < n; ++i) constant = std::abs(stamps[i] - static_cast<double>(i) / rate) <= 1e-3;
+  for (std::size_t i = 0; constant && i < n; ++i)
+    constant = std::abs(stamps[i] - static_cast<double>(i) / rate) <= 1e-3;
   bool increasing = true;
   for (std::size_t i = 1; i < n; ++i) increasing = increasing && stamps[i] > stamps[i - 1];
   if (constant) {
@@ -94,7 +103,8 @@ VideoTimes scan_video(const fs::path& path, const std::optional<double>& fps) {
   } else if (increasing) {
     v.times = stamps;
   } else {
-    throw Error("video " + path.string() + " has no usable timestamps: give the frame rate (--fps)");
+    throw Error("video " + path.string() +
+                " has no usable timestamps: give the frame rate (--fps)");
   }
   return v;
 }
@@ -102,7 +112,8 @@ VideoTimes scan_video(const fs::path& path, const std::optional<double>& fps) {
 Scenario settings_of(const ReplayInputs& in) {
   std::error_code ec;
   if (in.settings.empty()) return parse_scenario("{}", "<built-in>", in.overrides);
-  if (!fs::exists(in.settings, ec)) throw Error("settings " + in.settings.string() + " does not exist");
+  if (!fs::exists(in.settings, ec))
+    throw Error("settings " + in.settings.string() + " does not exist");
   return load_scenario(in.settings, in.overrides);
 }
 
@@ -118,7 +129,9 @@ void apply_terrain(const std::string& terrain, Scenario& s) {
   }
   const fs::path path(terrain);
   std::error_code ec;
-  if (!fs::exists(path, ec)) throw Error("terrain " + terrain + " does not exist (give an altitude, a .obj/.ply mesh or a scenario file)");
+  if (!fs::exists(path, ec))
+    throw Error("terrain " + terrain +
+                " does not exist (give an altitude, a .obj/.ply mesh or a scenario file)");
   const std::string ext = path.extension().string();
   if (ext == ".yaml" || ext == ".yml" || ext == ".json") {
     s.terrain = load_scenario(path).terrain;
@@ -139,7 +152,8 @@ struct Prepared {
 };
 
 Prepared prepare(const ReplayInputs& in, Backend backend) {
-  if (in.fps && !(*in.fps > 0 && std::isfinite(*in.fps))) throw Error("fps must be positive, got " + seconds(*in.fps));
+  if (in.fps && !(*in.fps > 0 && std::isfinite(*in.fps)))
+    throw Error("fps must be positive, got " + seconds(*in.fps));
   if (!std::isfinite(in.time_offset)) throw Error("time offset must be finite");
   std::optional<detail::GeodeticOrigin> origin;
   if (in.origin) origin = detail::GeodeticOrigin{(*in.origin)[0], (*in.origin)[1], (*in.origin)[2]};
@@ -155,27 +169,33 @@ Prepared prepare(const ReplayInputs& in, Backend backend) {
   if (!in.waypoints.empty()) {
     setup.waypoints = detail::read_waypoints(in.waypoints);
     if (!p.telemetry.has_navigation())
-      throw Error(p.telemetry.source() + ": the avoidance decisions need the vehicle's course and speed: add course_deg (or "
-                  "course_rad) and ground_speed, or vn and ve columns (docs/telemetry.md)");
+      throw Error(
+          p.telemetry.source() +
+          ": the avoidance decisions need the vehicle's course and speed: add course_deg (or "
+          "course_rad) and ground_speed, or vn and ve columns (docs/telemetry.md)");
     p.guided = true;
   }
   p.video = scan_video(in.video, in.fps);
   if (p.video.size.width != setup.camera.width || p.video.size.height != setup.camera.height)
-    throw Error("calibration " + in.calibration.string() + " is for " + std::to_string(setup.camera.width) + "x" +
-                std::to_string(setup.camera.height) + " images, but the video's frames are " + std::to_string(p.video.size.width) +
-                "x" + std::to_string(p.video.size.height));
+    throw Error("calibration " + in.calibration.string() + " is for " +
+                std::to_string(setup.camera.width) + "x" + std::to_string(setup.camera.height) +
+                " images, but the video's frames are " + std::to_string(p.video.size.width) + "x" +
+                std::to_string(p.video.size.height));
   for (std::size_t i = 0; i < p.video.times.size(); ++i) {
     const double t = p.video.times[i] + in.time_offset;
     if (!(t >= p.telemetry.start() && t <= p.telemetry.end()))
-      throw Error("frame " + std::to_string(i) + " at video time " + seconds(p.video.times[i]) + " s (telemetry time " + seconds(t) +
-                  " s with the time offset " + seconds(in.time_offset) + " s) is outside the telemetry log, " +
-                  seconds(p.telemetry.start()) + " to " + seconds(p.telemetry.end()) + " s (" + p.telemetry.source() + ")");
+      throw Error("frame " + std::to_string(i) + " at video time " + seconds(p.video.times[i]) +
+                  " s (telemetry time " + seconds(t) + " s with the time offset " +
+                  seconds(in.time_offset) + " s) is outside the telemetry log, " +
+                  seconds(p.telemetry.start()) + " to " + seconds(p.telemetry.end()) + " s (" +
+                  p.telemetry.source() + ")");
   }
   return p;
 }
 
 // A gimbal that moves (angles in the telemetry): the pose of a camera mounted with zero angles at
-// the same offset that looks the same way from the same centre, so the pipeline's fixed mount holds.
+// the same offset that looks the same way from the same centre, so the pipeline's fixed mount
+// holds.
 Pose through_gimbal(const Pose& body, const Eigen::Vector2d& angles, const Gimbal& mount) {
   Gimbal g = mount;
   g.azimuth = angles.x();
@@ -215,7 +235,9 @@ PipelineConfig fixed_mount(PipelineConfig setup, bool moving_gimbal) {
 
 // The overlay video's rate: the video's own mean frame rate.
 double frame_rate(const VideoTimes& video) {
-  return video.times.size() > 1 ? (video.times.size() - 1) / (video.times.back() - video.times.front()) : 30.0;
+  return video.times.size() > 1
+             ? (video.times.size() - 1) / (video.times.back() - video.times.front())
+             : 30.0;
 }
 
 Replayer::Replayer(const ReplayInputs& in, const ReplayOptions& options, Prepared prepared)
@@ -225,16 +247,18 @@ Replayer::Replayer(const ReplayInputs& in, const ReplayOptions& options, Prepare
       mount_(p_.setup.gimbal),
       terrain_(make_terrain(p_.settings)),
       pipeline_(fixed_mount(p_.setup, p_.telemetry.has_gimbal()), &terrain_),
-      writer_({options.out_dir, options.video, p_.video.size, frame_rate(p_.video), options.progress,
-               "path clear: would resume waypoint following"}),
-      trajectory_csv_({"frame", "time", "video_time", "north", "east", "altitude", "yaw", "pitch", "roll"}) {}
+      writer_({options.out_dir, options.video, p_.video.size, frame_rate(p_.video),
+               options.progress, "path clear: would resume waypoint following"}),
+      trajectory_csv_(
+          {"frame", "time", "video_time", "north", "east", "altitude", "yaw", "pitch", "roll"}) {}
 
 void Replayer::frame(int index, const cv::Mat& image) {
   using detail::number;
   const double video_time = p_.video.times[index];
   const double time = video_time + in_.time_offset;
   const detail::TelemetrySample sample = p_.telemetry.at(time);
-  const Pose pose = sample.gimbal ? through_gimbal(sample.pose, *sample.gimbal, mount_) : sample.pose;
+  const Pose pose =
+      sample.gimbal ? through_gimbal(sample.pose, *sample.gimbal, mount_) : sample.pose;
   VehicleState state;  // what the navigation filter reports: the body's position, course and speeds
   state.north = sample.pose.position.x();
   state.east = sample.pose.position.y();
@@ -245,19 +269,24 @@ void Replayer::frame(int index, const cv::Mat& image) {
   state.airspeed = sample.airspeed;
   const FrameResult& r = pipeline_.process(image, time, pose, state);
 
-  for (const LocatedFeature& f : r.map.located) latest_[f.id] = {f.id, f.point, f.range, f.track_length, f.observations, index};
+  for (const LocatedFeature& f : r.map.located)
+    latest_[f.id] = {f.id, f.point, f.range, f.track_length, f.observations, index};
   for (const Cylinder& c : r.map.cylinders)
     result_.cylinders.push_back({index, time, c, r.avoided_label && c.label == *r.avoided_label});
   if (p_.guided) {
     const AvoidanceStatus& s = *r.avoidance;
     const VehicleCommand& c = *r.command;
     result_.decisions.push_back({index, time, s.avoiding, c.course, c.altitude, c.airspeed,
-                                 static_cast<int>(pipeline_.manager().follower().target_index()), s.avoiding ? s.obstacle : std::nullopt,
-                                 s.avoiding ? s.direction : 0, s.avoiding ? s.orbit_radius : 0.0, s.cannot_avoid});
+                                 static_cast<int>(pipeline_.manager().follower().target_index()),
+                                 s.avoiding ? s.obstacle : std::nullopt,
+                                 s.avoiding ? s.direction : 0, s.avoiding ? s.orbit_radius : 0.0,
+                                 s.cannot_avoid});
   }
   result_.trajectory.push_back({time, video_time, pose});
-  trajectory_csv_.row({std::to_string(index), number(time), number(video_time), number(pose.position.x()), number(pose.position.y()),
-                       number(-pose.position.z()), number(pose.yaw * kDeg), number(pose.pitch * kDeg), number(pose.roll * kDeg)});
+  trajectory_csv_.row({std::to_string(index), number(time), number(video_time),
+                       number(pose.position.x()), number(pose.position.y()),
+                       number(-pose.position.z()), number(pose.yaw * kDeg),
+                       number(pose.pitch * kDeg), number(pose.roll * kDeg)});
   writer_.frame(pipeline_, image);
 }
 
@@ -267,9 +296,12 @@ ReplayResult Replayer::run() {
   cv::Mat raw;
   const int frames = static_cast<int>(p_.video.times.size());
   for (int i = 0; i < frames; ++i) {
-    if (!capture.read(raw) || raw.empty()) throw Error("video " + in_.video.string() + ": frame " + std::to_string(i) + " cannot be decoded");
+    if (!capture.read(raw) || raw.empty())
+      throw Error("video " + in_.video.string() + ": frame " + std::to_string(i) +
+                  " cannot be decoded");
     cv::Mat gray = to_gray(raw);
-    if (gray.size() != p_.video.size) throw Error("video " + in_.video.string() + ": frame " + std::to_string(i) + " changes size");
+    if (gray.size() != p_.video.size)
+      throw Error("video " + in_.video.string() + ": frame " + std::to_string(i) + " changes size");
     frame(i, gray);
   }
   for (const auto& [id, f] : latest_) result_.features.push_back(f);
@@ -309,17 +341,20 @@ ReplayResult Replayer::run() {
 
 std::string Replayer::features_csv() const {
   using detail::number;
-  detail::CsvTable features({"id", "north", "east", "down", "range", "track_length", "observations", "frame"});
+  detail::CsvTable features(
+      {"id", "north", "east", "down", "range", "track_length", "observations", "frame"});
   for (const ReplayResult::Feature& f : result_.features)
-    features.row({std::to_string(f.id), number(f.point.x()), number(f.point.y()), number(f.point.z()), number(f.range),
-                  std::to_string(f.track_length), std::to_string(f.observations), std::to_string(f.frame)});
+    features.row({std::to_string(f.id), number(f.point.x()), number(f.point.y()),
+                  number(f.point.z()), number(f.range), std::to_string(f.track_length),
+                  std::to_string(f.observations), std::to_string(f.frame)});
   return features.text();
 }
 
 }  // namespace
 
 ReplayResult replay(const ReplayInputs& inputs, const ReplayOptions& options) {
-  if (options.threads < 0) throw Error("replay: threads must be >= 0, got " + std::to_string(options.threads));
+  if (options.threads < 0)
+    throw Error("replay: threads must be >= 0, got " + std::to_string(options.threads));
   const Backend backend = resolve_backend(options.backend);
   Prepared prepared = prepare(inputs, backend);
   const bool existed = options.out_dir.empty() || fs::exists(options.out_dir);

@@ -15,16 +15,30 @@ constexpr double kDeg = 180.0 / std::numbers::pi;
 RunWriter::RunWriter(RunWriterOptions options)
     : options_(std::move(options)), cylinders_(cylinder_columns()), decisions_(decision_columns()) {
   if (!options_.out_dir.empty() && options_.video)
-    video_ = std::make_unique<OverlayVideo>(options_.out_dir / "overlay.mp4", options_.frame_size, options_.frame_rate);
+    video_ = std::make_unique<OverlayVideo>(options_.out_dir / "overlay.mp4", options_.frame_size,
+                                            options_.frame_rate);
 }
 
 std::vector<std::string> RunWriter::cylinder_columns() {
-  return {"frame", "time", "label", "count", "center_n", "center_e", "radius", "top", "bottom", "avoided"};
+  return {"frame",    "time",   "label", "count",  "center_n",
+          "center_e", "radius", "top",   "bottom", "avoided"};
 }
 
 std::vector<std::string> RunWriter::decision_columns() {
-  return {"frame", "time", "mode", "command_course", "command_altitude", "command_airspeed", "target_waypoint",
-          "obstacle_label", "obstacle_n", "obstacle_e", "obstacle_radius", "direction", "orbit_radius", "cannot_avoid"};
+  return {"frame",
+          "time",
+          "mode",
+          "command_course",
+          "command_altitude",
+          "command_airspeed",
+          "target_waypoint",
+          "obstacle_label",
+          "obstacle_n",
+          "obstacle_e",
+          "obstacle_radius",
+          "direction",
+          "orbit_radius",
+          "cannot_avoid"};
 }
 
 RunEvent RunWriter::frame(const FramePipeline& pipeline, const cv::Mat& image) {
@@ -45,10 +59,10 @@ RunEvent RunWriter::frame(const FramePipeline& pipeline, const cv::Mat& image) {
     p.time = r.time;
     p.avoiding = event.avoiding;
     p.event = event.changed;
-    p.message = !pipeline.guided()                   ? "no waypoints: mapping only"
-                : event.avoiding                     ? r.avoidance->message
-                : r.frame > 0 && event.changed       ? options_.resumed_message
-                                                     : "following the waypoint path";
+    p.message = !pipeline.guided()             ? "no waypoints: mapping only"
+                : event.avoiding               ? r.avoidance->message
+                : r.frame > 0 && event.changed ? options_.resumed_message
+                                               : "following the waypoint path";
     options_.progress(p);
   }
   return event;
@@ -58,8 +72,9 @@ void RunWriter::cylinder_rows(const FrameResult& r) {
   const std::string frame = std::to_string(r.frame), time = number(r.time);
   for (const Cylinder& c : r.map.cylinders) {
     const bool avoided = r.avoided_label && c.label == *r.avoided_label;
-    cylinders_.row({frame, time, std::to_string(c.label), std::to_string(c.count), number(c.centre.x()), number(c.centre.y()),
-                    number(c.radius), number(-c.top), c.floor ? number(-*c.floor) : "", avoided ? "1" : "0"});
+    cylinders_.row({frame, time, std::to_string(c.label), std::to_string(c.count),
+                    number(c.centre.x()), number(c.centre.y()), number(c.radius), number(-c.top),
+                    c.floor ? number(-*c.floor) : "", avoided ? "1" : "0"});
   }
 }
 
@@ -70,12 +85,15 @@ void RunWriter::decision_row(const FramePipeline& pipeline) {
   const AvoidanceStatus& s = *r.avoidance;
   const VehicleCommand& c = *r.command;
   const bool obstacle = s.avoiding && s.obstacle;
-  decisions_.row({std::to_string(r.frame), number(r.time), s.avoiding ? "avoiding" : "following", number(c.course * kDeg),
-                  number(c.altitude), number(c.airspeed), std::to_string(pipeline.manager().follower().target_index()),
-                  obstacle ? std::to_string(s.obstacle->label) : "", obstacle ? number(s.obstacle->centre.x()) : "",
-                  obstacle ? number(s.obstacle->centre.y()) : "", obstacle ? number(s.obstacle->radius) : "",
-                  s.avoiding ? std::to_string(s.direction) : "", s.avoiding ? number(s.orbit_radius) : "",
-                  s.cannot_avoid ? "1" : "0"});
+  decisions_.row({std::to_string(r.frame), number(r.time), s.avoiding ? "avoiding" : "following",
+                  number(c.course * kDeg), number(c.altitude), number(c.airspeed),
+                  std::to_string(pipeline.manager().follower().target_index()),
+                  obstacle ? std::to_string(s.obstacle->label) : "",
+                  obstacle ? number(s.obstacle->centre.x()) : "",
+                  obstacle ? number(s.obstacle->centre.y()) : "",
+                  obstacle ? number(s.obstacle->radius) : "",
+                  s.avoiding ? std::to_string(s.direction) : "",
+                  s.avoiding ? number(s.orbit_radius) : "", s.cannot_avoid ? "1" : "0"});
 }
 
 cv::Mat RunWriter::overlay(const FramePipeline& pipeline, const cv::Mat& image) const {
@@ -89,23 +107,27 @@ cv::Mat RunWriter::overlay(const FramePipeline& pipeline, const cv::Mat& image) 
   content.located_ids = &located_ids;
   if (avoiding) content.cylinder = r.avoidance->obstacle;
   char caption[160];
-  std::snprintf(caption, sizeof caption, "t %.2f s  %s  tracks %zu  map %zu", r.time, avoiding ? "AVOIDING" : "following",
-                r.tracks.size(), r.map.points.size());
+  std::snprintf(caption, sizeof caption, "t %.2f s  %s  tracks %zu  map %zu", r.time,
+                avoiding ? "AVOIDING" : "following", r.tracks.size(), r.map.points.size());
   content.caption = caption;
   const PipelineConfig& config = pipeline.config();
   return draw_overlay(image, content, config.camera, pipeline.reported(), config.gimbal);
 }
 
-std::string RunWriter::video_state() const { return !video_ ? "off" : video_->available() ? "overlay.mp4" : video_->reason(); }
+std::string RunWriter::video_state() const {
+  return !video_ ? "off" : video_->available() ? "overlay.mp4" : video_->reason();
+}
 
-void RunWriter::finish(const std::vector<std::pair<std::string, std::string>>& files, const std::string& summary_json) {
+void RunWriter::finish(const std::vector<std::pair<std::string, std::string>>& files,
+                       const std::string& summary_json) {
   const std::filesystem::path& dir = options_.out_dir;
   if (dir.empty()) return;
   for (const auto& [name, text] : files) write_file_atomically(dir / name, text);
   write_file_atomically(dir / "cylinders.csv", cylinders_.text());
   if (guided_) write_file_atomically(dir / "decisions.csv", decisions_.text());
   if (video_) video_->finish();
-  write_file_atomically(dir / "summary.json", summary_json);  // last: its presence marks a complete run
+  write_file_atomically(dir / "summary.json",
+                        summary_json);  // last: its presence marks a complete run
 }
 
 }  // namespace sightline::sim::detail

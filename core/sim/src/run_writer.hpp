@@ -1,7 +1,7 @@
-// What every run writes the same way, a simulated flight and a replayed one alike: cylinders.csv and
-// decisions.csv row by row, the overlay video, the progress line with its avoidance events; then the
-// run's own tables and summary.json (last: its presence marks a complete run). Private to the
-// simulator.
+// What every run writes the same way, a simulated flight and a replayed one alike: cylinders.csv
+// and decisions.csv row by row, the overlay video, the progress line with its avoidance events;
+// then the run's own tables and summary.json (last: its presence marks a complete run). Private to
+// the simulator.
 #pragma once
 
 #include <filesystem>
@@ -22,7 +22,7 @@ namespace sightline::sim::detail {
 struct RunWriterOptions {
   std::filesystem::path out_dir;  // empty: write nothing (rows are still kept)
   bool video = true;
-  cv::Size frame_size;            // of the overlay video
+  cv::Size frame_size;  // of the overlay video
   double frame_rate = 30;
   std::function<void(const FlightProgress&)> progress;  // called every frame
   // The progress message when an avoidance ends: a live flight resumes following, a replay only
@@ -47,7 +47,8 @@ class RunWriter {
   std::string video_state() const;
   // Writes `files` (name, text) and this writer's tables into the output folder, finishes the video
   // and writes summary.json last. Without an output folder it writes nothing.
-  void finish(const std::vector<std::pair<std::string, std::string>>& files, const std::string& summary_json);
+  void finish(const std::vector<std::pair<std::string, std::string>>& files,
+              const std::string& summary_json);
 
   static std::vector<std::string> cylinder_columns();
   static std::vector<std::string> decision_columns();

@@ -18,7 +18,8 @@ using yaml::kPositive;
 using yaml::kUnitInterval;
 using yaml::Section;
 
-std::string error_message(const std::string& file, int line, const std::string& key, const std::string& what) {
+std::string error_message(const std::string& file, int line, const std::string& key,
+                          const std::string& what) {
   std::string m = file;
   if (line > 0) m += ":" + std::to_string(line);
   m += ": ";
@@ -27,7 +28,8 @@ std::string error_message(const std::string& file, int line, const std::string& 
 }
 
 Texture read_texture(const Field& f) {
-  return yaml::choice<Texture>(f, {{"noise", Texture::Noise}, {"facade", Texture::Facade}, {"plain", Texture::Plain}});
+  return yaml::choice<Texture>(
+      f, {{"noise", Texture::Noise}, {"facade", Texture::Facade}, {"plain", Texture::Plain}});
 }
 
 // The horizontal field of view of a pinhole camera (for a new image size without a new fov_deg).
@@ -35,12 +37,16 @@ double horizontal_fov(const Camera& c) { return 2 * std::atan(0.5 * c.width / c.
 
 void read_terrain(const Section& s, TerrainSpec& t, const std::filesystem::path& base_dir) {
   if (auto f = s.get("kind"))
-    t.kind = yaml::choice<TerrainSpec::Kind>(
-        *f, {{"flat", TerrainSpec::Kind::Flat}, {"heightmap", TerrainSpec::Kind::Heightmap}, {"mesh", TerrainSpec::Kind::Mesh}});
-  const bool flat = t.kind == TerrainSpec::Kind::Flat, heightmap = t.kind == TerrainSpec::Kind::Heightmap;
-  if (!flat && s.has("altitude")) s.fail("altitude", "is only for kind flat (a heightmap uses height_offset)");
+    t.kind = yaml::choice<TerrainSpec::Kind>(*f, {{"flat", TerrainSpec::Kind::Flat},
+                                                  {"heightmap", TerrainSpec::Kind::Heightmap},
+                                                  {"mesh", TerrainSpec::Kind::Mesh}});
+  const bool flat = t.kind == TerrainSpec::Kind::Flat,
+             heightmap = t.kind == TerrainSpec::Kind::Heightmap;
+  if (!flat && s.has("altitude"))
+    s.fail("altitude", "is only for kind flat (a heightmap uses height_offset)");
   if (flat && s.has("path")) s.fail("path", "is only for kind heightmap or mesh");
-  for (std::string_view key : {"origin_north", "origin_east", "cell_size", "height_scale", "height_offset"})
+  for (std::string_view key :
+       {"origin_north", "origin_east", "cell_size", "height_scale", "height_offset"})
     if (!heightmap && s.has(key)) s.fail(key, "is only for kind heightmap");
   s.read("altitude", t.altitude);
   HeightmapGeometry& g = t.heightmap;
@@ -56,13 +62,20 @@ void read_terrain(const Section& s, TerrainSpec& t, const std::filesystem::path&
   if (flat) {
     t.path.clear();
   } else {
-    if (t.path.empty()) s.fail("path", std::string("missing: a ") + (heightmap ? "heightmap" : "mesh") + " needs a file");
+    if (t.path.empty())
+      s.fail("path",
+             std::string("missing: a ") + (heightmap ? "heightmap" : "mesh") + " needs a file");
     std::string ext = t.path.extension().string();
     for (char& c : ext) c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
-    const bool ext_ok = heightmap ? ext == ".png" || ext == ".tif" || ext == ".tiff" : ext == ".obj" || ext == ".ply";
-    if (!ext_ok) s.fail("path", (heightmap ? "a heightmap must be a .png or .tif file, got " : "a mesh must be an .obj or .ply file, got ") + t.path.string());
+    const bool ext_ok = heightmap ? ext == ".png" || ext == ".tif" || ext == ".tiff"
+                                  : ext == ".obj" || ext == ".ply";
+    if (!ext_ok)
+      s.fail("path", (heightmap ? "a heightmap must be a .png or .tif file, got "
+                                : "a mesh must be an .obj or .ply file, got ") +
+                         t.path.string());
     std::error_code ec;
-    if (!std::filesystem::is_regular_file(t.path, ec)) s.fail("path", "no such file: " + t.path.string());
+    if (!std::filesystem::is_regular_file(t.path, ec))
+      s.fail("path", "no such file: " + t.path.string());
   }
   if (auto f = s.get("texture")) t.texture = read_texture(*f);
   s.read("texture_scale", t.texture_scale, kPositive);
@@ -70,16 +83,19 @@ void read_terrain(const Section& s, TerrainSpec& t, const std::filesystem::path&
 }
 
 Obstacle read_obstacle(const Field& field) {
-  const Section s(field, {"shape", "north", "east", "size_north", "size_east", "radius", "height", "base", "yaw_deg",
-                          "texture", "texture_scale", "albedo"});
+  const Section s(field, {"shape", "north", "east", "size_north", "size_east", "radius", "height",
+                          "base", "yaw_deg", "texture", "texture_scale", "albedo"});
   Obstacle o;
   if (auto f = s.get("shape"))
-    o.shape = yaml::choice<Obstacle::Shape>(*f, {{"box", Obstacle::Shape::Box}, {"cylinder", Obstacle::Shape::Cylinder}});
+    o.shape = yaml::choice<Obstacle::Shape>(
+        *f, {{"box", Obstacle::Shape::Box}, {"cylinder", Obstacle::Shape::Cylinder}});
   if (o.shape == Obstacle::Shape::Box && s.has("radius"))
     s.fail("radius", "is for a cylinder; a box has size_north and size_east");
   for (std::string_view key : {"size_north", "size_east"})
-    if (o.shape == Obstacle::Shape::Cylinder && s.has(key)) s.fail(key, "is for a box; a cylinder has a radius");
-  if (o.shape == Obstacle::Shape::Cylinder && !s.has("radius")) s.fail("radius", "missing: a cylinder needs a radius");
+    if (o.shape == Obstacle::Shape::Cylinder && s.has(key))
+      s.fail(key, "is for a box; a cylinder has a radius");
+  if (o.shape == Obstacle::Shape::Cylinder && !s.has("radius"))
+    s.fail("radius", "missing: a cylinder needs a radius");
   if (!s.self().node.IsMap()) s.self().fail("must be a map, got " + yaml::describe(s.self().node));
   s.read("north", o.north);
   s.read("east", o.east);
@@ -98,13 +114,15 @@ Obstacle read_obstacle(const Field& field) {
 void read_camera(const Section& s, CameraSpec& spec) {
   Camera& c = spec.camera;
   const bool intrinsics = s.has("fx") || s.has("fy") || s.has("cx") || s.has("cy");
-  if (intrinsics && s.has("fov_deg")) s.fail("fov_deg", "give either fov_deg or fx, fy, cx, cy, not both");
+  if (intrinsics && s.has("fov_deg"))
+    s.fail("fov_deg", "give either fov_deg or fx, fy, cx, cy, not both");
   int width = c.width, height = c.height;
   s.read("width", width, 1, 65535);
   s.read("height", height, 1, 65535);
   if (intrinsics) {
     for (std::string_view key : {"fx", "fy", "cx", "cy"})
-      if (!s.has(key)) s.fail(key, "missing: fx, fy, cx and cy are given together (or fov_deg instead)");
+      if (!s.has(key))
+        s.fail(key, "missing: fx, fy, cx and cy are given together (or fov_deg instead)");
     c.width = width;
     c.height = height;
     s.read("fx", c.fx, kPositive);
@@ -122,7 +140,8 @@ void read_camera(const Section& s, CameraSpec& spec) {
     c.distortion = yaml::numbers(*f, 0, 8);
     const std::size_t n = c.distortion.size();
     if (n != 0 && n != 4 && n != 5 && n != 8)
-      f->fail("must have 0, 4, 5 or 8 coefficients (k1 k2 p1 p2 [k3 [k4 k5 k6]]), got " + std::to_string(n));
+      f->fail("must have 0, 4, 5 or 8 coefficients (k1 k2 p1 p2 [k3 [k4 k5 k6]]), got " +
+              std::to_string(n));
   }
   s.read("frame_rate", spec.frame_rate, kPositive);
   const Section g(s.field("gimbal"), {"azimuth_deg", "elevation_deg", "offset"});
@@ -144,10 +163,13 @@ void read_vehicle(const Section& s, VehicleSpec& v) {
   if (auto f = s.get("wind")) m.wind = yaml::vector<2>(*f);
   const VehicleLimits& l = m.limits;
   if (!(l.max_airspeed >= l.min_airspeed))
-    s.fail(s.has("max_airspeed") ? "max_airspeed" : "min_airspeed", "min_airspeed must not exceed max_airspeed");
+    s.fail(s.has("max_airspeed") ? "max_airspeed" : "min_airspeed",
+           "min_airspeed must not exceed max_airspeed");
   if (!(v.airspeed >= l.min_airspeed && v.airspeed <= l.max_airspeed))
-    s.fail("airspeed", "the commanded airspeed " + yaml::format_number(v.airspeed) + " must lie within [min_airspeed, max_airspeed] = [" +
-                           yaml::format_number(l.min_airspeed) + ", " + yaml::format_number(l.max_airspeed) + "]");
+    s.fail("airspeed", "the commanded airspeed " + yaml::format_number(v.airspeed) +
+                           " must lie within [min_airspeed, max_airspeed] = [" +
+                           yaml::format_number(l.min_airspeed) + ", " +
+                           yaml::format_number(l.max_airspeed) + "]");
   if (!(m.wind.norm() < l.min_airspeed))
     s.fail("wind", "the wind speed must be below min_airspeed (the vehicle must make headway)");
   const Section start(s.field("start"), {"north", "east", "altitude", "course_deg", "airspeed"});
@@ -163,7 +185,9 @@ Waypoint read_waypoint(const Field& f) {
     const Eigen::Vector3d p = yaml::vector<3>(f);
     return {p.x(), p.y(), p.z()};
   }
-  if (!f.node.IsMap()) f.fail("must be [north, east, altitude] or a map with those keys, got " + yaml::describe(f.node));
+  if (!f.node.IsMap())
+    f.fail("must be [north, east, altitude] or a map with those keys, got " +
+           yaml::describe(f.node));
   const Section s(f, {"north", "east", "altitude"});
   Waypoint w;
   for (std::string_view key : {"north", "east", "altitude"})
@@ -204,12 +228,14 @@ void read_lighting(const Section& s, Lighting& l) {
 void read_tracking(const Section& s, TrackerOptions& t) {
   TrackOptions& o = t.tracking;
   s.read("template_size", o.template_size, 3, 31);
-  if (o.template_size % 2 == 0) s.fail("template_size", "must be odd, got " + std::to_string(o.template_size));
+  if (o.template_size % 2 == 0)
+    s.fail("template_size", "must be odd, got " + std::to_string(o.template_size));
   s.read("search_radius", o.search_radius, 1, 32);
   s.read("min_score", o.min_score, kUnitInterval);
   s.read("max_residual", o.max_residual, kNonNegative);
   if (auto f = s.get("subpixel"))
-    o.subpixel = yaml::choice<SubpixelMethod>(*f, {{"refined", SubpixelMethod::Refined}, {"biquadratic", SubpixelMethod::Biquadratic}});
+    o.subpixel = yaml::choice<SubpixelMethod>(
+        *f, {{"refined", SubpixelMethod::Refined}, {"biquadratic", SubpixelMethod::Biquadratic}});
   s.read("max_ambiguity", o.max_ambiguity, kUnitInterval);
   s.read("max_forward_backward", o.max_forward_backward, kNonNegative);
   s.read("target_count", t.target_count, 0, 100000);
@@ -218,10 +244,13 @@ void read_tracking(const Section& s, TrackerOptions& t) {
 
 void read_harris(const Section& s, HarrisOptions& h) {
   s.read("block_size", h.block_size, 3, 15);
-  if (h.block_size % 2 == 0) s.fail("block_size", "must be odd, got " + std::to_string(h.block_size));
+  if (h.block_size % 2 == 0)
+    s.fail("block_size", "must be odd, got " + std::to_string(h.block_size));
   s.read("k", h.k);
   if (auto f = s.get("border"))
-    h.border = yaml::choice<Border>(*f, {{"reflect101", Border::Reflect101}, {"replicate", Border::Replicate}, {"reflect", Border::Reflect}});
+    h.border = yaml::choice<Border>(*f, {{"reflect101", Border::Reflect101},
+                                         {"replicate", Border::Replicate},
+                                         {"reflect", Border::Reflect}});
 }
 
 void read_features(const Section& s, FeatureOptions& o, const Camera& camera) {
@@ -233,14 +262,15 @@ void read_features(const Section& s, FeatureOptions& o, const Camera& camera) {
   if (auto f = s.get("roi"); f && !f->node.IsNull()) {
     const std::vector<Field> v = yaml::list(*f, 4, 4);
     const int big = std::numeric_limits<int>::max();
-    o.roi = Rect{yaml::integer(v[0], 0, big), yaml::integer(v[1], 0, big), yaml::integer(v[2], 1, big), yaml::integer(v[3], 1, big)};
+    o.roi = Rect{yaml::integer(v[0], 0, big), yaml::integer(v[1], 0, big),
+                 yaml::integer(v[2], 1, big), yaml::integer(v[3], 1, big)};
   } else if (f) {
     o.roi.reset();
   }
   if (o.roi && (o.roi->x + static_cast<long>(o.roi->width) > camera.width ||
                 o.roi->y + static_cast<long>(o.roi->height) > camera.height))
-    s.fail("roi", "[x, y, width, height] must lie inside the " + std::to_string(camera.width) + "x" +
-                      std::to_string(camera.height) + " image");
+    s.fail("roi", "[x, y, width, height] must lie inside the " + std::to_string(camera.width) +
+                      "x" + std::to_string(camera.height) + " image");
 }
 
 void read_localization(const Section& s, LocalizationOptions& o) {
@@ -263,7 +293,9 @@ void read_localization(const Section& s, LocalizationOptions& o) {
 void read_mapping(const Section& s, PipelineSpec& p) {
   s.read("cluster_threshold", p.cluster_threshold, kNonNegative);
   if (auto f = s.get("linkage"))
-    p.linkage = yaml::choice<Linkage>(*f, {{"single", Linkage::Single}, {"complete", Linkage::Complete}, {"average", Linkage::Average}});
+    p.linkage = yaml::choice<Linkage>(*f, {{"single", Linkage::Single},
+                                           {"complete", Linkage::Complete},
+                                           {"average", Linkage::Average}});
   s.read("min_cluster_size", p.min_cluster_size, 1, 1000000);
   s.read("terrain_floors", p.terrain_floors);
 }
@@ -294,7 +326,8 @@ Field locate(const Section& top, std::string_view section, std::string_view key)
 std::string read_name(const Field& f) {
   const std::string name = yaml::text(f);
   if (name.empty() || name == "." || name == ".." || name.find_first_of("/\\") != std::string::npos)
-    f.fail("must be a non-empty name without / or \\ (it names the output folder), got '" + name + "'");
+    f.fail("must be a non-empty name without / or \\ (it names the output folder), got '" + name +
+           "'");
   for (char c : name)
     if (static_cast<unsigned char>(c) < 0x20) f.fail("must not contain control characters");
   return name;
@@ -304,33 +337,41 @@ std::string read_name(const Field& f) {
 void cross_check(const Section& top, const Scenario& s) {
   if (s.pipeline.localization.min_observations > s.pipeline.tracker.max_history) {
     const bool in_localization = top.field("localization").present();
-    const Field at = in_localization ? locate(top, "localization", "min_observations") : locate(top, "tracking", "max_history");
-    at.fail("localization.min_observations (" + std::to_string(s.pipeline.localization.min_observations) +
-            ") must not exceed tracking.max_history (" + std::to_string(s.pipeline.tracker.max_history) +
+    const Field at = in_localization ? locate(top, "localization", "min_observations")
+                                     : locate(top, "tracking", "max_history");
+    at.fail("localization.min_observations (" +
+            std::to_string(s.pipeline.localization.min_observations) +
+            ") must not exceed tracking.max_history (" +
+            std::to_string(s.pipeline.tracker.max_history) +
             "): a track keeps no more positions than that");
   }
 }
 
-Scenario convert(const YAML::Node& root, const yaml::Origin& origin, const std::filesystem::path& base_dir) {
-  const Section top({&origin, root, ""}, {"name", "seed", "duration_s", "terrain", "obstacles", "camera", "vehicle",
-                                          "waypoints", "telemetry_noise", "image_noise", "lighting", "tracking",
-                                          "harris", "features", "localization", "mapping", "avoidance"});
+Scenario convert(const YAML::Node& root, const yaml::Origin& origin,
+                 const std::filesystem::path& base_dir) {
+  const Section top({&origin, root, ""},
+                    {"name", "seed", "duration_s", "terrain", "obstacles", "camera", "vehicle",
+                     "waypoints", "telemetry_noise", "image_noise", "lighting", "tracking",
+                     "harris", "features", "localization", "mapping", "avoidance"});
   Scenario s = default_scenario();
   if (auto f = top.get("name")) s.name = read_name(*f);
   if (auto f = top.get("seed")) s.seed = yaml::unsigned_integer(*f);
   top.read("duration_s", s.duration, kPositive);
-  read_terrain(Section(top.field("terrain"), {"kind", "altitude", "path", "origin_north", "origin_east", "cell_size",
-                                              "height_scale", "height_offset", "texture", "texture_scale", "albedo"}),
+  read_terrain(Section(top.field("terrain"),
+                       {"kind", "altitude", "path", "origin_north", "origin_east", "cell_size",
+                        "height_scale", "height_offset", "texture", "texture_scale", "albedo"}),
                s.terrain, base_dir);
   if (auto f = top.get("obstacles")) {
     s.obstacles.clear();
-    for (const Field& e : yaml::list(*f, 0, std::numeric_limits<std::size_t>::max())) s.obstacles.push_back(read_obstacle(e));
+    for (const Field& e : yaml::list(*f, 0, std::numeric_limits<std::size_t>::max()))
+      s.obstacles.push_back(read_obstacle(e));
   }
-  read_camera(Section(top.field("camera"), {"width", "height", "fov_deg", "fx", "fy", "cx", "cy", "distortion",
-                                            "frame_rate", "gimbal"}),
+  read_camera(Section(top.field("camera"), {"width", "height", "fov_deg", "fx", "fy", "cx", "cy",
+                                            "distortion", "frame_rate", "gimbal"}),
               s.camera);
-  read_vehicle(Section(top.field("vehicle"), {"airspeed", "start", "alpha_course", "alpha_altitude", "alpha_airspeed",
-                                              "max_bank_deg", "max_climb_rate", "min_airspeed", "max_airspeed", "wind"}),
+  read_vehicle(Section(top.field("vehicle"),
+                       {"airspeed", "start", "alpha_course", "alpha_altitude", "alpha_airspeed",
+                        "max_bank_deg", "max_climb_rate", "min_airspeed", "max_airspeed", "wind"}),
                s.vehicle);
   if (auto f = top.get("waypoints")) s.waypoints = read_waypoints(*f);
   const Section telemetry(top.field("telemetry_noise"), {"position_m", "attitude_deg"});
@@ -340,27 +381,39 @@ Scenario convert(const YAML::Node& root, const yaml::Origin& origin, const std::
   image_noise.read("sigma", s.image_noise.sigma, kNonNegative);
   read_lighting(Section(top.field("lighting"), {"sun", "ambient", "sky"}), s.lighting);
   PipelineSpec& p = s.pipeline;
-  read_tracking(Section(top.field("tracking"), {"template_size", "search_radius", "min_score", "max_residual", "subpixel",
-                                                "max_ambiguity", "max_forward_backward", "target_count", "max_history"}),
+  read_tracking(Section(top.field("tracking"),
+                        {"template_size", "search_radius", "min_score", "max_residual", "subpixel",
+                         "max_ambiguity", "max_forward_backward", "target_count", "max_history"}),
                 p.tracker);
   read_harris(Section(top.field("harris"), {"block_size", "k", "border"}), p.tracker.harris);
-  read_features(Section(top.field("features"), {"min_distance", "min_strength", "min_relative_strength", "margin", "roi",
-                                                "epipole_weight"}),
-                p.tracker.features, s.camera.camera);
-  read_localization(Section(top.field("localization"), {"min_parallax_deg", "min_observations", "max_rays", "two_ray",
-                                                        "pixel_sigma", "max_epipolar_error_deg", "min_baseline", "max_reprojection_error", "max_relative_sigma",
-                                                        "min_range", "max_range", "map_max_age"}),
-                    p.localization);
-  read_mapping(Section(top.field("mapping"), {"cluster_threshold", "linkage", "min_cluster_size", "terrain_floors"}), p);
-  read_avoidance(Section(top.field("avoidance"), {"safety_margin", "association_distance", "horizon", "orbit", "path"}), p.avoidance);
+  read_features(
+      Section(top.field("features"), {"min_distance", "min_strength", "min_relative_strength",
+                                      "margin", "roi", "epipole_weight"}),
+      p.tracker.features, s.camera.camera);
+  read_localization(
+      Section(top.field("localization"),
+              {"min_parallax_deg", "min_observations", "max_rays", "two_ray", "pixel_sigma",
+               "max_epipolar_error_deg", "min_baseline", "max_reprojection_error",
+               "max_relative_sigma", "min_range", "max_range", "map_max_age"}),
+      p.localization);
+  read_mapping(Section(top.field("mapping"),
+                       {"cluster_threshold", "linkage", "min_cluster_size", "terrain_floors"}),
+               p);
+  read_avoidance(Section(top.field("avoidance"),
+                         {"safety_margin", "association_distance", "horizon", "orbit", "path"}),
+                 p.avoidance);
   cross_check(top, s);
   return s;
 }
 
 }  // namespace
 
-ScenarioError::ScenarioError(std::string file, int line, std::string key_path, const std::string& what)
-    : Error(error_message(file, line, key_path, what)), file_(std::move(file)), key_path_(std::move(key_path)), line_(line) {}
+ScenarioError::ScenarioError(std::string file, int line, std::string key_path,
+                             const std::string& what)
+    : Error(error_message(file, line, key_path, what)),
+      file_(std::move(file)),
+      key_path_(std::move(key_path)),
+      line_(line) {}
 
 Scenario default_scenario() {
   Scenario s;  // the struct defaults, then the paper's experiment (section V)
@@ -372,7 +425,8 @@ Scenario default_scenario() {
   s.obstacles = {building};
   s.camera.camera = Camera::from_fov(640, 480, yaml::deg_to_rad(60));
   s.camera.frame_rate = 30;
-  // Eastward at 40 m, 13 m/s, from 400 m west of the building's centre, straight through its west face.
+  // Eastward at 40 m, 13 m/s, from 400 m west of the building's centre, straight through its west
+  // face.
   s.vehicle.start.north = 0;
   s.vehicle.start.east = -400;
   s.vehicle.start.altitude = 40;
@@ -383,19 +437,22 @@ Scenario default_scenario() {
   // west face's cylinder passes the building's far corner with room to spare (the camera has seen
   // only that face: the cylinder cannot know how deep the building is).
   s.waypoints = {{0, -400, 40}, {0, 600, 40}};
-  // A 25 m margin (the orbit is the cylinder's radius plus it) and clusters of at least 40 points, so
-  // the first corner of the face to be localised does not set the turn before the face is mapped.
+  // A 25 m margin (the orbit is the cylinder's radius plus it) and clusters of at least 40 points,
+  // so the first corner of the face to be localised does not set the turn before the face is
+  // mapped.
   s.pipeline.avoidance.safety_margin = 25;
   s.pipeline.min_cluster_size = 40;
   // Localise with 3 degrees of parallax (about 3% range error at 640 px), within 5..120 m: the
-  // obstacles that matter are near, and far ground at grazing angles is where the outliers came from.
+  // obstacles that matter are near, and far ground at grazing angles is where the outliers came
+  // from.
   s.pipeline.localization.min_parallax = yaml::deg_to_rad(3);
   s.pipeline.localization.min_range = 5;
   s.pipeline.localization.max_range = 120;
-  // Features down to 1e-4 of the frame's strongest response (OpenCV's and the library's 0.01 is 1e-2):
-  // an obstacle's silhouette against the sky answers the Harris measure 10^3-10^4 times more strongly
-  // than its own surface texture (fourth power of contrast), and with 0.01 the tracker found almost
-  // nothing on the face it was flying into (scenarios/encounters.yaml: 11 of 20 flights collided).
+  // Features down to 1e-4 of the frame's strongest response (OpenCV's and the library's 0.01 is
+  // 1e-2): an obstacle's silhouette against the sky answers the Harris measure 10^3-10^4 times more
+  // strongly than its own surface texture (fourth power of contrast), and with 0.01 the tracker
+  // found almost nothing on the face it was flying into (scenarios/encounters.yaml: 11 of 20
+  // flights collided).
   s.pipeline.tracker.features.min_relative_strength = 1e-4;
   s.image_noise.sigma = 1.0;
   s.duration = 120;
@@ -403,17 +460,21 @@ Scenario default_scenario() {
   return s;
 }
 
-Scenario parse_scenario(std::string_view text, std::string_view source, std::span<const std::string> overrides,
+Scenario parse_scenario(std::string_view text, std::string_view source,
+                        std::span<const std::string> overrides,
                         const std::filesystem::path& base_dir) {
   yaml::Origin origin{std::string(source)};
   YAML::Node root;
   try {
     root = YAML::Load(std::string(text));
   } catch (const YAML::Exception& e) {
-    throw ScenarioError(std::string(source), e.mark.is_null() ? 0 : e.mark.line + 1, "", "YAML syntax error: " + e.msg);
+    throw ScenarioError(std::string(source), e.mark.is_null() ? 0 : e.mark.line + 1, "",
+                        "YAML syntax error: " + e.msg);
   }
   if (root.IsDefined() && !root.IsNull() && !root.IsMap())
-    origin.fail(root, "", "a scenario is a map of keys (name, camera, vehicle, ...), got " + yaml::describe(root));
+    origin.fail(
+        root, "",
+        "a scenario is a map of keys (name, camera, vehicle, ...), got " + yaml::describe(root));
   try {
     if (!overrides.empty()) {
       const YAML::Node defaults = YAML::Load(scenario_to_json(default_scenario()));
@@ -429,7 +490,8 @@ Scenario parse_scenario(std::string_view text, std::string_view source, std::spa
 
 Scenario load_scenario(const std::filesystem::path& path, std::span<const std::string> overrides) {
   std::error_code ec;
-  if (!std::filesystem::is_regular_file(path, ec)) throw ScenarioError(path.string(), 0, "", "no such scenario file");
+  if (!std::filesystem::is_regular_file(path, ec))
+    throw ScenarioError(path.string(), 0, "", "no such scenario file");
   std::ifstream in(path, std::ios::binary);
   std::ostringstream text;
   text << in.rdbuf();

@@ -1,6 +1,7 @@
 // The scenario as JSON, key for key as in a scenario file (degrees where a key says so): JSON is
 // YAML, so parse_scenario reads it back to the same scenario. Numbers are the shortest text that
-// parses back to the same double; angles the shortest degrees that convert back to the same radians.
+// parses back to the same double; angles the shortest degrees that convert back to the same
+// radians.
 #include <cstdio>
 #include <span>
 #include <string>
@@ -86,7 +87,8 @@ class JsonWriter {
         out_ += c;
       } else if (static_cast<unsigned char>(c) < 0x20) {
         char buffer[8];
-        std::snprintf(buffer, sizeof buffer, "\\u%04x", static_cast<unsigned>(static_cast<unsigned char>(c)));
+        std::snprintf(buffer, sizeof buffer, "\\u%04x",
+                      static_cast<unsigned>(static_cast<unsigned char>(c)));
         out_ += buffer;
       } else {
         out_ += c;
@@ -126,7 +128,12 @@ void write_obstacles(JsonWriter& w, const std::vector<Obstacle>& obstacles) {
   for (const Obstacle& o : obstacles) {
     w.open('{');
     const bool box = o.shape == Obstacle::Shape::Box;
-    w.key("shape").string(box ? "box" : "cylinder").key("north").number(o.north).key("east").number(o.east);
+    w.key("shape")
+        .string(box ? "box" : "cylinder")
+        .key("north")
+        .number(o.north)
+        .key("east")
+        .number(o.east);
     if (box)
       w.key("size_north").number(o.size_north).key("size_east").number(o.size_east);
     else
@@ -149,8 +156,16 @@ void write_camera(JsonWriter& w, const CameraSpec& spec) {
   w.key("fx").number(c.fx).key("fy").number(c.fy).key("cx").number(c.cx).key("cy").number(c.cy);
   w.key("distortion").numbers(c.distortion).key("frame_rate").number(spec.frame_rate);
   const Gimbal& g = spec.gimbal;
-  w.key("gimbal").open('{').key("azimuth_deg").degrees(g.azimuth).key("elevation_deg").degrees(g.elevation);
-  w.key("offset").numbers(std::vector<double>(g.offset.data(), g.offset.data() + 3)).close().close();
+  w.key("gimbal")
+      .open('{')
+      .key("azimuth_deg")
+      .degrees(g.azimuth)
+      .key("elevation_deg")
+      .degrees(g.elevation);
+  w.key("offset")
+      .numbers(std::vector<double>(g.offset.data(), g.offset.data() + 3))
+      .close()
+      .close();
 }
 
 void write_vehicle(JsonWriter& w, const VehicleSpec& v) {
@@ -161,13 +176,21 @@ void write_vehicle(JsonWriter& w, const VehicleSpec& v) {
   w.key("airspeed").number(v.start.airspeed).close();
   w.key("alpha_course").number(m.alpha_course).key("alpha_altitude").number(m.alpha_altitude);
   w.key("alpha_airspeed").number(m.alpha_airspeed).key("max_bank_deg").degrees(m.limits.max_bank);
-  w.key("max_climb_rate").number(m.limits.max_climb_rate).key("min_airspeed").number(m.limits.min_airspeed);
+  w.key("max_climb_rate")
+      .number(m.limits.max_climb_rate)
+      .key("min_airspeed")
+      .number(m.limits.min_airspeed);
   w.key("max_airspeed").number(m.limits.max_airspeed);
   w.key("wind").numbers(std::vector<double>{m.wind.x(), m.wind.y()}).close();
 }
 
 void write_world(JsonWriter& w, const Scenario& s) {
-  w.key("name").string(s.name).key("seed").raw(std::to_string(s.seed)).key("duration_s").number(s.duration);
+  w.key("name")
+      .string(s.name)
+      .key("seed")
+      .raw(std::to_string(s.seed))
+      .key("duration_s")
+      .number(s.duration);
   write_terrain(w, s.terrain);
   write_obstacles(w, s.obstacles);
   write_camera(w, s.camera);
@@ -179,25 +202,50 @@ void write_world(JsonWriter& w, const Scenario& s) {
   w.key("attitude_deg").degrees(s.telemetry.attitude_sigma).close();
   w.key("image_noise").open('{').key("sigma").number(s.image_noise.sigma).close();
   const Lighting& l = s.lighting;
-  w.key("lighting").open('{').key("sun").numbers(std::vector<double>(l.sun.data(), l.sun.data() + 3));
+  w.key("lighting")
+      .open('{')
+      .key("sun")
+      .numbers(std::vector<double>(l.sun.data(), l.sun.data() + 3));
   w.key("ambient").number(l.ambient).key("sky").number(l.sky).close();
 }
 
 void write_tracker(JsonWriter& w, const TrackerOptions& t) {
   const TrackOptions& o = t.tracking;
-  w.key("tracking").open('{').key("template_size").integer(o.template_size).key("search_radius").integer(o.search_radius);
+  w.key("tracking")
+      .open('{')
+      .key("template_size")
+      .integer(o.template_size)
+      .key("search_radius")
+      .integer(o.search_radius);
   w.key("min_score").number(o.min_score).key("max_residual").number(o.max_residual);
   w.key("subpixel").string(o.subpixel == SubpixelMethod::Refined ? "refined" : "biquadratic");
-  w.key("max_ambiguity").number(o.max_ambiguity).key("max_forward_backward").number(o.max_forward_backward);
+  w.key("max_ambiguity")
+      .number(o.max_ambiguity)
+      .key("max_forward_backward")
+      .number(o.max_forward_backward);
   w.key("target_count").integer(t.target_count).key("max_history").integer(t.max_history).close();
   const HarrisOptions& h = t.harris;
   w.key("harris").open('{').key("block_size").integer(h.block_size).key("k").number(h.k);
   w.key("border").string(border_name(h.border)).close();
   const FeatureOptions& f = t.features;
-  w.key("features").open('{').key("min_distance").integer(f.min_distance).key("min_strength").number(f.min_strength);
-  w.key("min_relative_strength").number(f.min_relative_strength).key("margin").integer(f.margin).key("roi");
+  w.key("features")
+      .open('{')
+      .key("min_distance")
+      .integer(f.min_distance)
+      .key("min_strength")
+      .number(f.min_strength);
+  w.key("min_relative_strength")
+      .number(f.min_relative_strength)
+      .key("margin")
+      .integer(f.margin)
+      .key("roi");
   if (f.roi) {
-    w.open('[', true).integer(f.roi->x).integer(f.roi->y).integer(f.roi->width).integer(f.roi->height).close();
+    w.open('[', true)
+        .integer(f.roi->x)
+        .integer(f.roi->y)
+        .integer(f.roi->width)
+        .integer(f.roi->height)
+        .close();
   } else {
     w.null();
   }
@@ -210,19 +258,34 @@ void write_pipeline(JsonWriter& w, const PipelineSpec& p) {
   w.key("localization").open('{').key("min_parallax_deg").degrees(l.min_parallax);
   w.key("min_observations").integer(l.min_observations).key("max_rays").integer(l.max_rays);
   w.key("two_ray").boolean(l.two_ray).key("pixel_sigma").number(l.pixel_sigma);
-  w.key("max_epipolar_error_deg").degrees(l.max_epipolar_error).key("min_baseline").number(l.min_baseline);
-  w.key("max_reprojection_error").number(l.max_reprojection_error).key("max_relative_sigma").number(l.max_relative_sigma);
+  w.key("max_epipolar_error_deg")
+      .degrees(l.max_epipolar_error)
+      .key("min_baseline")
+      .number(l.min_baseline);
+  w.key("max_reprojection_error")
+      .number(l.max_reprojection_error)
+      .key("max_relative_sigma")
+      .number(l.max_relative_sigma);
   w.key("min_range").number(l.min_range).key("max_range").number(l.max_range);
   w.key("map_max_age").number(l.map_max_age).close();
   w.key("mapping").open('{').key("cluster_threshold").number(p.cluster_threshold);
-  w.key("linkage").string(linkage_name(p.linkage)).key("min_cluster_size").integer(p.min_cluster_size);
+  w.key("linkage")
+      .string(linkage_name(p.linkage))
+      .key("min_cluster_size")
+      .integer(p.min_cluster_size);
   w.key("terrain_floors").boolean(p.terrain_floors).close();
   const AvoidanceParams& a = p.avoidance;
   w.key("avoidance").open('{').key("safety_margin").number(a.safety_margin);
   w.key("association_distance").number(a.association_distance).key("horizon").number(a.horizon);
   w.key("orbit").open('{').key("k").number(a.orbit.k).key("kappa").number(a.orbit.kappa);
   w.key("epsilon").number(a.orbit.epsilon).close();
-  w.key("path").open('{').key("chi_inf_deg").degrees(a.path.chi_inf).key("k_path").number(a.path.k_path).close();
+  w.key("path")
+      .open('{')
+      .key("chi_inf_deg")
+      .degrees(a.path.chi_inf)
+      .key("k_path")
+      .number(a.path.k_path)
+      .close();
   w.close();
 }
 

@@ -48,8 +48,8 @@ FaceTexture texture_of(Texture kind, double scale, double albedo, std::uint32_t 
 
 // The nearest t in (t_near, t_far) where the ray meets the cylinder (side, top or bottom disc), or
 // +infinity; `normal` receives the outward normal there.
-double intersect_cylinder(const Scene::Body& c, const Eigen::Vector3d& o, const Eigen::Vector3d& d, double t_near,
-                          double t_far, Eigen::Vector3d& normal) {
+double intersect_cylinder(const Scene::Body& c, const Eigen::Vector3d& o, const Eigen::Vector3d& d,
+                          double t_near, double t_far, Eigen::Vector3d& normal) {
   const double ox = o.x() - c.north, oy = o.y() - c.east;
   double best = kInf;
   const double a = d.x() * d.x() + d.y() * d.y();
@@ -102,10 +102,13 @@ void cylinder_intersect(const RTCIntersectFunctionNArguments* args) {
   RTCHitN* hit = RTCRayHitN_HitN(args->rayhit, n);
   for (unsigned i = 0; i < n; ++i) {
     if (args->valid[i] == 0) continue;
-    const Eigen::Vector3d o(RTCRayN_org_x(ray, n, i), RTCRayN_org_y(ray, n, i), RTCRayN_org_z(ray, n, i));
-    const Eigen::Vector3d d(RTCRayN_dir_x(ray, n, i), RTCRayN_dir_y(ray, n, i), RTCRayN_dir_z(ray, n, i));
+    const Eigen::Vector3d o(RTCRayN_org_x(ray, n, i), RTCRayN_org_y(ray, n, i),
+                            RTCRayN_org_z(ray, n, i));
+    const Eigen::Vector3d d(RTCRayN_dir_x(ray, n, i), RTCRayN_dir_y(ray, n, i),
+                            RTCRayN_dir_z(ray, n, i));
     Eigen::Vector3d normal;
-    const double t = intersect_cylinder(c, o, d, RTCRayN_tnear(ray, n, i), RTCRayN_tfar(ray, n, i), normal);
+    const double t =
+        intersect_cylinder(c, o, d, RTCRayN_tnear(ray, n, i), RTCRayN_tfar(ray, n, i), normal);
     if (!(t < kInf)) continue;
     RTCRayN_tfar(ray, n, i) = static_cast<float>(t);
     RTCHitN_Ng_x(hit, n, i) = static_cast<float>(normal.x());
@@ -127,8 +130,10 @@ Scene::Scene(const Scenario& scenario) : device_("Renderer"), scene_(device_) {
   for (std::size_t i = 0; i < scenario.obstacles.size(); ++i) {
     const Obstacle& o = scenario.obstacles[i];
     const double base = obstacle_base(o, terrain);
-    if (o.shape == Obstacle::Shape::Box) add_box(scenario, i, base);
-    else add_cylinder(scenario, i, base);
+    if (o.shape == Obstacle::Shape::Box)
+      add_box(scenario, i, base);
+    else
+      add_cylinder(scenario, i, base);
   }
   scene_.commit("building the scene");
 }
@@ -152,15 +157,18 @@ void Scene::add_box(const Scenario& scenario, std::size_t index, double base) {
   body->north = o.north, body->east = o.east, body->base = base;
   body->base_down = -base, body->top_down = -(base + o.height);
   // The box's axes in NED: x along yaw (clockwise from north), y to its right.
-  const Eigen::Vector3d x(std::cos(o.yaw), std::sin(o.yaw), 0), y(-std::sin(o.yaw), std::cos(o.yaw), 0), down(0, 0, 1);
+  const Eigen::Vector3d x(std::cos(o.yaw), std::sin(o.yaw), 0),
+      y(-std::sin(o.yaw), std::cos(o.yaw), 0), down(0, 0, 1);
   const Eigen::Vector3d centre(o.north, o.east, 0);
   const double hx = o.size_north / 2, hy = o.size_east / 2;
   const Texture roof_kind = o.texture == Texture::Facade ? Texture::Noise : o.texture;
   std::vector<float> vertices;
   std::vector<unsigned> indices;
-  const auto add_quad = [&](const Eigen::Vector3d (&q)[4], const Face& face) {
+  const auto add_quad = [&](const Eigen::Vector3d(&q)[4], const Face& face) {
     const auto first = static_cast<unsigned>(vertices.size() / 3);
-    for (const auto& p : q) vertices.insert(vertices.end(), {static_cast<float>(p.x()), static_cast<float>(p.y()), static_cast<float>(p.z())});
+    for (const auto& p : q)
+      vertices.insert(vertices.end(), {static_cast<float>(p.x()), static_cast<float>(p.y()),
+                                       static_cast<float>(p.z())});
     indices.insert(indices.end(), {first, first + 1, first + 2, first, first + 2, first + 3});
     body->faces.push_back(face);
   };
@@ -169,30 +177,38 @@ void Scene::add_box(const Scenario& scenario, std::size_t index, double base) {
     const auto& [n, half] = walls[k];
     const Eigen::Vector3d side = n.cross(down);  // to the right, seen from outside
     const double half_side = k < 2 ? hy : hx;
-    const Eigen::Vector3d mid = centre + half * n, left = mid - half_side * side, right = mid + half_side * side;
+    const Eigen::Vector3d mid = centre + half * n, left = mid - half_side * side,
+                          right = mid + half_side * side;
     const Eigen::Vector3d lo(0, 0, body->base_down), hi(0, 0, body->top_down);
-    Face f{n, left + lo, side, true, texture_of(o.texture, o.texture_scale, o.albedo, seed_of(scenario.seed, index + 1, k))};
+    Face f{n, left + lo, side, true,
+           texture_of(o.texture, o.texture_scale, o.albedo, seed_of(scenario.seed, index + 1, k))};
     add_quad({left + lo, right + lo, right + hi, left + hi}, f);
   }
   for (int k = 0; k < 2; ++k) {
     const double z = k == 0 ? body->top_down : body->base_down;
     const Eigen::Vector3d c(o.north, o.east, z);
-    Face f{Eigen::Vector3d(0, 0, k == 0 ? -1 : 1), c, x, false, texture_of(roof_kind, o.texture_scale, o.albedo, seed_of(scenario.seed, index + 1, 4 + k))};
-    add_quad({c - hx * x - hy * y, c + hx * x - hy * y, c + hx * x + hy * y, c - hx * x + hy * y}, f);
+    Face f{
+        Eigen::Vector3d(0, 0, k == 0 ? -1 : 1), c, x, false,
+        texture_of(roof_kind, o.texture_scale, o.albedo, seed_of(scenario.seed, index + 1, 4 + k))};
+    add_quad({c - hx * x - hy * y, c + hx * x - hy * y, c + hx * x + hy * y, c - hx * x + hy * y},
+             f);
   }
-  scene_.attach(embree::triangle_mesh(device_, vertices, indices), static_cast<unsigned>(index + 1));
+  scene_.attach(embree::triangle_mesh(device_, vertices, indices),
+                static_cast<unsigned>(index + 1));
   bodies_.push_back(std::move(body));
 }
 
 void Scene::add_cylinder(const Scenario& scenario, std::size_t index, double base) {
   const Obstacle& o = scenario.obstacles[index];
-  if (!(o.radius > 0)) throw Error("Renderer: obstacles[" + std::to_string(index) + "].radius must be positive");
+  if (!(o.radius > 0))
+    throw Error("Renderer: obstacles[" + std::to_string(index) + "].radius must be positive");
   auto body = std::make_unique<Body>();
   body->shape = o.shape;
   body->north = o.north, body->east = o.east, body->radius = o.radius, body->base = base;
   body->base_down = -base, body->top_down = -(base + o.height);
   const Texture top_kind = o.texture == Texture::Facade ? Texture::Noise : o.texture;
-  body->side = texture_of(o.texture, o.texture_scale, o.albedo, seed_of(scenario.seed, index + 1, 0));
+  body->side =
+      texture_of(o.texture, o.texture_scale, o.albedo, seed_of(scenario.seed, index + 1, 0));
   // A whole number of lattice cells around the circumference, so that the texture has no seam.
   const double circumference = 2 * std::numbers::pi * o.radius;
   const double cells = std::max(1.0, std::round(circumference / o.texture_scale));
@@ -211,7 +227,10 @@ void Scene::add_cylinder(const Scenario& scenario, std::size_t index, double bas
 void Scene::describe(unsigned geom, unsigned prim, const Eigen::Vector3d& p, Surface& out) const {
   if (geom == kTerrainGeometry) {
     const unsigned* t = &terrain_indices_[3 * prim];
-    const auto vertex = [&](unsigned k) { return Eigen::Vector3d(terrain_vertices_[3 * k], terrain_vertices_[3 * k + 1], terrain_vertices_[3 * k + 2]); };
+    const auto vertex = [&](unsigned k) {
+      return Eigen::Vector3d(terrain_vertices_[3 * k], terrain_vertices_[3 * k + 1],
+                             terrain_vertices_[3 * k + 2]);
+    };
     const Eigen::Vector3d a = vertex(t[0]);
     Eigen::Vector3d n = (vertex(t[1]) - a).cross(vertex(t[2]) - a).normalized();
     out.normal = n.z() > 0 ? -n : n;  // the ground faces up
@@ -229,9 +248,11 @@ void Scene::describe(unsigned geom, unsigned prim, const Eigen::Vector3d& p, Sur
     return;
   }
   const double dn = p.x() - b.north, de = p.y() - b.east, r = std::hypot(dn, de);
-  const bool cap = std::abs(p.z() - b.top_down) < 1e-6 || std::abs(p.z() - b.base_down) < 1e-6 || r < b.radius * (1 - 1e-6);
+  const bool cap = std::abs(p.z() - b.top_down) < 1e-6 || std::abs(p.z() - b.base_down) < 1e-6 ||
+                   r < b.radius * (1 - 1e-6);
   if (cap) {
-    out.normal = Eigen::Vector3d(0, 0, std::abs(p.z() - b.top_down) < std::abs(p.z() - b.base_down) ? -1 : 1);
+    out.normal = Eigen::Vector3d(
+        0, 0, std::abs(p.z() - b.top_down) < std::abs(p.z() - b.base_down) ? -1 : 1);
     out.u = dn, out.v = de;
     out.texture = &b.top;
     return;
@@ -250,16 +271,21 @@ double Scene::refine(unsigned geom, unsigned prim, const Ray& ray, double t) con
   };
   if (geom == kTerrainGeometry) {
     const unsigned* k = &terrain_indices_[3 * prim];
-    const auto vertex = [&](unsigned i) { return Eigen::Vector3d(terrain_vertices_[3 * i], terrain_vertices_[3 * i + 1], terrain_vertices_[3 * i + 2]); };
+    const auto vertex = [&](unsigned i) {
+      return Eigen::Vector3d(terrain_vertices_[3 * i], terrain_vertices_[3 * i + 1],
+                             terrain_vertices_[3 * i + 2]);
+    };
     const Eigen::Vector3d a = vertex(k[0]);
     return plane((vertex(k[1]) - a).cross(vertex(k[2]) - a), a);
   }
   const Body& b = *bodies_[geom - 1];
-  if (b.shape == Obstacle::Shape::Box) return plane(b.faces[prim / 2].normal, b.faces[prim / 2].corner);
+  if (b.shape == Obstacle::Shape::Box)
+    return plane(b.faces[prim / 2].normal, b.faces[prim / 2].corner);
   // Around Embree's float distance, so that the same surface is found again in double.
   Eigen::Vector3d normal;
   const double slack = 1e-3 * (1 + t);
-  const double exact = intersect_cylinder(b, ray.origin, ray.direction, std::max(0.0, t - slack), t + slack, normal);
+  const double exact =
+      intersect_cylinder(b, ray.origin, ray.direction, std::max(0.0, t - slack), t + slack, normal);
   return exact < kInf ? exact : t;
 }
 

@@ -1,14 +1,15 @@
 // The renderer's Embree scene (private to the simulator): the terrain's triangles (geometry 0) and
-// every obstacle (geometry i + 1): boxes as 12 triangles, cylinders as an analytic user geometry (exact
-// truth points). Each hit is described as a Surface (outward normal, face coordinates, texture).
+// every obstacle (geometry i + 1): boxes as 12 triangles, cylinders as an analytic user geometry
+// (exact truth points). Each hit is described as a Surface (outward normal, face coordinates,
+// texture).
 #pragma once
 
 #include <cstdint>
 #include <memory>
 #include <vector>
 
-#include <Eigen/Core>
 #include <embree3/rtcore.h>
+#include <Eigen/Core>
 
 #include "embree_scene.hpp"
 #include "sightline/geometry.hpp"
@@ -22,8 +23,8 @@ inline constexpr unsigned kTerrainGeometry = 0;  // obstacle i is geometry i + 1
 struct FaceTexture {
   Texture kind = Texture::Noise;
   float frequency = 0.25f;  // 1 / coarsest wavelength
-  std::int32_t wrap = 0;    // lattice cells around u at the coarsest octave (cylinder sides), 0: none
-  float pitch = 4.0f;       // facade window pitch, metres
+  std::int32_t wrap = 0;  // lattice cells around u at the coarsest octave (cylinder sides), 0: none
+  float pitch = 4.0f;     // facade window pitch, metres
   float albedo = 0.5f;
   std::uint32_t seed = 0;
 };
@@ -58,7 +59,7 @@ class Scene {
   void add_cylinder(const Scenario& scenario, std::size_t index, double base);
 
   embree::Device device_;
-  embree::Scene scene_;  // after device_: released before it
+  embree::Scene scene_;                   // after device_: released before it
   std::vector<double> terrain_vertices_;  // (north, east, down) triples
   std::vector<unsigned> terrain_indices_;
   FaceTexture terrain_texture_;

@@ -23,7 +23,8 @@ constexpr double kRangeBins[] = {0, 25, 50, 100, 200, 400, 1e9};
 
 }  // namespace
 
-Scorer::Scorer(const Scenario& scenario, const Terrain& terrain) : scenario_(scenario), terrain_(terrain) {
+Scorer::Scorer(const Scenario& scenario, const Terrain& terrain)
+    : scenario_(scenario), terrain_(terrain) {
   for (const Obstacle& o : scenario.obstacles) {
     bases_.push_back(obstacle_base(o, terrain));
     tops_.push_back(bases_.back() + o.height);
@@ -35,17 +36,26 @@ void Scorer::add_truth(int id, const Hit& hit) { truth_[id] = hit; }
 void Scorer::count_lost(std::span<const LostTrack> lost) {
   for (const LostTrack& l : lost) {
     switch (l.status) {
-      case TrackStatus::Ambiguous: ++rejections_.ambiguous; break;
-      case TrackStatus::Inconsistent: ++rejections_.forward_backward; break;
-      case TrackStatus::LowScore: ++rejections_.low_score; break;
-      default: ++rejections_.other; break;
+      case TrackStatus::Ambiguous:
+        ++rejections_.ambiguous;
+        break;
+      case TrackStatus::Inconsistent:
+        ++rejections_.forward_backward;
+        break;
+      case TrackStatus::LowScore:
+        ++rejections_.low_score;
+        break;
+      default:
+        ++rejections_.other;
+        break;
     }
   }
 }
 
 void Scorer::located(const LocatedFeature& f, int frame, const Eigen::Vector3d& camera) {
   const auto t = truth_.find(f.id);
-  const double range = t != truth_.end() && t->second.object != kSky ? (t->second.point - camera).norm() : f.range;
+  const double range =
+      t != truth_.end() && t->second.object != kSky ? (t->second.point - camera).norm() : f.range;
   latest_[f.id] = {f, frame, range};
 }
 
@@ -57,8 +67,8 @@ void Scorer::avoidance_ended(double time) {
   if (!avoidances_.empty()) avoidances_.back().resumed = time;
 }
 
-void Scorer::avoided_cylinder(const Cylinder& c, std::span<const MapPoint> points, std::span<const int> labels,
-                              double orbit_radius) {
+void Scorer::avoided_cylinder(const Cylinder& c, std::span<const MapPoint> points,
+                              std::span<const int> labels, double orbit_radius) {
   if (!avoidances_.empty()) avoidances_.back().orbit_radius = orbit_radius;
   // The features of this frame's cylinder with the same label, and their true points.
   std::vector<Eigen::Vector2d> truth_ne;
@@ -121,14 +131,16 @@ FlightSummary Scorer::summary(int frames, double duration, bool reached) const {
     errors.push_back(error);
     outliers += is_outlier(error, l.true_range);
     for (std::size_t b = 0; b + 1 < std::size(kRangeBins); ++b)
-      if (l.true_range >= kRangeBins[b] && l.true_range < kRangeBins[b + 1]) binned[b].push_back(error);
+      if (l.true_range >= kRangeBins[b] && l.true_range < kRangeBins[b + 1])
+        binned[b].push_back(error);
   }
   out.localized = static_cast<int>(errors.size());
   out.outlier_fraction = errors.empty() ? 0 : static_cast<double>(outliers) / errors.size();
   out.median_error = median(errors);
   for (std::size_t b = 0; b < binned.size(); ++b)
     if (!binned[b].empty())
-      out.error_by_range.push_back({kRangeBins[b], kRangeBins[b + 1], static_cast<int>(binned[b].size()), median(binned[b])});
+      out.error_by_range.push_back({kRangeBins[b], kRangeBins[b + 1],
+                                    static_cast<int>(binned[b].size()), median(binned[b])});
   const auto mean = [](const CylinderSums& s) {
     FlightSummary::CylinderEstimate c;
     c.center_n = s.n / s.frames;
@@ -145,28 +157,34 @@ FlightSummary Scorer::summary(int frames, double duration, bool reached) const {
 }
 
 std::string Scorer::features_csv() const {
-  CsvTable table({"id", "north", "east", "down", "true_north", "true_east", "true_down", "true_object", "error", "range",
-                  "track_length", "observations", "frame"});
+  CsvTable table({"id", "north", "east", "down", "true_north", "true_east", "true_down",
+                  "true_object", "error", "range", "track_length", "observations", "frame"});
   for (const auto& [id, l] : latest_) {
     const auto t = truth_.find(id);
     const bool known = t != truth_.end() && t->second.object != kSky;
     const Eigen::Vector3d p = l.feature.point;
-    const Eigen::Vector3d q = known ? t->second.point : Eigen::Vector3d::Constant(std::numeric_limits<double>::quiet_NaN());
+    const Eigen::Vector3d q =
+        known ? t->second.point
+              : Eigen::Vector3d::Constant(std::numeric_limits<double>::quiet_NaN());
     const auto cell = [](double v) { return std::isfinite(v) ? number(v) : std::string(); };
-    table.row({std::to_string(id), number(p.x()), number(p.y()), number(p.z()), cell(q.x()), cell(q.y()), cell(q.z()),
-               std::to_string(known ? t->second.object : kSky), known ? number((p - q).norm()) : "", number(l.true_range),
-               std::to_string(l.feature.track_length), std::to_string(l.feature.observations), std::to_string(l.frame)});
+    table.row({std::to_string(id), number(p.x()), number(p.y()), number(p.z()), cell(q.x()),
+               cell(q.y()), cell(q.z()), std::to_string(known ? t->second.object : kSky),
+               known ? number((p - q).norm()) : "", number(l.true_range),
+               std::to_string(l.feature.track_length), std::to_string(l.feature.observations),
+               std::to_string(l.frame)});
   }
   return table.text();
 }
 
 std::string Scorer::obstacles_csv() const {
-  CsvTable table({"index", "shape", "north", "east", "size_north", "size_east", "radius", "yaw_deg", "base", "top"});
+  CsvTable table({"index", "shape", "north", "east", "size_north", "size_east", "radius", "yaw_deg",
+                  "base", "top"});
   for (std::size_t i = 0; i < scenario_.obstacles.size(); ++i) {
     const Obstacle& o = scenario_.obstacles[i];
     const bool box = o.shape == Obstacle::Shape::Box;
-    table.row({std::to_string(i), box ? "box" : "cylinder", number(o.north), number(o.east), box ? number(o.size_north) : "",
-               box ? number(o.size_east) : "", box ? "" : number(o.radius), number(o.yaw * 180 / 3.14159265358979323846),
+    table.row({std::to_string(i), box ? "box" : "cylinder", number(o.north), number(o.east),
+               box ? number(o.size_north) : "", box ? number(o.size_east) : "",
+               box ? "" : number(o.radius), number(o.yaw * 180 / 3.14159265358979323846),
                number(bases_[i]), number(tops_[i])});
   }
   return table.text();
@@ -177,27 +195,38 @@ namespace {
 std::string cylinder_json(const std::optional<FlightSummary::CylinderEstimate>& c) {
   if (!c) return "null";
   JsonObject o;
-  o.add("center_n", c->center_n).add("center_e", c->center_e).add("radius", c->radius).add("top", c->top);
+  o.add("center_n", c->center_n)
+      .add("center_e", c->center_e)
+      .add("radius", c->radius)
+      .add("top", c->top);
   o.add("bottom", c->bottom).add("frames", c->frames);
   return o.str(2);
 }
 
 }  // namespace
 
-std::string summary_json(const FlightSummary& s, const Scenario& scenario, const JsonObject& run, const std::string& version) {
+std::string summary_json(const FlightSummary& s, const Scenario& scenario, const JsonObject& run,
+                         const std::string& version) {
   JsonObject root;
   root.add("collided", s.collided).add("reached_final_waypoint", s.reached_final_waypoint);
-  root.add("min_clearance_m", s.min_clearance).add("frames", s.frames).add("duration_s", s.duration);
+  root.add("min_clearance_m", s.min_clearance)
+      .add("frames", s.frames)
+      .add("duration_s", s.duration);
   root.add("fps", s.fps);
   JsonObject stages;
   for (const auto& [name, ms] : s.stages_ms) stages.add(name, ms);
   root.add("stages_ms", stages.str(2));
   JsonObject features;
-  features.add("localized", s.localized).add("outlier_fraction", s.outlier_fraction).add("median_error_m", s.median_error);
+  features.add("localized", s.localized)
+      .add("outlier_fraction", s.outlier_fraction)
+      .add("median_error_m", s.median_error);
   std::vector<std::string> bins;
   for (const RangeBin& b : s.error_by_range) {
     JsonObject bin;
-    bin.add("from_m", b.from).add("to_m", b.to).add("count", b.count).add("median_error_m", b.median_error);
+    bin.add("from_m", b.from)
+        .add("to_m", b.to)
+        .add("count", b.count)
+        .add("median_error_m", b.median_error);
     bins.push_back(bin.str(6));
   }
   features.add("error_by_range", array(bins, true, 4));
@@ -207,14 +236,20 @@ std::string summary_json(const FlightSummary& s, const Scenario& scenario, const
   std::vector<std::string> avoidances;
   for (const auto& a : s.avoidances) {
     JsonObject o;
-    o.add("began_s", a.began).add("resumed_s", a.resumed >= 0 ? number(a.resumed) : std::string("null"));
-    o.add_string("direction", a.direction > 0 ? "clockwise" : "counter-clockwise").add("orbit_radius_m", a.orbit_radius);
+    o.add("began_s", a.began)
+        .add("resumed_s", a.resumed >= 0 ? number(a.resumed) : std::string("null"));
+    o.add_string("direction", a.direction > 0 ? "clockwise" : "counter-clockwise")
+        .add("orbit_radius_m", a.orbit_radius);
     avoidances.push_back(o.str(4));
   }
   root.add("avoidance", array(avoidances, true, 2));
   JsonObject rejected;
-  rejected.add("ambiguous", s.rejections.ambiguous).add("forward_backward", s.rejections.forward_backward);
-  rejected.add("epipolar", s.rejections.epipolar).add("reprojection", s.rejections.reprojection).add("low_score", s.rejections.low_score).add("other_lost", s.rejections.other);
+  rejected.add("ambiguous", s.rejections.ambiguous)
+      .add("forward_backward", s.rejections.forward_backward);
+  rejected.add("epipolar", s.rejections.epipolar)
+      .add("reprojection", s.rejections.reprojection)
+      .add("low_score", s.rejections.low_score)
+      .add("other_lost", s.rejections.other);
   root.add("rejections", rejected.str(2));
   root.add("run", run.str(2));
   root.add("seed", static_cast<double>(scenario.seed));

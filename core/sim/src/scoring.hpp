@@ -1,6 +1,6 @@
-// Scoring a flight against the truth the renderer knows: clearance and collision, the error of every
-// localised feature, the avoided cylinder against the one its features' true points give, and the
-// counts of each rejection check. The pipeline never sees any of this.
+// Scoring a flight against the truth the renderer knows: clearance and collision, the error of
+// every localised feature, the avoided cylinder against the one its features' true points give, and
+// the counts of each rejection check. The pipeline never sees any of this.
 #pragma once
 
 #include <map>
@@ -31,8 +31,8 @@ class Scorer {
   void avoidance_began(double time, const AvoidanceStatus& status);
   void avoidance_ended(double time);
   // Accumulates the avoided cylinder of this frame and the enclosing circle of its features' truth.
-  void avoided_cylinder(const Cylinder& cylinder, std::span<const MapPoint> points, std::span<const int> labels,
-                        double orbit_radius);
+  void avoided_cylinder(const Cylinder& cylinder, std::span<const MapPoint> points,
+                        std::span<const int> labels, double orbit_radius);
   // Horizontal clearance to the nearest obstacle the vehicle is below the top of (+inf when none);
   // records the minimum and any collision (inside a footprint below its top, or under the ground).
   double clearance(const VehicleState& truth);
@@ -66,7 +66,7 @@ class Scorer {
 
 // summary.json's text: the summary's fields, `run` (backend, threads, video), the scenario as run,
 // the seed and the version.
-std::string summary_json(const FlightSummary& summary, const Scenario& scenario, const JsonObject& run,
-                         const std::string& version);
+std::string summary_json(const FlightSummary& summary, const Scenario& scenario,
+                         const JsonObject& run, const std::string& version);
 
 }  // namespace sightline::sim::detail

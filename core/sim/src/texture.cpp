@@ -1,6 +1,7 @@
 // Procedural textures and image noise for the renderer (see texture.hpp for the footprint rule).
 // Compiled with -fno-trapping-math (core/sim/CMakeLists.txt) so that GCC vectorises the lane loops;
-// contraction is switched off below so that the AVX-512, AVX2 and baseline clones agree bit for bit.
+// contraction is switched off below so that the AVX-512, AVX2 and baseline clones agree bit for
+// bit.
 #include "texture.hpp"
 
 #include <algorithm>
@@ -14,13 +15,13 @@ namespace sightline::sim::detail {
 namespace {
 
 constexpr float kGain = 0.7f;  // amplitude ratio of successive octaves: fine detail stays strong
-// 1 / standard deviation of the sum of 8 unfaded octaves (measured over 1.6 M samples: one octave of
-// this gradient noise has sigma 0.176, eight octaves 0.246), so `contrast` is the sum's sigma.
+// 1 / standard deviation of the sum of 8 unfaded octaves (measured over 1.6 M samples: one octave
+// of this gradient noise has sigma 0.176, eight octaves 0.246), so `contrast` is the sum's sigma.
 constexpr float kNormalisation = 1.0f / 0.246f;
 constexpr std::int32_t kNoWrap = 1 << 30;
 
-// splitmix64's finaliser; internal so that it inlines into the vector loops (mix64 may be interposed
-// in a shared library, and a call keeps a loop scalar).
+// splitmix64's finaliser; internal so that it inlines into the vector loops (mix64 may be
+// interposed in a shared library, and a call keeps a loop scalar).
 inline std::uint64_t splitmix_finalise(std::uint64_t x) {
   x ^= x >> 30;
   x *= 0xbf58476d1ce4e5b9ull;
@@ -86,14 +87,16 @@ inline float filtered_pulse(float x, float w, float a, float b) {
 
 }  // namespace
 
-[[gnu::target_clones("avx512f", "avx2", "default")]]
-void noise_lanes(const TextureLanes& in, int octaves, float* out) noexcept {
+[[gnu::target_clones("avx512f", "avx2", "default")]] void noise_lanes(const TextureLanes& in,
+                                                                      int octaves,
+                                                                      float* out) noexcept {
   alignas(64) float sum[kLanes], frequency[kLanes], ratio[kLanes];
   alignas(64) std::int32_t wrap[kLanes];
   for (int l = 0; l < kLanes; ++l) {
     sum[l] = 0.0f;
     frequency[l] = in.frequency[l];
-    ratio[l] = 1.0f / (2.0f * in.footprint[l] * in.frequency[l]);  // wavelength / (2 footprint), halved per octave
+    ratio[l] = 1.0f / (2.0f * in.footprint[l] *
+                       in.frequency[l]);  // wavelength / (2 footprint), halved per octave
     wrap[l] = in.wrap[l] > 0 ? in.wrap[l] : kNoWrap;
   }
   float amplitude = 1.0f;
@@ -105,7 +108,8 @@ void noise_lanes(const TextureLanes& in, int octaves, float* out) noexcept {
       r = std::min(std::max(r, 0.0f), 1.0f);
       float weight = r * r * (3.0f - 2.0f * r);
       weight = frequency[l] > 1.0f / kFinestWavelength ? 0.0f : weight;
-      const float n = gradient_noise(in.u[l] * frequency[l], in.v[l] * frequency[l], wrap[l], in.seed[l] + octave_seed);
+      const float n = gradient_noise(in.u[l] * frequency[l], in.v[l] * frequency[l], wrap[l],
+                                     in.seed[l] + octave_seed);
       sum[l] += (amplitude * weight) * n;
       frequency[l] *= 2.0f;
       ratio[l] *= 0.5f;
@@ -136,14 +140,17 @@ float facade_coverage(float u, float v, float pitch, float footprint) noexcept {
 
 std::uint64_t mix64(std::uint64_t x) noexcept { return splitmix_finalise(x); }
 
-std::uint32_t seed_of(std::uint64_t scenario_seed, std::uint64_t object, std::uint64_t face) noexcept {
-  return static_cast<std::uint32_t>(mix64(mix64(scenario_seed + 0x9e3779b97f4a7c15ull) ^ (object * 64 + face)));
+std::uint32_t seed_of(std::uint64_t scenario_seed, std::uint64_t object,
+                      std::uint64_t face) noexcept {
+  return static_cast<std::uint32_t>(
+      mix64(mix64(scenario_seed + 0x9e3779b97f4a7c15ull) ^ (object * 64 + face)));
 }
 
 namespace {
 
 // log(x) for normal positive x: x = m 2^e with m in [sqrt(1/2), sqrt(2)), then the atanh series of
-// log(m) to s^9 (error below 1e-7). Plain arithmetic, so it vectorises and is the same on every target.
+// log(m) to s^9 (error below 1e-7). Plain arithmetic, so it vectorises and is the same on every
+// target.
 inline float log_approx(float x) {
   const std::uint32_t bits = std::bit_cast<std::uint32_t>(x);
   auto e = static_cast<std::int32_t>(bits >> 23) - 127;
@@ -151,7 +158,8 @@ inline float log_approx(float x) {
   e += m > 1.41421356f ? 1 : 0;
   m = m > 1.41421356f ? 0.5f * m : m;
   const float s = (m - 1.0f) / (m + 1.0f), z = s * s;
-  const float series = 1.0f + z * (1.0f / 3.0f + z * (1.0f / 5.0f + z * (1.0f / 7.0f + z * (1.0f / 9.0f))));
+  const float series =
+      1.0f + z * (1.0f / 3.0f + z * (1.0f / 5.0f + z * (1.0f / 7.0f + z * (1.0f / 9.0f))));
   return 2.0f * s * series + static_cast<float>(e) * 0.693147180559945f;
 }
 
@@ -161,7 +169,8 @@ inline void cos_sin_turns(float q, float& c, float& s) {
   const float quarters = 4.0f * q;
   const auto k = static_cast<std::int32_t>(quarters + 0.5f);  // 0..4
   const float x = (quarters - static_cast<float>(k)) * 1.57079632679489662f, x2 = x * x;
-  const float cx = 1.0f - x2 * (0.5f - x2 * (1.0f / 24.0f - x2 * (1.0f / 720.0f - x2 * (1.0f / 40320.0f))));
+  const float cx =
+      1.0f - x2 * (0.5f - x2 * (1.0f / 24.0f - x2 * (1.0f / 720.0f - x2 * (1.0f / 40320.0f))));
   const float sx = x * (1.0f - x2 * (1.0f / 6.0f - x2 * (1.0f / 120.0f - x2 * (1.0f / 5040.0f))));
   const std::int32_t quadrant = k & 3;
   c = quadrant == 0 ? cx : quadrant == 1 ? -sx : quadrant == 2 ? -cx : sx;
@@ -178,14 +187,20 @@ inline float sqrt_approx(float x) {
 
 constexpr int kPairChunk = 64;
 
-// Box-Muller for pairs [first_pair, first_pair + n), n <= kPairChunk: even pixel cos, odd pixel sin.
-[[gnu::target_clones("avx512f", "avx2", "default")]]
-void normal_pairs(std::uint64_t key, std::uint64_t first_pair, int n, float* even, float* odd) noexcept {
+// Box-Muller for pairs [first_pair, first_pair + n), n <= kPairChunk: even pixel cos, odd pixel
+// sin.
+[[gnu::target_clones("avx512f", "avx2", "default")]] void normal_pairs(std::uint64_t key,
+                                                                       std::uint64_t first_pair,
+                                                                       int n, float* even,
+                                                                       float* odd) noexcept {
   constexpr std::uint64_t kGamma = 0x9e3779b97f4a7c15ull;
   for (int i = 0; i < n; ++i) {
-    const std::uint64_t h = splitmix_finalise(key + (first_pair + static_cast<std::uint64_t>(i) + 1) * kGamma);
-    const float u1 = (static_cast<float>(static_cast<std::int32_t>(h >> 40)) + 0.5f) * (1.0f / 16777216.0f);  // (0, 1)
-    const float u2 = static_cast<float>(static_cast<std::int32_t>((h >> 16) & 0xffffffu)) * (1.0f / 16777216.0f);
+    const std::uint64_t h =
+        splitmix_finalise(key + (first_pair + static_cast<std::uint64_t>(i) + 1) * kGamma);
+    const float u1 = (static_cast<float>(static_cast<std::int32_t>(h >> 40)) + 0.5f) *
+                     (1.0f / 16777216.0f);  // (0, 1)
+    const float u2 =
+        static_cast<float>(static_cast<std::int32_t>((h >> 16) & 0xffffffu)) * (1.0f / 16777216.0f);
     const float radius = sqrt_approx(-2.0f * log_approx(u1));
     float c, s;
     cos_sin_turns(u2, c, s);
@@ -196,9 +211,10 @@ void normal_pairs(std::uint64_t key, std::uint64_t first_pair, int n, float* eve
 
 }  // namespace
 
-void gaussian_noise(std::uint64_t seed, std::uint64_t frame, std::uint64_t first, int count, float* out) noexcept {
-  // splitmix64 counter mode: output i of the stream keyed by (seed, frame) is mix64(key + i * gamma);
-  // pixels 2i and 2i + 1 share output i.
+void gaussian_noise(std::uint64_t seed, std::uint64_t frame, std::uint64_t first, int count,
+                    float* out) noexcept {
+  // splitmix64 counter mode: output i of the stream keyed by (seed, frame) is mix64(key + i *
+  // gamma); pixels 2i and 2i + 1 share output i.
   const std::uint64_t key = mix64(mix64(seed ^ 0x5157a7e5eedull) ^ (frame * 0x9e3779b97f4a7c15ull));
   const std::uint64_t end = first + static_cast<std::uint64_t>(count);
   alignas(64) float even[kPairChunk], odd[kPairChunk];

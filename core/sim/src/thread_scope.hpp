@@ -1,4 +1,5 @@
-// Sets the library's thread count for a run and restores it when the run ends. Private to the simulator.
+// Sets the library's thread count for a run and restores it when the run ends. Private to the
+// simulator.
 #pragma once
 
 #include "sightline/backend.hpp"

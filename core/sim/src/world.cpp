@@ -1,4 +1,5 @@
-// The scenario's world as the simulator and the scorer see it: the known terrain, obstacle footprints.
+// The scenario's world as the simulator and the scorer see it: the known terrain, obstacle
+// footprints.
 #include <array>
 #include <cmath>
 #include <string>

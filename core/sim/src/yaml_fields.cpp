@@ -142,11 +142,15 @@ int integer(const Field& f, int lo, int hi) {
   const std::string s = number_text(f, "an integer");
   long long v = 0;
   const auto [end, ec] = std::from_chars(s.data(), s.data() + s.size(), v);
-  if (ec == std::errc::result_out_of_range || (ec == std::errc() && end == s.data() + s.size() && (v < lo || v > hi))) {
-    if (hi == std::numeric_limits<int>::max()) f.fail("must be >= " + std::to_string(lo) + ", got " + f.node.Scalar());
-    f.fail("must be in [" + std::to_string(lo) + ", " + std::to_string(hi) + "], got " + f.node.Scalar());
+  if (ec == std::errc::result_out_of_range ||
+      (ec == std::errc() && end == s.data() + s.size() && (v < lo || v > hi))) {
+    if (hi == std::numeric_limits<int>::max())
+      f.fail("must be >= " + std::to_string(lo) + ", got " + f.node.Scalar());
+    f.fail("must be in [" + std::to_string(lo) + ", " + std::to_string(hi) + "], got " +
+           f.node.Scalar());
   }
-  if (ec != std::errc() || end != s.data() + s.size()) f.fail("must be an integer, got " + describe(f.node));
+  if (ec != std::errc() || end != s.data() + s.size())
+    f.fail("must be an integer, got " + describe(f.node));
   return static_cast<int>(v);
 }
 
@@ -173,7 +177,9 @@ std::string text(const Field& f) {
 }
 
 std::vector<Field> list(const Field& f, std::size_t min_size, std::size_t max_size) {
-  const auto count = [](std::size_t n) { return std::to_string(n) + (n == 1 ? " entry" : " entries"); };
+  const auto count = [](std::size_t n) {
+    return std::to_string(n) + (n == 1 ? " entry" : " entries");
+  };
   if (!f.present() || !f.node.IsSequence()) f.fail("must be a list, got " + describe(f.node));
   const std::size_t n = f.node.size();
   if (n < min_size || n > max_size) {
@@ -188,18 +194,21 @@ std::vector<Field> list(const Field& f, std::size_t min_size, std::size_t max_si
   return out;
 }
 
-std::vector<double> numbers(const Field& f, std::size_t min_size, std::size_t max_size, const Bounds& bounds) {
+std::vector<double> numbers(const Field& f, std::size_t min_size, std::size_t max_size,
+                            const Bounds& bounds) {
   std::vector<double> out;
   for (const Field& e : list(f, min_size, max_size)) out.push_back(number(e, bounds));
   return out;
 }
 
-Section::Section(Field field, std::initializer_list<std::string_view> keys) : self_(std::move(field)) {
+Section::Section(Field field, std::initializer_list<std::string_view> keys)
+    : self_(std::move(field)) {
   if (!self_.present() || self_.node.IsNull()) return;
   if (!self_.node.IsMap()) self_.fail("must be a map, got " + describe(self_.node));
   for (auto it = self_.node.begin(); it != self_.node.end(); ++it) {
     const YAML::Node key = it->first;
-    if (!key.IsScalar()) self_.origin->fail(key, self_.path, "keys must be names, got " + describe(key));
+    if (!key.IsScalar())
+      self_.origin->fail(key, self_.path, "keys must be names, got " + describe(key));
     const std::string name = key.Scalar(), path = child_path(self_.path, name);
     bool known = false;
     std::string names;
@@ -267,26 +276,35 @@ std::vector<Segment> split_key_path(std::string_view text, const std::string& wh
   std::vector<Segment> out;
   std::string path;
   std::size_t i = 0;
-  const auto name_char = [](char c) { return std::isalnum(static_cast<unsigned char>(c)) || c == '_'; };
+  const auto name_char = [](char c) {
+    return std::isalnum(static_cast<unsigned char>(c)) || c == '_';
+  };
   while (i < text.size()) {
     if (text[i] == '[') {
       const std::size_t close = text.find(']', i);
-      const std::string_view digits = close == std::string_view::npos ? "" : text.substr(i + 1, close - i - 1);
+      const std::string_view digits =
+          close == std::string_view::npos ? "" : text.substr(i + 1, close - i - 1);
       std::size_t index = 0;
       const auto [end, ec] = std::from_chars(digits.data(), digits.data() + digits.size(), index);
-      if (out.empty() || digits.empty() || ec != std::errc() || end != digits.data() + digits.size())
-        override_error(whole, "bad key path: '[' must follow a key and hold a list index, as in obstacles[0].height");
+      if (out.empty() || digits.empty() || ec != std::errc() ||
+          end != digits.data() + digits.size())
+        override_error(
+            whole,
+            "bad key path: '[' must follow a key and hold a list index, as in obstacles[0].height");
       path = index_path(path, index);
       out.push_back({"", index, path});
       i = close + 1;
     } else {
       if (!out.empty()) {
-        if (text[i] != '.') override_error(whole, "bad key path: expected '.' or '[' after " + path);
+        if (text[i] != '.')
+          override_error(whole, "bad key path: expected '.' or '[' after " + path);
         ++i;
       }
       std::size_t end = i;
       while (end < text.size() && name_char(text[end])) ++end;
-      if (end == i) override_error(whole, "bad key path: expected a key name at position " + std::to_string(i + 1));
+      if (end == i)
+        override_error(whole,
+                       "bad key path: expected a key name at position " + std::to_string(i + 1));
       const std::string key(text.substr(i, end - i));
       path = child_path(path, key);
       out.push_back({key, std::nullopt, path});
@@ -298,15 +316,18 @@ std::vector<Segment> split_key_path(std::string_view text, const std::string& wh
 }
 
 // The node of the defaults at the same segments, or an undefined node.
-YAML::Node defaults_at(const YAML::Node& defaults, const std::vector<Segment>& segments, std::size_t count) {
+YAML::Node defaults_at(const YAML::Node& defaults, const std::vector<Segment>& segments,
+                       std::size_t count) {
   YAML::Node cur;
   cur.reset(defaults);
   for (std::size_t i = 0; i < count; ++i) {
     const Segment& s = segments[i];
     const YAML::Node& c = cur;  // const access: never creates nodes
     YAML::Node next;
-    if (s.index ? c.IsSequence() && *s.index < c.size() : c.IsMap()) next.reset(s.index ? c[*s.index] : c[s.key]);
-    else return YAML::Node(YAML::NodeType::Undefined);
+    if (s.index ? c.IsSequence() && *s.index < c.size() : c.IsMap())
+      next.reset(s.index ? c[*s.index] : c[s.key]);
+    else
+      return YAML::Node(YAML::NodeType::Undefined);
     if (!next.IsDefined()) return next;
     cur.reset(next);
   }
@@ -315,7 +336,8 @@ YAML::Node defaults_at(const YAML::Node& defaults, const std::vector<Segment>& s
 
 }  // namespace
 
-void apply_override(YAML::Node& root, std::string_view text, const YAML::Node& defaults, Origin& origin) {
+void apply_override(YAML::Node& root, std::string_view text, const YAML::Node& defaults,
+                    Origin& origin) {
   const std::size_t eq = text.find('=');
   if (eq == std::string_view::npos)
     override_error(std::string(text), "expected key.path=value, as in camera.width=320");
@@ -343,7 +365,8 @@ void apply_override(YAML::Node& root, std::string_view text, const YAML::Node& d
       YAML::Node next = cur[s.key];
       if (!next.IsDefined() || next.IsNull()) {
         // A list the document lacks starts as the default's, so an index can address its entries.
-        const YAML::Node d = segments[i + 1].index ? defaults_at(defaults, segments, i + 1) : YAML::Node();
+        const YAML::Node d =
+            segments[i + 1].index ? defaults_at(defaults, segments, i + 1) : YAML::Node();
         if (d.IsDefined() && d.IsSequence()) {
           cur[s.key] = YAML::Clone(d);
           origin.add_override(s.path);
@@ -357,9 +380,10 @@ void apply_override(YAML::Node& root, std::string_view text, const YAML::Node& d
       if (!cur.IsSequence()) override_error(s.path, parent + " is not a list");
       const std::size_t size = cur.size();
       if (*s.index > size)
-        override_error(s.path, "index " + std::to_string(*s.index) + " is out of range: " + parent + " has " +
-                                   std::to_string(size) + (size == 1 ? " entry" : " entries") +
-                                   " (index " + std::to_string(size) + " appends one)");
+        override_error(s.path, "index " + std::to_string(*s.index) + " is out of range: " + parent +
+                                   " has " + std::to_string(size) +
+                                   (size == 1 ? " entry" : " entries") + " (index " +
+                                   std::to_string(size) + " appends one)");
       if (*s.index == size) {
         cur.push_back(last ? value : YAML::Node(YAML::NodeType::Map));
         if (last) return;

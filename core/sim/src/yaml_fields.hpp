@@ -12,8 +12,8 @@
 #include <utility>
 #include <vector>
 
-#include <Eigen/Core>
 #include <yaml-cpp/yaml.h>
+#include <Eigen/Core>
 
 namespace sightline::sim::yaml {
 
@@ -23,8 +23,8 @@ double deg_to_rad(double degrees) noexcept;
 double rad_to_deg(double radians) noexcept;
 // The shortest decimal text that parses back to exactly `value` (at most 17 significant digits).
 std::string format_number(double value);
-// Degrees for an angle in radians: the shortest text d with deg_to_rad(d) == radians exactly, when a
-// double within a few ulps of the exact conversion has that property, else the nearest.
+// Degrees for an angle in radians: the shortest text d with deg_to_rad(d) == radians exactly, when
+// a double within a few ulps of the exact conversion has that property, else the nearest.
 std::string format_degrees(double radians);
 
 // Where the document's nodes came from: the file, or --set overrides (file "--set", no line).
@@ -33,7 +33,8 @@ class Origin {
   explicit Origin(std::string source) : source_(std::move(source)) {}
   void add_override(std::string path) { overrides_.push_back(std::move(path)); }
   // Throws ScenarioError for the node at `path` (a node without a mark gives no line).
-  [[noreturn]] void fail(const YAML::Node& at, const std::string& path, const std::string& what) const;
+  [[noreturn]] void fail(const YAML::Node& at, const std::string& path,
+                         const std::string& what) const;
   const std::string& source() const noexcept { return source_; }
 
  private:
@@ -57,7 +58,8 @@ struct Field {
 
 // An interval a number must lie in; the message says so in words ("must be positive").
 struct Bounds {
-  double lo = -std::numeric_limits<double>::infinity(), hi = std::numeric_limits<double>::infinity();
+  double lo = -std::numeric_limits<double>::infinity(),
+         hi = std::numeric_limits<double>::infinity();
   bool lo_open = false, hi_open = false;
   bool contains(double v) const noexcept;
   std::string text() const;
@@ -94,8 +96,8 @@ E choice(const Field& field, std::initializer_list<std::pair<std::string_view, E
   field.fail("must be one of " + names + "; got '" + name + "'");
 }
 
-// A mapping with a fixed set of keys: unknown or repeated keys are errors at construction. A null or
-// absent node is an empty section (every field keeps its value).
+// A mapping with a fixed set of keys: unknown or repeated keys are errors at construction. A null
+// or absent node is an empty section (every field keeps its value).
 class Section {
  public:
   Section(Field field, std::initializer_list<std::string_view> keys);
@@ -111,7 +113,8 @@ class Section {
   void read(std::string_view key, int& out, int lo, int hi) const;
   void read(std::string_view key, bool& out) const;
   // A key in degrees into radians; bounds are in degrees.
-  void read_degrees(std::string_view key, double& radians, const Bounds& degrees = kAnyNumber) const;
+  void read_degrees(std::string_view key, double& radians,
+                    const Bounds& degrees = kAnyNumber) const;
 
  private:
   struct Entry {
@@ -126,6 +129,7 @@ class Section {
 // Sets "key.path=value" (the value parsed as YAML) into the document. A path through a list the
 // document lacks (`obstacles[0].height=55` over the built-in obstacles) copies that list from
 // `defaults` first. Every problem is a ScenarioError naming --set.
-void apply_override(YAML::Node& root, std::string_view text, const YAML::Node& defaults, Origin& origin);
+void apply_override(YAML::Node& root, std::string_view text, const YAML::Node& defaults,
+                    Origin& origin);
 
 }  // namespace sightline::sim::yaml

@@ -17,7 +17,9 @@ namespace {
 void on_error(void* user, RTCError code, const char* text) {
   auto* sink = static_cast<Device::Sink*>(user);
   std::lock_guard lock(sink->mutex);
-  if (sink->message.empty()) sink->message = "Embree error " + std::to_string(static_cast<int>(code)) + ": " + (text ? text : "");
+  if (sink->message.empty())
+    sink->message =
+        "Embree error " + std::to_string(static_cast<int>(code)) + ": " + (text ? text : "");
 }
 
 }  // namespace
@@ -25,7 +27,9 @@ void on_error(void* user, RTCError code, const char* text) {
 Device::Device(std::string owner) : owner_(std::move(owner)), sink_(std::make_unique<Sink>()) {
   // Default configuration: a thread count here would make Embree cap TBB for the whole process.
   device_ = rtcNewDevice(nullptr);
-  if (!device_) throw Error(owner_ + ": cannot create an Embree device (error " + std::to_string(rtcGetDeviceError(nullptr)) + ")");
+  if (!device_)
+    throw Error(owner_ + ": cannot create an Embree device (error " +
+                std::to_string(rtcGetDeviceError(nullptr)) + ")");
   rtcSetDeviceErrorFunction(device_, on_error, sink_.get());
 }
 
@@ -67,11 +71,14 @@ RTCBounds Scene::bounds() const {
   return b;
 }
 
-RTCGeometry triangle_mesh(const Device& device, std::span<const float> vertices, std::span<const unsigned> indices) {
+RTCGeometry triangle_mesh(const Device& device, std::span<const float> vertices,
+                          std::span<const unsigned> indices) {
   RTCGeometry g = rtcNewGeometry(device.get(), RTC_GEOMETRY_TYPE_TRIANGLE);
   const std::size_t nv = vertices.size() / 3, nt = indices.size() / 3;
-  auto* v = static_cast<float*>(rtcSetNewGeometryBuffer(g, RTC_BUFFER_TYPE_VERTEX, 0, RTC_FORMAT_FLOAT3, 3 * sizeof(float), nv));
-  auto* t = static_cast<unsigned*>(rtcSetNewGeometryBuffer(g, RTC_BUFFER_TYPE_INDEX, 0, RTC_FORMAT_UINT3, 3 * sizeof(unsigned), nt));
+  auto* v = static_cast<float*>(rtcSetNewGeometryBuffer(g, RTC_BUFFER_TYPE_VERTEX, 0,
+                                                        RTC_FORMAT_FLOAT3, 3 * sizeof(float), nv));
+  auto* t = static_cast<unsigned*>(rtcSetNewGeometryBuffer(
+      g, RTC_BUFFER_TYPE_INDEX, 0, RTC_FORMAT_UINT3, 3 * sizeof(unsigned), nt));
   if (v && t) {
     std::copy(vertices.begin(), vertices.end(), v);
     std::copy(indices.begin(), indices.end(), t);

@@ -10,8 +10,8 @@
 #include <string>
 #include <string_view>
 
-#include <Eigen/Core>
 #include <embree3/rtcore.h>
+#include <Eigen/Core>
 
 namespace sightline::embree {
 
@@ -55,12 +55,15 @@ class Scene {
   RTCScene scene_ = nullptr;
 };
 
-// A triangle mesh geometry: `vertices` x y z per vertex (float32, NED), `indices` three per triangle.
-RTCGeometry triangle_mesh(const Device& device, std::span<const float> vertices, std::span<const unsigned> indices);
+// A triangle mesh geometry: `vertices` x y z per vertex (float32, NED), `indices` three per
+// triangle.
+RTCGeometry triangle_mesh(const Device& device, std::span<const float> vertices,
+                          std::span<const unsigned> indices);
 
 // Lane k of a 16-ray packet, filled the one way the library traces rays: float32 origin and
 // direction, the whole ray [0, inf), every geometry mask, no hit yet.
-inline void set_packet_lane(RTCRayHit16& packet, int k, const Eigen::Vector3d& origin, const Eigen::Vector3d& direction) {
+inline void set_packet_lane(RTCRayHit16& packet, int k, const Eigen::Vector3d& origin,
+                            const Eigen::Vector3d& direction) {
   packet.ray.org_x[k] = static_cast<float>(origin.x());
   packet.ray.org_y[k] = static_cast<float>(origin.y());
   packet.ray.org_z[k] = static_cast<float>(origin.z());

@@ -20,7 +20,8 @@ bool finite(const Eigen::Vector3d& v) { return v.allFinite(); }
 bool is_zero(const Eigen::Vector3d& v) { return v.cwiseAbs().maxCoeff() == 0; }
 
 void check_pose(const Pose& pose, const char* who) {
-  if (!pose.position.allFinite() || !std::isfinite(pose.yaw) || !std::isfinite(pose.pitch) || !std::isfinite(pose.roll))
+  if (!pose.position.allFinite() || !std::isfinite(pose.yaw) || !std::isfinite(pose.pitch) ||
+      !std::isfinite(pose.roll))
     throw Error(std::string(who) + ": pose has a NaN or infinite position or angle");
 }
 
@@ -38,7 +39,8 @@ cv::Mat distortion_of(const Camera& c) {
 Camera Camera::from_fov(int width, int height, double horizontal_fov) {
   if (width <= 0 || height <= 0) throw Error("Camera.from_fov: width and height must be positive");
   if (!(horizontal_fov > 0 && horizontal_fov < CV_PI))
-    throw Error("Camera.from_fov: horizontal_fov must be in (0, pi) radians, got " + std::to_string(horizontal_fov));
+    throw Error("Camera.from_fov: horizontal_fov must be in (0, pi) radians, got " +
+                std::to_string(horizontal_fov));
   Camera c;
   c.width = width;
   c.height = height;
@@ -51,8 +53,10 @@ Camera Camera::from_fov(int width, int height, double horizontal_fov) {
 cv::Matx33d Camera::matrix() const { return {fx, 0, cx, 0, fy, cy, 0, 0, 1}; }
 
 void Camera::validate() const {
-  if (!(std::isfinite(fx) && fx > 0)) throw Error("Camera: fx must be positive and finite, got " + std::to_string(fx));
-  if (!(std::isfinite(fy) && fy > 0)) throw Error("Camera: fy must be positive and finite, got " + std::to_string(fy));
+  if (!(std::isfinite(fx) && fx > 0))
+    throw Error("Camera: fx must be positive and finite, got " + std::to_string(fx));
+  if (!(std::isfinite(fy) && fy > 0))
+    throw Error("Camera: fy must be positive and finite, got " + std::to_string(fy));
   if (!std::isfinite(cx) || !std::isfinite(cy)) throw Error("Camera: cx and cy must be finite");
   if (width <= 0 || height <= 0) throw Error("Camera: width and height must be positive");
   const std::size_t n = distortion.size();
@@ -65,11 +69,13 @@ void Camera::validate() const {
 namespace {
 
 std::string text(const Eigen::Vector3d& v) {
-  return "(" + std::to_string(v.x()) + ", " + std::to_string(v.y()) + ", " + std::to_string(v.z()) + ")";
+  return "(" + std::to_string(v.x()) + ", " + std::to_string(v.y()) + ", " + std::to_string(v.z()) +
+         ")";
 }
 
 void require_finite(double v, const char* name) {
-  if (!std::isfinite(v)) throw Error(std::string(name) + " must be finite, got " + std::to_string(v));
+  if (!std::isfinite(v))
+    throw Error(std::string(name) + " must be finite, got " + std::to_string(v));
 }
 
 }  // namespace
@@ -88,7 +94,8 @@ void Pose::validate() const {
 }
 
 Eigen::Matrix3d body_to_ned(const Pose& p) {
-  return (Eigen::AngleAxisd(p.yaw, Eigen::Vector3d::UnitZ()) * Eigen::AngleAxisd(p.pitch, Eigen::Vector3d::UnitY()) *
+  return (Eigen::AngleAxisd(p.yaw, Eigen::Vector3d::UnitZ()) *
+          Eigen::AngleAxisd(p.pitch, Eigen::Vector3d::UnitY()) *
           Eigen::AngleAxisd(p.roll, Eigen::Vector3d::UnitX()))
       .toRotationMatrix();
 }
@@ -101,7 +108,8 @@ Eigen::Matrix3d gimbal_to_body(const Gimbal& g) {
 
 Eigen::Matrix3d camera_to_gimbal() {
   Eigen::Matrix3d m;
-  // Columns: the camera's x (right), y (down) and z (optical axis) in gimbal axes (x forward, y right, z down).
+  // Columns: the camera's x (right), y (down) and z (optical axis) in gimbal axes (x forward, y
+  // right, z down).
   m << 0, 0, 1,  //
       1, 0, 0,   //
       0, 1, 0;
@@ -117,34 +125,39 @@ Eigen::Vector3d camera_centre(const Pose& pose, const Gimbal& gimbal) {
 }
 
 void detail::check_pixel(cv::Point2d p) {
-  if (!std::isfinite(p.x) || !std::isfinite(p.y)) throw Error("pixel_to_ray: pixel has a NaN or infinite coordinate");
+  if (!std::isfinite(p.x) || !std::isfinite(p.y))
+    throw Error("pixel_to_ray: pixel has a NaN or infinite coordinate");
   if (std::abs(p.x) > kMaxPixelCoordinate || std::abs(p.y) > kMaxPixelCoordinate)
-    throw Error("pixel_to_ray: pixel (" + std::to_string(p.x) + ", " + std::to_string(p.y) + ") lies beyond +-1e9 px");
+    throw Error("pixel_to_ray: pixel (" + std::to_string(p.x) + ", " + std::to_string(p.y) +
+                ") lies beyond +-1e9 px");
 }
 
 namespace {
 
 bool without_distortion(const Camera& camera) {
-  return std::all_of(camera.distortion.begin(), camera.distortion.end(), [](double k) { return k == 0; });
+  return std::all_of(camera.distortion.begin(), camera.distortion.end(),
+                     [](double k) { return k == 0; });
 }
 
-// OpenCV's own arithmetic without distortion (cvUndistortPointsInternal: x = (u - cx) * ifx, ifx = 1. / fx,
-// then nothing changes it).
+// OpenCV's own arithmetic without distortion (cvUndistortPointsInternal: x = (u - cx) * ifx, ifx
+// = 1. / fx, then nothing changes it).
 cv::Point2d plane_point(const Camera& camera, cv::Point2d p) {
   return {(p.x - camera.cx) * (1. / camera.fx), (p.y - camera.cy) * (1. / camera.fy)};
 }
 
 }  // namespace
 
-void detail::normalise_pixels(const Camera& camera, std::span<const cv::Point2d> pixels, std::vector<cv::Point2d>& out) {
+void detail::normalise_pixels(const Camera& camera, std::span<const cv::Point2d> pixels,
+                              std::vector<cv::Point2d>& out) {
   out.resize(pixels.size());
   if (without_distortion(camera)) {
     for (std::size_t i = 0; i < pixels.size(); ++i) out[i] = plane_point(camera, pixels[i]);
     return;
   }
   const std::vector<cv::Point2d> in(pixels.begin(), pixels.end());
-  cv::undistortPoints(in, out, camera.matrix(), distortion_of(camera), cv::noArray(), cv::noArray(),
-                      cv::TermCriteria(cv::TermCriteria::COUNT | cv::TermCriteria::EPS, 200, 1e-14));
+  cv::undistortPoints(
+      in, out, camera.matrix(), distortion_of(camera), cv::noArray(), cv::noArray(),
+      cv::TermCriteria(cv::TermCriteria::COUNT | cv::TermCriteria::EPS, 200, 1e-14));
 }
 
 cv::Point2d detail::normalise_pixel(const Camera& camera, cv::Point2d pixel) {
@@ -154,8 +167,8 @@ cv::Point2d detail::normalise_pixel(const Camera& camera, cv::Point2d pixel) {
   return out.front();
 }
 
-Ray detail::ray_through(const Eigen::Matrix3d& rotation, const Eigen::Vector3d& origin, cv::Point2d n,
-                        cv::Point2d pixel) {
+Ray detail::ray_through(const Eigen::Matrix3d& rotation, const Eigen::Vector3d& origin,
+                        cv::Point2d n, cv::Point2d pixel) {
   // OpenCV's iterative undistortion diverges where a lens model does not invert: say so rather
   // than return a NaN ray.
   if (!std::isfinite(n.x) || !std::isfinite(n.y))
@@ -188,7 +201,8 @@ Ray pixel_to_ray(const Camera& camera, const Pose& pose, const Gimbal& gimbal, c
   return pixels_to_rays(camera, pose, gimbal, one).front();
 }
 
-std::vector<std::optional<cv::Point2d>> project(const Camera& camera, const Pose& pose, const Gimbal& gimbal,
+std::vector<std::optional<cv::Point2d>> project(const Camera& camera, const Pose& pose,
+                                                const Gimbal& gimbal,
                                                 std::span<const Eigen::Vector3d> points) {
   camera.validate();
   check_pose(pose, "project");
@@ -207,7 +221,8 @@ std::vector<std::optional<cv::Point2d>> project(const Camera& camera, const Pose
   }
   if (in_front.empty()) return out;
   std::vector<cv::Point2d> pixels;
-  cv::projectPoints(in_front, cv::Vec3d(0, 0, 0), cv::Vec3d(0, 0, 0), camera.matrix(), distortion_of(camera), pixels);
+  cv::projectPoints(in_front, cv::Vec3d(0, 0, 0), cv::Vec3d(0, 0, 0), camera.matrix(),
+                    distortion_of(camera), pixels);
   for (std::size_t k = 0; k < index.size(); ++k) out[index[k]] = pixels[k];
   return out;
 }
@@ -218,7 +233,8 @@ std::optional<cv::Point2d> project(const Camera& camera, const Pose& pose, const
   return project(camera, pose, gimbal, one).front();
 }
 
-cv::Matx33d rotation_homography(const Camera& camera, const Pose& from, const Pose& to, const Gimbal& gimbal) {
+cv::Matx33d rotation_homography(const Camera& camera, const Pose& from, const Pose& to,
+                                const Gimbal& gimbal) {
   camera.validate();
   check_pose(from, "rotation_homography");
   check_pose(to, "rotation_homography");
@@ -238,13 +254,14 @@ namespace {
 // Beyond pi/2 the sine the parallel test compares with falls again, and a NaN passes every test.
 void check_min_angle(const char* who, double min_angle) {
   if (!(min_angle >= 0 && min_angle <= std::numbers::pi / 2))
-    throw Error(std::string(who) + ": min_angle must be in [0, pi/2] radians, got " + std::to_string(min_angle));
+    throw Error(std::string(who) + ": min_angle must be in [0, pi/2] radians, got " +
+                std::to_string(min_angle));
 }
 }  // namespace
 
 std::string_view ray_status_name(RayStatus status) noexcept {
-  static constexpr std::array<std::string_view, 5> names = {"ok", "parallel", "behind_camera", "non_finite",
-                                                            "no_baseline"};
+  static constexpr std::array<std::string_view, 5> names = {"ok", "parallel", "behind_camera",
+                                                            "non_finite", "no_baseline"};
   const auto i = static_cast<std::size_t>(status);
   return i < names.size() ? names[i] : "unknown";
 }
@@ -261,7 +278,8 @@ RayIntersection closest_points(const Ray& a, const Ray& b, double min_angle) {
     r.status = RayStatus::NoBaseline;
     return r;
   }
-  // stableNormalized: directions of length 1e300 are as good as unit ones (the plain norm overflows).
+  // stableNormalized: directions of length 1e300 are as good as unit ones (the plain norm
+  // overflows).
   const Eigen::Vector3d v1 = a.direction.stableNormalized(), v2 = b.direction.stableNormalized();
   // Eq. 7-12: d/dk1 and d/dk2 of |p1 + k1 v1 - p2 - k2 v2|^2 = 0 give
   //   [ v1.v1  -v1.v2 ] [k1]   [ (p2 - p1).v1 ]
@@ -285,18 +303,24 @@ RayIntersection closest_points(const Ray& a, const Ray& b, double min_angle) {
   return r;
 }
 
-RayIntersection intersect_rays(const Eigen::Vector3d& p1, const Eigen::Vector3d& v1, const Eigen::Vector3d& p2,
-                               const Eigen::Vector3d& v2, double min_angle) {
+RayIntersection intersect_rays(const Eigen::Vector3d& p1, const Eigen::Vector3d& v1,
+                               const Eigen::Vector3d& p2, const Eigen::Vector3d& v2,
+                               double min_angle) {
   check_min_angle("intersect_rays", min_angle);
   if (v1.allFinite() && is_zero(v1)) throw Error("intersect_rays: v1 has zero length");
   if (v2.allFinite() && is_zero(v2)) throw Error("intersect_rays: v2 has zero length");
   const RayIntersection r = closest_points({p1, v1}, {p2, v2}, min_angle);
   switch (r.status) {
-    case RayStatus::Ok: return r;
-    case RayStatus::Parallel: throw Error("intersect_rays: the rays are parallel (less than min_angle apart)");
-    case RayStatus::BehindCamera: throw Error("intersect_rays: the closest points lie behind a ray's origin");
-    case RayStatus::NonFinite: throw Error("intersect_rays: p1, v1, p2 or v2 is not finite");
-    case RayStatus::NoBaseline: throw Error("intersect_rays: p1 and p2 coincide (no baseline, so no parallax)");
+    case RayStatus::Ok:
+      return r;
+    case RayStatus::Parallel:
+      throw Error("intersect_rays: the rays are parallel (less than min_angle apart)");
+    case RayStatus::BehindCamera:
+      throw Error("intersect_rays: the closest points lie behind a ray's origin");
+    case RayStatus::NonFinite:
+      throw Error("intersect_rays: p1, v1, p2 or v2 is not finite");
+    case RayStatus::NoBaseline:
+      throw Error("intersect_rays: p1 and p2 coincide (no baseline, so no parallax)");
   }
   return r;
 }
@@ -304,7 +328,8 @@ RayIntersection intersect_rays(const Eigen::Vector3d& p1, const Eigen::Vector3d&
 Triangulation triangulate(std::span<const Ray> rays, double sigma_angle, double min_angle) {
   // Outside this range the weights 1 / (range sigma)^2 overflow or underflow to a NaN covariance.
   if (!(sigma_angle >= 1e-12 && sigma_angle <= 1))
-    throw Error("triangulate: sigma_angle must be in [1e-12, 1] radians, got " + std::to_string(sigma_angle));
+    throw Error("triangulate: sigma_angle must be in [1e-12, 1] radians, got " +
+                std::to_string(sigma_angle));
   check_min_angle("triangulate", min_angle);
   Triangulation t;
   if (rays.size() < 2) {
@@ -316,7 +341,8 @@ Triangulation triangulate(std::span<const Ray> rays, double sigma_angle, double 
       t.status = RayStatus::NonFinite;
       return t;
     }
-  if (std::all_of(rays.begin(), rays.end(), [&](const Ray& r) { return r.origin == rays[0].origin; })) {
+  if (std::all_of(rays.begin(), rays.end(),
+                  [&](const Ray& r) { return r.origin == rays[0].origin; })) {
     t.status = RayStatus::NoBaseline;
     return t;
   }
@@ -337,7 +363,8 @@ Triangulation triangulate(std::span<const Ray> rays, double sigma_angle, double 
   auto [a0, b0, n0] = solve([](std::size_t) { return 1.0; });
   // Near-parallel: the smallest eigenvalue of the mean projector is 1 - cos(angle) for two rays.
   const Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> eig(a0 / n0);
-  // Below ~1e-15 (rays within about 5e-8 rad) the system is singular in float64, whatever min_angle.
+  // Below ~1e-15 (rays within about 5e-8 rad) the system is singular in float64, whatever
+  // min_angle.
   if (!(eig.eigenvalues()(0) >= std::max(0.5 * (1.0 - std::cos(min_angle)), 1e-15))) {
     t.status = RayStatus::Parallel;
     return t;
@@ -352,7 +379,8 @@ Triangulation triangulate(std::span<const Ray> rays, double sigma_angle, double 
       return t;
     }
   }
-  auto [a, b, n] = solve([&](std::size_t i) { return 1.0 / ((range[i] * sigma_angle) * (range[i] * sigma_angle)); });
+  auto [a, b, n] = solve(
+      [&](std::size_t i) { return 1.0 / ((range[i] * sigma_angle) * (range[i] * sigma_angle)); });
   (void)n;
   t.point = a.ldlt().solve(b);
   t.covariance = a.inverse();

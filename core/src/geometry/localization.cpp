@@ -14,11 +14,12 @@
 namespace sightline {
 namespace {
 
-constexpr std::array<std::string_view, 5> kStatusNames = {"located", "waiting", "epipolar_reject", "reprojection_reject",
-                                                          "failed"};
+constexpr std::array<std::string_view, 5> kStatusNames = {"located", "waiting", "epipolar_reject",
+                                                          "reprojection_reject", "failed"};
 
 bool finite_pose(const Pose& p) {
-  return p.position.allFinite() && std::isfinite(p.yaw) && std::isfinite(p.pitch) && std::isfinite(p.roll);
+  return p.position.allFinite() && std::isfinite(p.yaw) && std::isfinite(p.pitch) &&
+         std::isfinite(p.roll);
 }
 
 void require(bool ok, const std::string& message) {
@@ -33,20 +34,31 @@ std::string_view localization_status_name(LocalizationStatus status) noexcept {
 }
 
 FeatureLocalizer::FeatureLocalizer(Camera camera, Gimbal gimbal, LocalizationOptions options)
-    : camera_(std::move(camera)), gimbal_(std::move(gimbal)), options_(options), map_(options.map_max_age) {
+    : camera_(std::move(camera)),
+      gimbal_(std::move(gimbal)),
+      options_(options),
+      map_(options.map_max_age) {
   camera_.validate();
   const LocalizationOptions& o = options_;
-  require(std::isfinite(gimbal_.azimuth) && std::isfinite(gimbal_.elevation) && gimbal_.offset.allFinite(),
+  require(std::isfinite(gimbal_.azimuth) && std::isfinite(gimbal_.elevation) &&
+              gimbal_.offset.allFinite(),
           "the gimbal has a NaN or infinite value");
-  require(o.min_parallax >= 0 && o.min_parallax < 3.14, "min_parallax must be in [0, pi) radians, got " + std::to_string(o.min_parallax));
-  require(o.min_observations >= 2, "min_observations must be >= 2, got " + std::to_string(o.min_observations));
+  require(o.min_parallax >= 0 && o.min_parallax < 3.14,
+          "min_parallax must be in [0, pi) radians, got " + std::to_string(o.min_parallax));
+  require(o.min_observations >= 2,
+          "min_observations must be >= 2, got " + std::to_string(o.min_observations));
   require(o.max_rays >= 2, "max_rays must be >= 2, got " + std::to_string(o.max_rays));
-  require(o.pixel_sigma > 0 && std::isfinite(o.pixel_sigma), "pixel_sigma must be positive, got " + std::to_string(o.pixel_sigma));
-  require(o.max_epipolar_error >= 0 && std::isfinite(o.max_epipolar_error), "max_epipolar_error must be >= 0");
+  require(o.pixel_sigma > 0 && std::isfinite(o.pixel_sigma),
+          "pixel_sigma must be positive, got " + std::to_string(o.pixel_sigma));
+  require(o.max_epipolar_error >= 0 && std::isfinite(o.max_epipolar_error),
+          "max_epipolar_error must be >= 0");
   require(o.min_baseline >= 0 && std::isfinite(o.min_baseline), "min_baseline must be >= 0");
-  require(o.max_relative_sigma >= 0 && std::isfinite(o.max_relative_sigma), "max_relative_sigma must be >= 0");
-  require(o.max_reprojection_error >= 0 && std::isfinite(o.max_reprojection_error), "max_reprojection_error must be >= 0");
-  require(o.min_range >= 0 && o.max_range > o.min_range, "the range limits must satisfy 0 <= min_range < max_range");
+  require(o.max_relative_sigma >= 0 && std::isfinite(o.max_relative_sigma),
+          "max_relative_sigma must be >= 0");
+  require(o.max_reprojection_error >= 0 && std::isfinite(o.max_reprojection_error),
+          "max_reprojection_error must be >= 0");
+  require(o.min_range >= 0 && o.max_range > o.min_range,
+          "the range limits must satisfy 0 <= min_range < max_range");
   require(o.map_max_age > 0, "map_max_age must be positive, got " + std::to_string(o.map_max_age));
 }
 
@@ -62,8 +74,9 @@ void FeatureLocalizer::reset() {
 const FeatureLocalizer::PoseFrame& FeatureLocalizer::frame_at(int frame) const {
   const long i = static_cast<long>(frame) - first_pose_frame_;
   if (i < 0 || i >= static_cast<long>(poses_.size()))
-    throw Error("FeatureLocalizer.pose: frame " + std::to_string(frame) + " is not in the window [" +
-                std::to_string(first_pose_frame_) + ", " + std::to_string(first_pose_frame_ + static_cast<long>(poses_.size())) + ")");
+    throw Error("FeatureLocalizer.pose: frame " + std::to_string(frame) +
+                " is not in the window [" + std::to_string(first_pose_frame_) + ", " +
+                std::to_string(first_pose_frame_ + static_cast<long>(poses_.size())) + ")");
   return poses_[static_cast<std::size_t>(i)];
 }
 
@@ -77,9 +90,10 @@ Ray FeatureLocalizer::ray(int frame, cv::Point2d pixel) const {
 
 // The epipolar test compares the newest ray with the plane through the first ray and both camera
 // centres: a static point seen twice lies in it, whatever the rotation between the views; a match
-// that slid to another surface point leaves it. The angle is measured at the newest camera, so it is
-// about pixels / fx. Parallax is the angle between the first and newest rays: for a static point only
-// the baseline makes it, so it bounds the range error (sigma_range / range ~ sigma_angle / parallax).
+// that slid to another surface point leaves it. The angle is measured at the newest camera, so it
+// is about pixels / fx. Parallax is the angle between the first and newest rays: for a static point
+// only the baseline makes it, so it bounds the range error (sigma_range / range ~ sigma_angle /
+// parallax).
 LocalizationStatus FeatureLocalizer::locate(const Track& track, LocatedFeature& out) const {
   const LocalizationOptions& o = options_;
   // Observations whose poses are still known (a track may be older than the window when it began
@@ -88,7 +102,9 @@ LocalizationStatus FeatureLocalizer::locate(const Track& track, LocatedFeature& 
   const int last = track.last_frame();
   const int n = last - first + 1;
   if (n < o.min_observations) return LocalizationStatus::Waiting;
-  const auto pixel = [&](int frame) { return track.history[static_cast<std::size_t>(frame - track.first_frame)]; };
+  const auto pixel = [&](int frame) {
+    return track.history[static_cast<std::size_t>(frame - track.first_frame)];
+  };
   const Ray r0 = ray(first, pixel(first));
   const Ray rn = ray(last, pixel(last));
   const Eigen::Vector3d baseline = rn.origin - r0.origin;
@@ -96,7 +112,8 @@ LocalizationStatus FeatureLocalizer::locate(const Track& track, LocatedFeature& 
     const Eigen::Vector3d normal = r0.direction.cross(baseline);
     // Near the epipole the plane is undefined (the point lies along the baseline): no test there.
     if (normal.norm() > 1e-6 * baseline.norm()) {
-      const double error = std::asin(std::min(1.0, std::abs(normal.normalized().dot(rn.direction))));
+      const double error =
+          std::asin(std::min(1.0, std::abs(normal.normalized().dot(rn.direction))));
       if (error > o.max_epipolar_error) return LocalizationStatus::EpipolarReject;
     }
   }
@@ -128,7 +145,8 @@ LocalizationStatus FeatureLocalizer::locate(const Track& track, LocatedFeature& 
     double sum_sq = 0;
     for (const Ray& r : rays) {
       const Eigen::Vector3d to_point = point - r.origin;
-      const double angle = std::atan2(to_point.cross(r.direction).norm(), to_point.dot(r.direction));
+      const double angle =
+          std::atan2(to_point.cross(r.direction).norm(), to_point.dot(r.direction));
       sum_sq += angle * angle;
     }
     const double rms_pixels = std::sqrt(sum_sq / rays.size()) * camera_.fx;
@@ -137,8 +155,12 @@ LocalizationStatus FeatureLocalizer::locate(const Track& track, LocatedFeature& 
   const double range = (point - rn.origin).norm();
   if (!(range >= o.min_range && range <= o.max_range)) return LocalizationStatus::Failed;
   if (o.max_relative_sigma > 0) {
-    const double worst = Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d>(t.covariance, Eigen::EigenvaluesOnly).eigenvalues().maxCoeff();
-    if (!(std::sqrt(std::max(worst, 0.0)) <= o.max_relative_sigma * range)) return LocalizationStatus::Waiting;
+    const double worst =
+        Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d>(t.covariance, Eigen::EigenvaluesOnly)
+            .eigenvalues()
+            .maxCoeff();
+    if (!(std::sqrt(std::max(worst, 0.0)) <= o.max_relative_sigma * range))
+      return LocalizationStatus::Waiting;
   }
   out.id = track.id;
   out.point = point;
@@ -150,7 +172,8 @@ LocalizationStatus FeatureLocalizer::locate(const Track& track, LocatedFeature& 
   return LocalizationStatus::Located;
 }
 
-const std::vector<LocatedFeature>& FeatureLocalizer::update(int frame, double time, const Pose& pose,
+const std::vector<LocatedFeature>& FeatureLocalizer::update(int frame, double time,
+                                                            const Pose& pose,
                                                             std::span<const Track> tracks) {
   require(finite_pose(pose), "update: the pose has a NaN or infinite value");
   require(std::isfinite(time), "update: time is not finite");
@@ -158,7 +181,8 @@ const std::vector<LocatedFeature>& FeatureLocalizer::update(int frame, double ti
     first_pose_frame_ = frame;
   } else {
     const int expected = first_pose_frame_ + static_cast<int>(poses_.size());
-    require(frame == expected, "update: frame " + std::to_string(frame) + " follows frame " + std::to_string(expected - 1) +
+    require(frame == expected, "update: frame " + std::to_string(frame) + " follows frame " +
+                                   std::to_string(expected - 1) +
                                    " (poses must be given for consecutive frames)");
   }
   poses_.push_back({pose, camera_to_ned(pose, gimbal_), camera_centre(pose, gimbal_)});
@@ -168,7 +192,8 @@ const std::vector<LocatedFeature>& FeatureLocalizer::update(int frame, double ti
   for (const Track& t : tracks) {
     if (t.history.empty() || t.last_frame() != frame) {
       throw Error("FeatureLocalizer: update: track " + std::to_string(t.id) + " ends in frame " +
-                  std::to_string(t.last_frame()) + ", not the given frame " + std::to_string(frame));
+                  std::to_string(t.last_frame()) + ", not the given frame " +
+                  std::to_string(frame));
     }
     LocatedFeature f;
     switch (locate(t, f)) {
@@ -177,7 +202,9 @@ const std::vector<LocatedFeature>& FeatureLocalizer::update(int frame, double ti
         located_.push_back(f);
         ++counts_.located;
         break;
-      case LocalizationStatus::Waiting: ++counts_.waiting; break;
+      case LocalizationStatus::Waiting:
+        ++counts_.waiting;
+        break;
       case LocalizationStatus::EpipolarReject:
         rejected_.push_back(t.id);
         ++counts_.epipolar_rejected;
@@ -186,7 +213,9 @@ const std::vector<LocatedFeature>& FeatureLocalizer::update(int frame, double ti
         rejected_.push_back(t.id);
         ++counts_.reprojection_rejected;
         break;
-      case LocalizationStatus::Failed: ++counts_.failed; break;
+      case LocalizationStatus::Failed:
+        ++counts_.failed;
+        break;
     }
   }
   map_.age_out(time);

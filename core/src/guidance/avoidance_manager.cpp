@@ -25,7 +25,8 @@ std::vector<Waypoint> checked_path(std::vector<Waypoint> waypoints, const PathPa
 }
 }  // namespace
 
-AvoidanceManager::AvoidanceManager(std::vector<Waypoint> waypoints, VehicleModel model, AvoidanceParams params)
+AvoidanceManager::AvoidanceManager(std::vector<Waypoint> waypoints, VehicleModel model,
+                                   AvoidanceParams params)
     : model_(std::move(model)),
       params_(params),
       follower_(checked_path(std::move(waypoints), params.path), params.path),
@@ -34,20 +35,24 @@ AvoidanceManager::AvoidanceManager(std::vector<Waypoint> waypoints, VehicleModel
         o.alpha = model_.params().alpha_course;  // the law inverts the vehicle's own course model
         return o;
       }()) {
-  require(params.safety_margin >= 0 && std::isfinite(params.safety_margin), "AvoidanceManager: safety_margin must be >= 0");
+  require(params.safety_margin >= 0 && std::isfinite(params.safety_margin),
+          "AvoidanceManager: safety_margin must be >= 0");
   require(params.association_distance > 0 && std::isfinite(params.association_distance),
           "AvoidanceManager: association_distance must be positive and finite, got " +
               std::to_string(params.association_distance));
-  require(params.horizon >= 0 && std::isfinite(params.horizon), "AvoidanceManager: horizon must be >= 0 and finite");
+  require(params.horizon >= 0 && std::isfinite(params.horizon),
+          "AvoidanceManager: horizon must be >= 0 and finite");
 }
 
 namespace {
 
 // Whether a cylinder stands in the way from here to the goal: the path enters it (inflated by the
 // margin), and does not merely start inside the inflated circle and lead away from the centre. A
-// vehicle on its orbit flies the inflated circle itself, so its path to the waypoint always starts on
-// or just inside it: it is clear once the vehicle has come round to the tangent from the waypoint.
-bool blocks_path(const Cylinder& c, const Eigen::Vector3d& here, const Eigen::Vector3d& goal, double margin) {
+// vehicle on its orbit flies the inflated circle itself, so its path to the waypoint always starts
+// on or just inside it: it is clear once the vehicle has come round to the tangent from the
+// waypoint.
+bool blocks_path(const Cylinder& c, const Eigen::Vector3d& here, const Eigen::Vector3d& goal,
+                 double margin) {
   if (!path_crossing(c, here, goal, margin)) return false;
   const Eigen::Vector2d from_centre = Eigen::Vector2d(here.x(), here.y()) - c.centre;
   const Eigen::Vector2d along(goal.x() - here.x(), goal.y() - here.y());
@@ -57,16 +62,20 @@ bool blocks_path(const Cylinder& c, const Eigen::Vector3d& here, const Eigen::Ve
 
 }  // namespace
 
-VehicleCommand AvoidanceManager::update(const VehicleState& s, std::span<const Cylinder> cylinders, double airspeed) {
+VehicleCommand AvoidanceManager::update(const VehicleState& s, std::span<const Cylinder> cylinders,
+                                        double airspeed) {
   require(finite_state(s), "AvoidanceManager.update: the state has a NaN or infinite value");
-  require(airspeed > 0 && std::isfinite(airspeed), "AvoidanceManager.update: airspeed must be positive");
+  require(airspeed > 0 && std::isfinite(airspeed),
+          "AvoidanceManager.update: airspeed must be positive");
   const Eigen::Vector3d here = s.position();
   const Waypoint& target = follower_.target();
-  const Eigen::Vector3d goal(target.north, target.east, -s.altitude);  // the path at the vehicle's altitude
+  const Eigen::Vector3d goal(target.north, target.east,
+                             -s.altitude);  // the path at the vehicle's altitude
   const double margin = params_.safety_margin;
 
   if (status_.avoiding) {
-    // Follow the avoided obstacle's updated cylinder: the nearest one within the association distance.
+    // Follow the avoided obstacle's updated cylinder: the nearest one within the association
+    // distance.
     std::optional<std::size_t> same;
     double best = params_.association_distance;
     for (std::size_t i = 0; i < cylinders.size(); ++i) {
@@ -88,7 +97,8 @@ VehicleCommand AvoidanceManager::update(const VehicleState& s, std::span<const C
       const double d = path_crossing(cylinders[i], here, goal, margin)->distance;
       if (d < nearest_distance) nearest_distance = d, nearest = i;
     }
-    if (nearest && params_.horizon > 0 && path_crossing(cylinders[*nearest], here, goal, margin)->distance > params_.horizon)
+    if (nearest && params_.horizon > 0 &&
+        path_crossing(cylinders[*nearest], here, goal, margin)->distance > params_.horizon)
       nearest.reset();  // beyond the horizon: keep mapping
     if (nearest) {
       const Cylinder& c = cylinders[*nearest];
@@ -99,11 +109,14 @@ VehicleCommand AvoidanceManager::update(const VehicleState& s, std::span<const C
       const Eigen::Vector2d path = Eigen::Vector2d(goal.x() - here.x(), goal.y() - here.y());
       const Eigen::Vector2d to_obstacle = c.centre - Eigen::Vector2d(here.x(), here.y());
       status_.direction = path.x() * to_obstacle.y() - path.y() * to_obstacle.x() >= 0 ? 1 : -1;
-      // Can it still turn away? At full bank the vehicle turns about a centre one minimum turn radius
-      // to the side it turns to (left for a clockwise orbit); that circle must pass the cylinder.
+      // Can it still turn away? At full bank the vehicle turns about a centre one minimum turn
+      // radius to the side it turns to (left for a clockwise orbit); that circle must pass the
+      // cylinder.
       const double rho = model_.min_turn_radius(s.airspeed + model_.params().wind.norm());
-      const double forward = to_obstacle.x() * std::cos(s.course) + to_obstacle.y() * std::sin(s.course);
-      const double right = -to_obstacle.x() * std::sin(s.course) + to_obstacle.y() * std::cos(s.course);
+      const double forward =
+          to_obstacle.x() * std::cos(s.course) + to_obstacle.y() * std::sin(s.course);
+      const double right =
+          -to_obstacle.x() * std::sin(s.course) + to_obstacle.y() * std::cos(s.course);
       const double side = status_.direction > 0 ? right + rho : right - rho;
       status_.cannot_avoid = std::hypot(forward, side) < rho + c.radius;
     }
@@ -120,8 +133,9 @@ VehicleCommand AvoidanceManager::update(const VehicleState& s, std::span<const C
   const double distance = (Eigen::Vector2d(s.north, s.east) - c.centre).norm();
   if (distance < c.radius) status_.cannot_avoid = true;  // inside the obstacle
   std::ostringstream m;
-  m << "avoiding the cylinder at (" << c.centre.x() << ", " << c.centre.y() << "), radius " << c.radius << " m, "
-    << (status_.direction > 0 ? "clockwise" : "counter-clockwise") << " at " << status_.orbit_radius << " m";
+  m << "avoiding the cylinder at (" << c.centre.x() << ", " << c.centre.y() << "), radius "
+    << c.radius << " m, " << (status_.direction > 0 ? "clockwise" : "counter-clockwise") << " at "
+    << status_.orbit_radius << " m";
   if (status_.radius_raised) m << " (raised from " << wanted << " m to the minimum turn radius)";
   if (status_.cannot_avoid) m << "; too close to turn away in time: the vehicle may hit it";
   status_.message = m.str();

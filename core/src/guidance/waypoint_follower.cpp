@@ -14,21 +14,25 @@ using guidance_detail::kPi;
 using guidance_detail::require;
 
 void Waypoint::validate() const {
-  for (const auto& [name, value] : {std::pair{"north", north}, std::pair{"east", east}, std::pair{"altitude", altitude}})
-    require(std::isfinite(value), std::string("Waypoint: ") + name + " must be finite, got " + std::to_string(value));
+  for (const auto& [name, value] :
+       {std::pair{"north", north}, std::pair{"east", east}, std::pair{"altitude", altitude}})
+    require(std::isfinite(value),
+            std::string("Waypoint: ") + name + " must be finite, got " + std::to_string(value));
 }
 
 void guidance_detail::check_path(const std::vector<Waypoint>& waypoints, const PathParams& params,
-                                  const std::string& who) {
-  require(waypoints.size() >= 2, who + ": needs at least two waypoints, got " + std::to_string(waypoints.size()));
+                                 const std::string& who) {
+  require(waypoints.size() >= 2,
+          who + ": needs at least two waypoints, got " + std::to_string(waypoints.size()));
   for (std::size_t i = 0; i < waypoints.size(); ++i) {
     const Waypoint& w = waypoints[i];
     require(std::isfinite(w.north) && std::isfinite(w.east) && std::isfinite(w.altitude),
             who + ": waypoint " + std::to_string(i) + " is not finite");
     if (i > 0) {
       const Waypoint& v = waypoints[i - 1];
-      require(std::hypot(w.north - v.north, w.east - v.east) > 0,
-              who + ": waypoints " + std::to_string(i - 1) + " and " + std::to_string(i) + " coincide");
+      require(
+          std::hypot(w.north - v.north, w.east - v.east) > 0,
+          who + ": waypoints " + std::to_string(i - 1) + " and " + std::to_string(i) + " coincide");
     }
   }
   require(params.chi_inf > 0 && params.chi_inf <= kPi / 2, who + ": chi_inf must be in (0, pi/2]");
@@ -64,10 +68,12 @@ VehicleCommand WaypointFollower::command(const VehicleState& s, double airspeed)
   Eigen::Vector2d q = w - start_;
   if (q.norm() < 1e-9) q = w - p;  // restarted on top of the waypoint: head for it
   q.normalize();
-  // The path's course, unwrapped to within pi of the vehicle's so that the command turns the short way.
+  // The path's course, unwrapped to within pi of the vehicle's so that the command turns the short
+  // way.
   double chi_q = std::atan2(q.y(), q.x());
   chi_q = s.course + wrap_angle(chi_q - s.course);
-  const double e_py = -std::sin(chi_q) * (p.x() - start_.x()) + std::cos(chi_q) * (p.y() - start_.y());
+  const double e_py =
+      -std::sin(chi_q) * (p.x() - start_.x()) + std::cos(chi_q) * (p.y() - start_.y());
   VehicleCommand c;
   c.course = wrap_angle(chi_q - params_.chi_inf * (2 / kPi) * std::atan(params_.k_path * e_py));
   c.altitude = target().altitude;

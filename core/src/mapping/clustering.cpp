@@ -1,4 +1,5 @@
-// Agglomerative clustering cut at a distance threshold, as scipy's fcluster(linkage(...), t, "distance").
+// Agglomerative clustering cut at a distance threshold, as scipy's fcluster(linkage(...), t,
+// "distance").
 #include <algorithm>
 #include <array>
 #include <cmath>
@@ -18,7 +19,8 @@ namespace {
 // Complete and average linkage keep n (n - 1) / 2 distances: 6000 points take 144 MB.
 constexpr std::size_t kMaxChainPoints = 6000;
 
-// Euclidean distance in scipy's order of operations (pdist "euclidean": sqrt of the summed squares).
+// Euclidean distance in scipy's order of operations (pdist "euclidean": sqrt of the summed
+// squares).
 double distance(const Eigen::Vector3d& a, const Eigen::Vector3d& b) {
   const double dx = a.x() - b.x(), dy = a.y() - b.y(), dz = a.z() - b.z();
   return std::sqrt(dx * dx + dy * dy + dz * dz);
@@ -77,7 +79,8 @@ void single_linkage(std::span<const Eigen::Vector3d> points, double t, DisjointS
     for (int a = 0; a < 3; ++a) {
       const double c = std::floor(points[i][a] / side);
       if (!(std::abs(c) <= kMaxCell))
-        throw Error("cluster: threshold " + std::to_string(t) + " is too small for point " + std::to_string(i) +
+        throw Error("cluster: threshold " + std::to_string(t) + " is too small for point " +
+                    std::to_string(i) +
                     ": its coordinates are more than 1e15 thresholds from the origin");
       k[a] = static_cast<std::int64_t>(c);
     }
@@ -101,11 +104,13 @@ void single_linkage(std::span<const Eigen::Vector3d> points, double t, DisjointS
     for (std::int64_t dx = -2; dx <= 2; ++dx)
       for (std::int64_t dy = -2; dy <= 2; ++dy)
         for (std::int64_t dz = -2; dz <= 2; ++dz) {
-          if (std::array{dx, dy, dz} <= std::array<std::int64_t, 3>{0, 0, 0}) continue;  // each pair once
+          if (std::array{dx, dy, dz} <= std::array<std::int64_t, 3>{0, 0, 0})
+            continue;  // each pair once
           const auto it = index.find({keys[ci][0] + dx, keys[ci][1] + dy, keys[ci][2] + dz});
           if (it == index.end()) continue;
           const Cell& b = cells[static_cast<std::size_t>(it->second)];
-          if (sets.find(a.members.front()) == sets.find(b.members.front()) || box_gap(a, b) > t) continue;
+          if (sets.find(a.members.front()) == sets.find(b.members.front()) || box_gap(a, b) > t)
+            continue;
           for (int i : a.members) {
             bool joined = false;
             for (int j : b.members)
@@ -122,7 +127,8 @@ void single_linkage(std::span<const Eigen::Vector3d> points, double t, DisjointS
 
 // Complete or average linkage by the nearest-neighbour chain (the algorithm scipy uses for them),
 // with Lance-Williams updates; every merge of height <= t is applied to the sets.
-void chain_linkage(std::span<const Eigen::Vector3d> points, double t, Linkage linkage, DisjointSets& sets) {
+void chain_linkage(std::span<const Eigen::Vector3d> points, double t, Linkage linkage,
+                   DisjointSets& sets) {
   const std::size_t n = points.size();
   if (n < 2) return;
   // The condensed (strictly lower-triangular) distance matrix: n (n - 1) / 2 doubles.
@@ -172,9 +178,10 @@ void chain_linkage(std::span<const Eigen::Vector3d> points, double t, Linkage li
         for (std::size_t k = 0; k < n; ++k) {
           if (!active[k] || static_cast<int>(k) == x || static_cast<int>(k) == y) continue;
           const double dx = at(x, k), dy = at(y, k);
-          const double merged = linkage == Linkage::Complete
-                                    ? std::max(dx, dy)
-                                    : (size[x] * dx + size[y] * dy) / static_cast<double>(size[x] + size[y]);
+          const double merged =
+              linkage == Linkage::Complete
+                  ? std::max(dx, dy)
+                  : (size[x] * dx + size[y] * dy) / static_cast<double>(size[x] + size[y]);
           at(y, k) = merged;
         }
         size[y] += size[x];
@@ -191,9 +198,12 @@ void chain_linkage(std::span<const Eigen::Vector3d> points, double t, Linkage li
 
 std::string_view linkage_name(Linkage linkage) noexcept {
   switch (linkage) {
-    case Linkage::Single: return "single";
-    case Linkage::Complete: return "complete";
-    case Linkage::Average: return "average";
+    case Linkage::Single:
+      return "single";
+    case Linkage::Complete:
+      return "complete";
+    case Linkage::Average:
+      return "average";
   }
   return "unknown";
 }
@@ -204,15 +214,19 @@ Linkage parse_linkage(std::string_view name) {
   throw Error("linkage '" + std::string(name) + "' is not one of: single, complete, average");
 }
 
-std::vector<int> cluster(std::span<const Eigen::Vector3d> points, double threshold, Linkage linkage, int min_size) {
+std::vector<int> cluster(std::span<const Eigen::Vector3d> points, double threshold, Linkage linkage,
+                         int min_size) {
   if (!(threshold >= 0) || !std::isfinite(threshold))
     throw Error("cluster: threshold must be finite and >= 0, got " + std::to_string(threshold));
   if (min_size < 1) throw Error("cluster: min_size must be >= 1, got " + std::to_string(min_size));
   for (std::size_t i = 0; i < points.size(); ++i)
-    if (!in_map_domain(points[i])) throw Error("cluster: point " + std::to_string(i) + " is not finite or lies beyond +-1e9 m");
+    if (!in_map_domain(points[i]))
+      throw Error("cluster: point " + std::to_string(i) + " is not finite or lies beyond +-1e9 m");
   if (linkage != Linkage::Single && points.size() > kMaxChainPoints) {
-    throw Error("cluster: " + std::string(linkage_name(linkage)) + " linkage needs O(n^2) memory and takes at most " +
-                std::to_string(kMaxChainPoints) + " points, got " + std::to_string(points.size()) + " (single linkage has no such limit)");
+    throw Error("cluster: " + std::string(linkage_name(linkage)) +
+                " linkage needs O(n^2) memory and takes at most " +
+                std::to_string(kMaxChainPoints) + " points, got " + std::to_string(points.size()) +
+                " (single linkage has no such limit)");
   }
   const std::size_t n = points.size();
   DisjointSets sets(n);

@@ -32,7 +32,8 @@ Circle from_three(const Eigen::Vector2d& a, const Eigen::Vector2d& b, const Eige
     return best;
   }
   const double ab2 = ab.squaredNorm(), ac2 = ac.squaredNorm();
-  const Eigen::Vector2d offset((ac.y() * ab2 - ab.y() * ac2) / d, (ab.x() * ac2 - ac.x() * ab2) / d);
+  const Eigen::Vector2d offset((ac.y() * ab2 - ab.y() * ac2) / d,
+                               (ab.x() * ac2 - ac.x() * ab2) / d);
   return {a + offset, offset.norm()};
 }
 
@@ -41,9 +42,11 @@ Circle from_three(const Eigen::Vector2d& a, const Eigen::Vector2d& b, const Eige
 Circle minimum_enclosing_circle(std::span<const Eigen::Vector2d> input) {
   if (input.empty()) throw Error("minimum_enclosing_circle: no points");
   for (const auto& p : input)
-    if (!in_map_domain(p)) throw Error("minimum_enclosing_circle: a point is not finite or lies beyond +-1e9 m");
+    if (!in_map_domain(p))
+      throw Error("minimum_enclosing_circle: a point is not finite or lies beyond +-1e9 m");
   std::vector<Eigen::Vector2d> p(input.begin(), input.end());
-  std::shuffle(p.begin(), p.end(), std::mt19937(12345));  // expected O(n); fixed seed: deterministic
+  std::shuffle(p.begin(), p.end(),
+               std::mt19937(12345));  // expected O(n); fixed seed: deterministic
   Circle c{p[0], 0};
   for (std::size_t i = 1; i < p.size(); ++i) {
     if (inside(c, p[i])) continue;
@@ -60,11 +63,13 @@ Circle minimum_enclosing_circle(std::span<const Eigen::Vector2d> input) {
 
 void Cylinder::validate() const {
   if (!centre.allFinite())
-    throw Error("Cylinder: centre must be finite, got (" + std::to_string(centre.x()) + ", " + std::to_string(centre.y()) + ")");
+    throw Error("Cylinder: centre must be finite, got (" + std::to_string(centre.x()) + ", " +
+                std::to_string(centre.y()) + ")");
   if (!(radius >= 0) || !std::isfinite(radius))
     throw Error("Cylinder: radius must be finite and >= 0, got " + std::to_string(radius));
   if (!std::isfinite(top)) throw Error("Cylinder: top must be finite, got " + std::to_string(top));
-  if (floor && !std::isfinite(*floor)) throw Error("Cylinder: floor must be finite or None, got " + std::to_string(*floor));
+  if (floor && !std::isfinite(*floor))
+    throw Error("Cylinder: floor must be finite or None, got " + std::to_string(*floor));
   if (count < 0) throw Error("Cylinder: count must be >= 0, got " + std::to_string(count));
 }
 
@@ -73,19 +78,21 @@ void MapPoint::validate() const {
     throw Error("MapPoint: position must be finite, got (" + std::to_string(position.x()) + ", " +
                 std::to_string(position.y()) + ", " + std::to_string(position.z()) + ")");
   if (!covariance.allFinite()) throw Error("MapPoint: covariance must be finite");
-  if (!std::isfinite(last_seen)) throw Error("MapPoint: last_seen must be finite, got " + std::to_string(last_seen));
+  if (!std::isfinite(last_seen))
+    throw Error("MapPoint: last_seen must be finite, got " + std::to_string(last_seen));
 }
 
-std::vector<Cylinder> bounding_cylinders(std::span<const Eigen::Vector3d> points, std::span<const int> labels,
-                                         const Terrain* terrain) {
+std::vector<Cylinder> bounding_cylinders(std::span<const Eigen::Vector3d> points,
+                                         std::span<const int> labels, const Terrain* terrain) {
   if (points.size() != labels.size()) {
-    throw Error("bounding_cylinders: points and labels differ in length (" + std::to_string(points.size()) + " and " +
-                std::to_string(labels.size()) + ")");
+    throw Error("bounding_cylinders: points and labels differ in length (" +
+                std::to_string(points.size()) + " and " + std::to_string(labels.size()) + ")");
   }
   std::map<int, std::vector<std::size_t>> members;
   for (std::size_t i = 0; i < points.size(); ++i) {
     if (!in_map_domain(points[i]))
-      throw Error("bounding_cylinders: point " + std::to_string(i) + " is not finite or lies beyond +-1e9 m");
+      throw Error("bounding_cylinders: point " + std::to_string(i) +
+                  " is not finite or lies beyond +-1e9 m");
     if (labels[i] >= 0) members[labels[i]].push_back(i);
   }
   std::vector<Cylinder> out;
@@ -108,17 +115,20 @@ std::vector<Cylinder> bounding_cylinders(std::span<const Eigen::Vector3d> points
   return out;
 }
 
-std::optional<PathCrossing> path_crossing(const Cylinder& c, const Eigen::Vector3d& from, const Eigen::Vector3d& to,
-                                          double margin) {
+std::optional<PathCrossing> path_crossing(const Cylinder& c, const Eigen::Vector3d& from,
+                                          const Eigen::Vector3d& to, double margin) {
   // Squares of coordinates within 1e9 m stay far from overflow (a cylinder 1e160 m away once
   // overflowed to NaN and was reported crossed).
   const auto in_domain = [](double v) { return std::abs(v) <= kMaxMapCoordinate; };
-  const auto point_in_domain = [&](const Eigen::Vector3d& p) { return in_domain(p.x()) && in_domain(p.y()) && in_domain(p.z()); };
+  const auto point_in_domain = [&](const Eigen::Vector3d& p) {
+    return in_domain(p.x()) && in_domain(p.y()) && in_domain(p.z());
+  };
   if (!point_in_domain(from) || !point_in_domain(to))
     throw Error("path_crossing: from and to must be finite and within +-1e9 m");
-  if (!(margin >= 0) || !in_domain(margin)) throw Error("path_crossing: margin must be in [0, 1e9] m, got " + std::to_string(margin));
-  if (!in_domain(c.centre.x()) || !in_domain(c.centre.y()) || !(c.radius >= 0) || !in_domain(c.radius) || !in_domain(c.top) ||
-      (c.floor && !in_domain(*c.floor)))
+  if (!(margin >= 0) || !in_domain(margin))
+    throw Error("path_crossing: margin must be in [0, 1e9] m, got " + std::to_string(margin));
+  if (!in_domain(c.centre.x()) || !in_domain(c.centre.y()) || !(c.radius >= 0) ||
+      !in_domain(c.radius) || !in_domain(c.top) || (c.floor && !in_domain(*c.floor)))
     throw Error("path_crossing: cylinder " + std::to_string(c.label) +
                 " must have a finite centre, radius >= 0, top and floor, all within 1e9 m");
   const double r = c.radius + margin;
@@ -147,8 +157,10 @@ std::optional<PathCrossing> path_crossing(const Cylinder& c, const Eigen::Vector
       return;
     }
     const double s = (bound - z0) / dz;
-    if ((dz > 0) == below_allowed) s0 = std::max(s0, s);
-    else s1 = std::min(s1, s);
+    if ((dz > 0) == below_allowed)
+      s0 = std::max(s0, s);
+    else
+      s1 = std::min(s1, s);
   };
   clip(c.top, true);
   if (c.floor) clip(*c.floor, false);
@@ -157,8 +169,9 @@ std::optional<PathCrossing> path_crossing(const Cylinder& c, const Eigen::Vector
   return PathCrossing{s0, s1, s0 * length};
 }
 
-std::optional<std::size_t> nearest_crossing(std::span<const Cylinder> cylinders, const Eigen::Vector3d& from,
-                                            const Eigen::Vector3d& to, double margin) {
+std::optional<std::size_t> nearest_crossing(std::span<const Cylinder> cylinders,
+                                            const Eigen::Vector3d& from, const Eigen::Vector3d& to,
+                                            double margin) {
   std::optional<std::size_t> best;
   double best_distance = std::numeric_limits<double>::infinity();
   for (std::size_t i = 0; i < cylinders.size(); ++i) {
@@ -172,12 +185,14 @@ std::optional<std::size_t> nearest_crossing(std::span<const Cylinder> cylinders,
 }
 
 FeatureMap::FeatureMap(double max_age) : max_age_(max_age) {
-  if (!(max_age > 0)) throw Error("FeatureMap: max_age must be positive, got " + std::to_string(max_age));
+  if (!(max_age > 0))
+    throw Error("FeatureMap: max_age must be positive, got " + std::to_string(max_age));
 }
 
 void FeatureMap::update(const MapPoint& p) {
   if (!p.position.allFinite() || !p.covariance.allFinite() || !std::isfinite(p.last_seen))
-    throw Error("FeatureMap.update: point " + std::to_string(p.id) + " has a non-finite position, covariance or time");
+    throw Error("FeatureMap.update: point " + std::to_string(p.id) +
+                " has a non-finite position, covariance or time");
   points_[p.id] = p;
 }
 
@@ -185,14 +200,16 @@ bool FeatureMap::erase(int id) { return points_.erase(id) > 0; }
 
 std::size_t FeatureMap::age_out(double now) {
   if (!std::isfinite(now)) throw Error("FeatureMap.age_out: now must be finite");
-  return std::erase_if(points_, [&](const auto& kv) { return kv.second.last_seen < now - max_age_; });
+  return std::erase_if(points_,
+                       [&](const auto& kv) { return kv.second.last_seen < now - max_age_; });
 }
 
 std::vector<MapPoint> FeatureMap::points() const {
   std::vector<MapPoint> out;
   out.reserve(points_.size());
   for (const auto& kv : points_) out.push_back(kv.second);
-  std::sort(out.begin(), out.end(), [](const MapPoint& a, const MapPoint& b) { return a.id < b.id; });
+  std::sort(out.begin(), out.end(),
+            [](const MapPoint& a, const MapPoint& b) { return a.id < b.id; });
   return out;
 }
 

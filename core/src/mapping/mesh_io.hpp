@@ -17,7 +17,8 @@ struct Mesh {
 void add_vertex(Mesh& mesh, double north, double east, double altitude, const std::string& where);
 
 // Fans polygon `face` (indices of the vertices so far, vertex_count of them) into triangles.
-void add_polygon(Mesh& mesh, const std::vector<long long>& face, std::size_t vertex_count, const std::string& where);
+void add_polygon(Mesh& mesh, const std::vector<long long>& face, std::size_t vertex_count,
+                 const std::string& where);
 
 Mesh read_obj(const std::string& path);
 Mesh read_ply(const std::string& path);  // ASCII or binary (either byte order)

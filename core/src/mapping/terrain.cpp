@@ -1,5 +1,5 @@
-// Terrain as an Embree 3 scene, on the library's Embree owners (embree/embree_scene.hpp); the meshes
-// it is made of are read in mesh_io.cpp.
+// Terrain as an Embree 3 scene, on the library's Embree owners (embree/embree_scene.hpp); the
+// meshes it is made of are read in mesh_io.cpp.
 #include "sightline/terrain.hpp"
 
 #include <algorithm>
@@ -65,29 +65,40 @@ std::unique_ptr<Terrain::Impl> build(const Mesh& mesh, const std::string& source
 }  // namespace
 
 Terrain Terrain::flat(double altitude, double half_extent) {
-  if (!in_domain(altitude)) throw Error("Terrain.flat: altitude must be finite and within +-1e9 m, got " + std::to_string(altitude));
+  if (!in_domain(altitude))
+    throw Error("Terrain.flat: altitude must be finite and within +-1e9 m, got " +
+                std::to_string(altitude));
   if (!(half_extent > 0) || !in_domain(half_extent))
-    throw Error("Terrain.flat: half_extent must be positive and at most 1e9 m, got " + std::to_string(half_extent));
+    throw Error("Terrain.flat: half_extent must be positive and at most 1e9 m, got " +
+                std::to_string(half_extent));
   Mesh m;
-  for (auto [n, e] : {std::pair{-1.0, -1.0}, {1.0, -1.0}, {1.0, 1.0}, {-1.0, 1.0}}) add_vertex(m, n * half_extent, e * half_extent, altitude, "flat");
+  for (auto [n, e] : {std::pair{-1.0, -1.0}, {1.0, -1.0}, {1.0, 1.0}, {-1.0, 1.0}})
+    add_vertex(m, n * half_extent, e * half_extent, altitude, "flat");
   m.indices = {0, 1, 2, 0, 2, 3};
   return Terrain(build(m, "a flat plane"));
 }
 
 Terrain Terrain::from_heightmap(const cv::Mat& values, const HeightmapGeometry& g) {
   if (values.empty()) throw Error("Terrain.from_heightmap: the heightmap is empty");
-  if (values.channels() != 1) throw Error("Terrain.from_heightmap: the heightmap must have one channel, got " + std::to_string(values.channels()));
-  if (values.rows < 2 || values.cols < 2) throw Error("Terrain.from_heightmap: the heightmap must be at least 2x2");
-  if (!(g.cell_size > 0) || !std::isfinite(g.cell_size)) throw Error("Terrain.from_heightmap: cell_size must be positive");
-  if (!std::isfinite(g.height_scale) || !std::isfinite(g.height_offset) || !std::isfinite(g.origin_north) || !std::isfinite(g.origin_east))
+  if (values.channels() != 1)
+    throw Error("Terrain.from_heightmap: the heightmap must have one channel, got " +
+                std::to_string(values.channels()));
+  if (values.rows < 2 || values.cols < 2)
+    throw Error("Terrain.from_heightmap: the heightmap must be at least 2x2");
+  if (!(g.cell_size > 0) || !std::isfinite(g.cell_size))
+    throw Error("Terrain.from_heightmap: cell_size must be positive");
+  if (!std::isfinite(g.height_scale) || !std::isfinite(g.height_offset) ||
+      !std::isfinite(g.origin_north) || !std::isfinite(g.origin_east))
     throw Error("Terrain.from_heightmap: the geometry must be finite");
   cv::Mat h;
   values.convertTo(h, CV_64F);
-  if (!cv::checkRange(h)) throw Error("Terrain.from_heightmap: the heightmap contains NaN or infinite values");
+  if (!cv::checkRange(h))
+    throw Error("Terrain.from_heightmap: the heightmap contains NaN or infinite values");
   Mesh m;
   for (int r = 0; r < h.rows; ++r)
     for (int c = 0; c < h.cols; ++c)
-      add_vertex(m, g.origin_north - r * g.cell_size, g.origin_east + c * g.cell_size, h.at<double>(r, c) * g.height_scale + g.height_offset, "heightmap");
+      add_vertex(m, g.origin_north - r * g.cell_size, g.origin_east + c * g.cell_size,
+                 h.at<double>(r, c) * g.height_scale + g.height_offset, "heightmap");
   const auto at = [&](int r, int c) { return static_cast<unsigned>(r * h.cols + c); };
   for (int r = 0; r + 1 < h.rows; ++r)
     for (int c = 0; c + 1 < h.cols; ++c) {
@@ -98,9 +109,11 @@ Terrain Terrain::from_heightmap(const cv::Mat& values, const HeightmapGeometry& 
 }
 
 Terrain Terrain::from_heightmap_file(const std::string& path, const HeightmapGeometry& g) {
-  if (!std::filesystem::exists(path)) throw Error("Terrain.from_heightmap: " + path + " does not exist");
-  // PNG or TIFF by their signatures, before OpenCV sees the bytes: imread picks a decoder by content,
-  // and some (DICOM's gdcm) abort the process on malformed input (found by heightmap_fuzz).
+  if (!std::filesystem::exists(path))
+    throw Error("Terrain.from_heightmap: " + path + " does not exist");
+  // PNG or TIFF by their signatures, before OpenCV sees the bytes: imread picks a decoder by
+  // content, and some (DICOM's gdcm) abort the process on malformed input (found by
+  // heightmap_fuzz).
   char head[8] = {};
   std::ifstream(path, std::ios::binary).read(head, sizeof head);
   const bool png = std::memcmp(head, "\x89PNG\r\n\x1a\n", 8) == 0;
@@ -109,39 +122,52 @@ Terrain Terrain::from_heightmap_file(const std::string& path, const HeightmapGeo
   cv::Mat img;
   try {
     img = cv::imread(path, cv::IMREAD_ANYDEPTH | cv::IMREAD_GRAYSCALE);
-  } catch (const cv::Exception& e) {  // e.g. a header claiming more pixels than imread allows (heightmap_fuzz)
+  } catch (const cv::Exception&
+               e) {  // e.g. a header claiming more pixels than imread allows (heightmap_fuzz)
     throw Error("Terrain.from_heightmap: " + path + " cannot be decoded: " + e.err);
   }
-  if (img.empty()) throw Error("Terrain.from_heightmap: " + path + " is not an image OpenCV can read");
+  if (img.empty())
+    throw Error("Terrain.from_heightmap: " + path + " is not an image OpenCV can read");
   return from_heightmap(img, g);
 }
 
 Terrain Terrain::from_mesh(const std::string& path) {
   if (!std::filesystem::exists(path)) throw Error("Terrain.from_mesh: " + path + " does not exist");
   std::string ext = std::filesystem::path(path).extension().string();
-  std::transform(ext.begin(), ext.end(), ext.begin(), [](unsigned char ch) { return std::tolower(ch); });
+  std::transform(ext.begin(), ext.end(), ext.begin(),
+                 [](unsigned char ch) { return std::tolower(ch); });
   Mesh m;
-  if (ext == ".obj") m = read_obj(path);
-  else if (ext == ".ply") m = read_ply(path);
-  else throw Error("Terrain.from_mesh: " + path + ": unknown mesh format '" + ext + "' (use .obj or .ply)");
+  if (ext == ".obj")
+    m = read_obj(path);
+  else if (ext == ".ply")
+    m = read_ply(path);
+  else
+    throw Error("Terrain.from_mesh: " + path + ": unknown mesh format '" + ext +
+                "' (use .obj or .ply)");
   return Terrain(build(m, path));
 }
 
-Terrain Terrain::from_triangles(std::span<const Eigen::Vector3d> vertices, std::span<const Eigen::Vector3i> triangles) {
+Terrain Terrain::from_triangles(std::span<const Eigen::Vector3d> vertices,
+                                std::span<const Eigen::Vector3i> triangles) {
   Mesh m;
   for (const auto& v : vertices) add_vertex(m, v.x(), v.y(), v.z(), "from_triangles");
-  for (const auto& t : triangles) add_polygon(m, {t.x(), t.y(), t.z()}, vertices.size(), "from_triangles");
+  for (const auto& t : triangles)
+    add_polygon(m, {t.x(), t.y(), t.z()}, vertices.size(), "from_triangles");
   return Terrain(build(m, "the triangles"));
 }
 
 std::vector<double> Terrain::raycast(std::span<const Ray> rays) const {
-  const auto inside = [](const Eigen::Vector3d& v) { return in_domain(v.x()) && in_domain(v.y()) && in_domain(v.z()); };
+  const auto inside = [](const Eigen::Vector3d& v) {
+    return in_domain(v.x()) && in_domain(v.y()) && in_domain(v.z());
+  };
   for (std::size_t i = 0; i < rays.size(); ++i) {
     if (!inside(rays[i].origin))
-      throw Error("Terrain.raycast: ray " + std::to_string(i) + "'s origin is not finite or lies beyond +-1e9 m");
+      throw Error("Terrain.raycast: ray " + std::to_string(i) +
+                  "'s origin is not finite or lies beyond +-1e9 m");
     // float32 directions: a component under ~1e-38 would flush to zero.
     if (!inside(rays[i].direction) || !(rays[i].direction.cwiseAbs().maxCoeff() >= 1e-30))
-      throw Error("Terrain.raycast: ray " + std::to_string(i) + "'s direction is zero, not finite or has a component beyond 1e9");
+      throw Error("Terrain.raycast: ray " + std::to_string(i) +
+                  "'s direction is zero, not finite or has a component beyond 1e9");
   }
   std::vector<double> out(rays.size(), std::numeric_limits<double>::infinity());
   const int packets = static_cast<int>((rays.size() + 15) / 16);
@@ -160,7 +186,8 @@ std::vector<double> Terrain::raycast(std::span<const Ray> rays) const {
       rtcIntersect16(valid, impl_->scene.get(), &context, &packet);
       for (int k = 0; k < 16; ++k) {
         const std::size_t i = static_cast<std::size_t>(p) * 16 + k;
-        if (i < rays.size() && packet.hit.geomID[k] != RTC_INVALID_GEOMETRY_ID) out[i] = packet.ray.tfar[k];
+        if (i < rays.size() && packet.hit.geomID[k] != RTC_INVALID_GEOMETRY_ID)
+          out[i] = packet.ray.tfar[k];
       }
     }
   });
@@ -172,13 +199,15 @@ std::vector<std::optional<double>> Terrain::heights_at(std::span<const Eigen::Ve
   // Rays start a metre above the highest point: Embree's float32 hit distance then resolves heights
   // to the terrain's own precision (a start 1e7 m up would round them to whole metres).
   // (Clamped to the domain: a terrain whose top lies within a metre of its edge still answers.)
-  const double kAbove = std::max(static_cast<double>(impl_->top_down) - 1.0, -kMaxTerrainCoordinate);
+  const double kAbove =
+      std::max(static_cast<double>(impl_->top_down) - 1.0, -kMaxTerrainCoordinate);
   std::vector<Ray> rays;
   rays.reserve(ne.size());
   for (std::size_t i = 0; i < ne.size(); ++i) {
     if (!in_domain(ne[i].x()) || !in_domain(ne[i].y()))
-      throw Error("Terrain.heights_at: north_east row " + std::to_string(i) + " (" + std::to_string(ne[i].x()) + ", " +
-                  std::to_string(ne[i].y()) + ") is not finite or lies beyond +-1e9 m");
+      throw Error("Terrain.heights_at: north_east row " + std::to_string(i) + " (" +
+                  std::to_string(ne[i].x()) + ", " + std::to_string(ne[i].y()) +
+                  ") is not finite or lies beyond +-1e9 m");
     rays.push_back({Eigen::Vector3d(ne[i].x(), ne[i].y(), kAbove), Eigen::Vector3d(0, 0, 1)});
   }
   const std::vector<double> t = raycast(rays);
@@ -190,23 +219,27 @@ std::vector<std::optional<double>> Terrain::heights_at(std::span<const Eigen::Ve
 
 std::optional<double> Terrain::height_at(double north, double east) const {
   if (!in_domain(north) || !in_domain(east))
-    throw Error("Terrain.height_at: (north, east) = (" + std::to_string(north) + ", " + std::to_string(east) +
-                ") is not finite or lies beyond +-1e9 m");
+    throw Error("Terrain.height_at: (north, east) = (" + std::to_string(north) + ", " +
+                std::to_string(east) + ") is not finite or lies beyond +-1e9 m");
   const Eigen::Vector2d one[1] = {{north, east}};
   return heights_at(one).front();
 }
 
 std::optional<double> Terrain::lowest_ground(const Eigen::Vector2d& centre, double radius) const {
   if (!in_domain(centre.x()) || !in_domain(centre.y()) || !(radius >= 0) || !std::isfinite(radius))
-    throw Error("Terrain.lowest_ground: centre must be finite and within +-1e9 m, radius finite and >= 0");
+    throw Error(
+        "Terrain.lowest_ground: centre must be finite and within +-1e9 m, radius finite and >= 0");
   // Samples beyond the domain are moved to its edge: no ground lies farther out.
-  const auto clamp = [](double v) { return std::clamp(v, -kMaxTerrainCoordinate, kMaxTerrainCoordinate); };
+  const auto clamp = [](double v) {
+    return std::clamp(v, -kMaxTerrainCoordinate, kMaxTerrainCoordinate);
+  };
   std::vector<Eigen::Vector2d> samples = {centre};
   if (radius > 0)
     for (int ring = 1; ring <= 8; ++ring)
       for (int k = 0; k < 32; ++k) {
         const double a = 2 * CV_PI * k / 32, r = radius * ring / 8;
-        samples.emplace_back(clamp(centre.x() + r * std::cos(a)), clamp(centre.y() + r * std::sin(a)));
+        samples.emplace_back(clamp(centre.x() + r * std::cos(a)),
+                             clamp(centre.y() + r * std::sin(a)));
       }
   std::optional<double> lowest;
   for (const auto& h : heights_at(samples))

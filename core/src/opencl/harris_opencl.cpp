@@ -8,11 +8,12 @@
 
 namespace sightline::opencl {
 
-void harris_response(const cv::UMat& src, Rect roi, const harris_kernel::Params& params, cv::UMat& dst) {
+void harris_response(const cv::UMat& src, Rect roi, const harris_kernel::Params& params,
+                     cv::UMat& dst) {
   const Activation active;
   const int radius = params.block_size / 2;
-  // Products are needed on the border-extended window's columns and rows that lie in the image; every
-  // extended index outside maps into that range (see kernels/simd/harris_simd.cpp).
+  // Products are needed on the border-extended window's columns and rows that lie in the image;
+  // every extended index outside maps into that range (see kernels/simd/harris_simd.cpp).
   const int col_begin = std::max(0, roi.x - radius);
   const int col_end = std::min(src.cols, roi.x + roi.width + radius);
   const int row_begin = std::max(0, roi.y - radius);
@@ -27,8 +28,9 @@ void harris_response(const cv::UMat& src, Rect roi, const harris_kernel::Params&
   cv::UMat products(rows, cols, CV_32SC4);
   dst.create(roi.height, roi.width, CV_32FC1);
 
-  products_kernel.args(cv::ocl::KernelArg::ReadOnly(src), cv::ocl::KernelArg::PtrWriteOnly(products),
-                       static_cast<int>(products.step), col_begin, row_begin, cols, rows);
+  products_kernel.args(cv::ocl::KernelArg::ReadOnly(src),
+                       cv::ocl::KernelArg::PtrWriteOnly(products), static_cast<int>(products.step),
+                       col_begin, row_begin, cols, rows);
   run_2d(products_kernel, "harris_products", cols, rows);
 
   response_kernel.args(cv::ocl::KernelArg::PtrReadOnly(products), static_cast<int>(products.step),

@@ -16,7 +16,7 @@ namespace {
 struct State {
   bool ok = false;
   std::string reason;
-  bool owns_context = false;  // true when OpenCV had no default device and we made the context
+  bool owns_context = false;     // true when OpenCV had no default device and we made the context
   bool serial_launches = false;  // see launches_must_be_serial
   cv::ocl::Context context;
   cv::ocl::Device device;
@@ -25,11 +25,11 @@ struct State {
 // PoCL before 7.0 (Debian 12 ships 3.1) keeps the loaded work-group function of each kernel, local
 // size and grid width in a cache, and when a kernel completes it releases the first entry with that
 // kernel and local size, whichever grid width it was loaded for. So when one thread's kernel
-// completes while another thread loads a wider variant of the same kernel, the new entry is released
-// in its place and PoCL aborts the process (common.c: "found->ref_count > 0"). PoCL 7.0 fixed it
-// (commit c9ac4c0, "fix dlhandle cache"). With only one of our kernels in flight at a time the entry
-// released is always the one just fetched. Nothing is lost on PoCL's CPU device, which already runs
-// each kernel on every core.
+// completes while another thread loads a wider variant of the same kernel, the new entry is
+// released in its place and PoCL aborts the process (common.c: "found->ref_count > 0"). PoCL 7.0
+// fixed it (commit c9ac4c0, "fix dlhandle cache"). With only one of our kernels in flight at a time
+// the entry released is always the one just fetched. Nothing is lost on PoCL's CPU device, which
+// already runs each kernel on every core.
 bool launches_must_be_serial(const cv::ocl::Device& device) {
   if (device.version().find("PoCL") == std::string::npos) return false;
   const std::string driver = device.driverVersion();  // "3.1+debian"
@@ -45,8 +45,8 @@ std::string type_name(int type) {
   return "other";
 }
 
-// Whether any platform lists a device of this type (asking without creating contexts, so that OpenCV
-// logs no "device not found" errors for types the machine lacks).
+// Whether any platform lists a device of this type (asking without creating contexts, so that
+// OpenCV logs no "device not found" errors for types the machine lacks).
 bool has_device_of_type(int type) {
   std::vector<cv::ocl::PlatformInfo> platforms;
   cv::ocl::getPlatfomsInfo(platforms);

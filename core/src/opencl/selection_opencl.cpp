@@ -27,7 +27,8 @@ void sort_row_major(const int* triples, std::size_t count, int rows, std::vector
     out[fill[static_cast<std::size_t>(t[1])]++] = {t[0], t[1], std::bit_cast<float>(t[2])};
   }
   for (int y = 0; y < rows; ++y) {
-    std::sort(out.begin() + static_cast<std::ptrdiff_t>(start[y]), out.begin() + static_cast<std::ptrdiff_t>(start[y + 1]),
+    std::sort(out.begin() + static_cast<std::ptrdiff_t>(start[y]),
+              out.begin() + static_cast<std::ptrdiff_t>(start[y + 1]),
               [](const Feature& a, const Feature& b) { return a.x < b.x; });
   }
 }
@@ -37,10 +38,11 @@ void sort_row_major(const int* triples, std::size_t count, int rows, std::vector
 selection_kernel::StripResult selection_candidates(const cv::UMat& response, Rect area, float floor,
                                                    std::vector<Feature>& candidates) {
   const Activation active;
-  const std::size_t capacity = std::max<std::size_t>(1, selection_kernel::max_candidates(area.width, area.height));
+  const std::size_t capacity =
+      std::max<std::size_t>(1, selection_kernel::max_candidates(area.width, area.height));
   if (capacity > static_cast<std::size_t>(INT_MAX / 3)) {
-    throw Error("select_features: the area " + std::to_string(area.width) + "x" + std::to_string(area.height) +
-                " is too large for the OpenCL backend");
+    throw Error("select_features: the area " + std::to_string(area.width) + "x" +
+                std::to_string(area.height) + " is too large for the OpenCL backend");
   }
   cv::ocl::Kernel k = kernel("selection", sources::selection, "selection_candidates",
                              "-D SEGMENT=" + std::to_string(kSegment));
@@ -49,9 +51,10 @@ selection_kernel::StripResult selection_candidates(const cv::UMat& response, Rec
   cv::UMat state;
   cv::Mat(1, 3, CV_32SC1, cv::Scalar(0)).copyTo(state);
   cv::UMat out(static_cast<int>(capacity), 3, CV_32SC1);
-  k.args(cv::ocl::KernelArg::ReadOnly(response), area.x, area.y, area.x + area.width, area.y + area.height, floor,
-         selection_kernel::pass_level(floor),
-         cv::ocl::KernelArg::PtrReadWrite(state), cv::ocl::KernelArg::PtrWriteOnly(out), static_cast<int>(capacity));
+  k.args(cv::ocl::KernelArg::ReadOnly(response), area.x, area.y, area.x + area.width,
+         area.y + area.height, floor, selection_kernel::pass_level(floor),
+         cv::ocl::KernelArg::PtrReadWrite(state), cv::ocl::KernelArg::PtrWriteOnly(out),
+         static_cast<int>(capacity));
   run_2d(k, "selection_candidates", (response.cols + kSegment - 1) / kSegment, response.rows);
 
   cv::Mat host_state;

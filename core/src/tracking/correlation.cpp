@@ -20,7 +20,8 @@ namespace detail {
 correlation_kernel::Params checked_correlation_params(int template_size, int search_radius,
                                                       const char* caller) {
   using namespace correlation_kernel;
-  if (template_size < kMinTemplateSize || template_size > kMaxTemplateSize || template_size % 2 == 0) {
+  if (template_size < kMinTemplateSize || template_size > kMaxTemplateSize ||
+      template_size % 2 == 0) {
     throw Error(std::string(caller) + ": template_size must be odd and in 3..31, got " +
                 std::to_string(template_size));
   }
@@ -36,9 +37,11 @@ void check_frames(cv::Size prev, int prev_type, cv::Size curr, int curr_type, co
   if (prev.empty()) throw Error(who + ": prev is empty");
   if (curr.empty()) throw Error(who + ": curr is empty");
   if (prev_type != CV_8UC1)
-    throw Error(who + ": prev must be 8-bit one-channel (CV_8UC1), got " + cv::typeToString(prev_type));
+    throw Error(who + ": prev must be 8-bit one-channel (CV_8UC1), got " +
+                cv::typeToString(prev_type));
   if (curr_type != CV_8UC1)
-    throw Error(who + ": curr must be 8-bit one-channel (CV_8UC1), got " + cv::typeToString(curr_type));
+    throw Error(who + ": curr must be 8-bit one-channel (CV_8UC1), got " +
+                cv::typeToString(curr_type));
   if (prev != curr) {
     throw Error(who + ": prev and curr differ in size (" + std::to_string(prev.width) + "x" +
                 std::to_string(prev.height) + " and " + std::to_string(curr.width) + "x" +
@@ -98,18 +101,20 @@ void run_surfaces(Backend backend, cv::InputArray prev, cv::InputArray curr,
   float* data = out.ptr<float>();
   const GrayView v1 = gray_view(f1), v2 = gray_view(f2);
   parallel_strips(rows, 4, [&](int begin, int end) {
-    cpu_surfaces(backend, v1, v2, queries.subspan(begin, end - begin), params, data + static_cast<std::size_t>(begin) * cols);
+    cpu_surfaces(backend, v1, v2, queries.subspan(begin, end - begin), params,
+                 data + static_cast<std::size_t>(begin) * cols);
   });
 }
 
 void cpu_surfaces(Backend backend, const GrayView& prev, const GrayView& curr,
-                  std::span<const correlation_kernel::Query> queries, const correlation_kernel::Params& params,
-                  float* surfaces) {
+                  std::span<const correlation_kernel::Query> queries,
+                  const correlation_kernel::Params& params, float* surfaces) {
   if (backend == Backend::Scalar) {
     correlation_kernel::surfaces_reference(prev, curr, queries, params, surfaces);
   } else {
-    correlation_kernel::simd::surfaces(prev, curr, queries, params, surfaces,
-                                       thread_scratch(correlation_kernel::simd::workspace_bytes(params)));
+    correlation_kernel::simd::surfaces(
+        prev, curr, queries, params, surfaces,
+        thread_scratch(correlation_kernel::simd::workspace_bytes(params)));
   }
 }
 
@@ -136,9 +141,9 @@ void surfaces_for(cv::InputArray prev, cv::InputArray curr, std::span<const cv::
     const std::string feature = single ? "" : "feature " + std::to_string(i) + ": ";
     if (!detail::template_fits(t, half, size)) {
       throw Error(std::string(who) + ": " + feature + "the " +
-                  std::to_string(params.template_size) + "x" + std::to_string(params.template_size) +
-                  " template at (" + std::to_string(t.x) + ", " + std::to_string(t.y) +
-                  ") does not fit in prev");
+                  std::to_string(params.template_size) + "x" +
+                  std::to_string(params.template_size) + " template at (" + std::to_string(t.x) +
+                  ", " + std::to_string(t.y) + ") does not fit in prev");
     }
     if (!detail::search_fits(s, half, params.search_radius, size)) {
       throw Error(std::string(who) + ": " + feature + "the search area of radius " +
@@ -157,14 +162,14 @@ void surfaces_for(cv::InputArray prev, cv::InputArray curr, std::span<const cv::
 
 }  // namespace
 
-void correlation_surfaces(cv::InputArray prev, cv::InputArray curr, std::span<const cv::Point> templates,
-                          std::span<const cv::Point> searches, cv::OutputArray surfaces,
-                          const CorrelationOptions& options) {
+void correlation_surfaces(cv::InputArray prev, cv::InputArray curr,
+                          std::span<const cv::Point> templates, std::span<const cv::Point> searches,
+                          cv::OutputArray surfaces, const CorrelationOptions& options) {
   surfaces_for(prev, curr, templates, searches, surfaces, options, "correlation_surfaces", false);
 }
 
-cv::Mat correlation_surface(const cv::Mat& prev, const cv::Mat& curr, cv::Point at, cv::Point predicted,
-                            const CorrelationOptions& options) {
+cv::Mat correlation_surface(const cv::Mat& prev, const cv::Mat& curr, cv::Point at,
+                            cv::Point predicted, const CorrelationOptions& options) {
   cv::Mat rows;
   const cv::Point t[1] = {at}, s[1] = {predicted};
   surfaces_for(prev, curr, t, s, rows, options, "correlation_surface", true);

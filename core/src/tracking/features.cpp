@@ -1,6 +1,6 @@
-// Feature selection: argument checks, the candidate pass on the chosen backend (fallback/selection.hpp),
-// then the shared finish every backend goes through: thresholds, epipole weighting, partial sort,
-// greedy suppression.
+// Feature selection: argument checks, the candidate pass on the chosen backend
+// (fallback/selection.hpp), then the shared finish every backend goes through: thresholds, epipole
+// weighting, partial sort, greedy suppression.
 #include "sightline/features.hpp"
 
 #include <algorithm>
@@ -34,12 +34,16 @@ const std::string kWho = "select_features: ";
 
 // The checks of the options alone; `who` ends in ": ".
 void check_values(const FeatureOptions& o, const std::string& who) {
-  if (o.max_features < 0) throw Error(who + "max_features must be >= 0, got " + std::to_string(o.max_features));
-  if (o.min_distance < 1) throw Error(who + "min_distance must be >= 1, got " + std::to_string(o.min_distance));
+  if (o.max_features < 0)
+    throw Error(who + "max_features must be >= 0, got " + std::to_string(o.max_features));
+  if (o.min_distance < 1)
+    throw Error(who + "min_distance must be >= 1, got " + std::to_string(o.min_distance));
   if (o.margin < 0) throw Error(who + "margin must be >= 0, got " + std::to_string(o.margin));
-  if (!std::isfinite(o.min_strength)) throw Error(who + "min_strength must be finite, got " + std::to_string(o.min_strength));
+  if (!std::isfinite(o.min_strength))
+    throw Error(who + "min_strength must be finite, got " + std::to_string(o.min_strength));
   if (!(o.min_relative_strength >= 0 && o.min_relative_strength <= 1))
-    throw Error(who + "min_relative_strength must be in [0, 1], got " + std::to_string(o.min_relative_strength));
+    throw Error(who + "min_relative_strength must be in [0, 1], got " +
+                std::to_string(o.min_relative_strength));
   if (!(o.epipole_weight >= 0 && o.epipole_weight <= 1))
     throw Error(who + "epipole_weight must be in [0, 1], got " + std::to_string(o.epipole_weight));
   if (o.epipole && !(std::isfinite(o.epipole->x) && std::isfinite(o.epipole->y)))
@@ -50,13 +54,15 @@ void check_values(const FeatureOptions& o, const std::string& who) {
 void check_options(const FeatureOptions& o, int type, int cols, int rows) {
   const std::string& who = kWho;
   if (cols <= 0 || rows <= 0) throw Error(who + "response is empty");
-  if (type != CV_32FC1) throw Error(who + "response must be CV_32FC1, got " + cv::typeToString(type));
+  if (type != CV_32FC1)
+    throw Error(who + "response must be CV_32FC1, got " + cv::typeToString(type));
   check_values(o, who);
   if (o.roi && (o.roi->empty() || o.roi->x < 0 || o.roi->y < 0 || o.roi->x > cols - o.roi->width ||
                 o.roi->y > rows - o.roi->height)) {
     throw Error(who + "roi (x=" + std::to_string(o.roi->x) + ", y=" + std::to_string(o.roi->y) +
-                ", width=" + std::to_string(o.roi->width) + ", height=" + std::to_string(o.roi->height) +
-                ") is empty or not inside the " + std::to_string(cols) + "x" + std::to_string(rows) + " response");
+                ", width=" + std::to_string(o.roi->width) +
+                ", height=" + std::to_string(o.roi->height) + ") is empty or not inside the " +
+                std::to_string(cols) + "x" + std::to_string(rows) + " response");
   }
 }
 
@@ -76,8 +82,8 @@ Rect selection_area(const FeatureOptions& o, int cols, int rows) {
     const float* row = response.ptr<float>(y);
     for (int x = 0; x < response.cols; ++x) {
       if (!std::isfinite(row[x])) {
-        throw Error(kWho + "response contains NaN or infinite values (" + std::to_string(row[x]) + " at x=" +
-                    std::to_string(x) + ", y=" + std::to_string(y) + ")");
+        throw Error(kWho + "response contains NaN or infinite values (" + std::to_string(row[x]) +
+                    " at x=" + std::to_string(x) + ", y=" + std::to_string(y) + ")");
       }
     }
   }
@@ -103,11 +109,11 @@ CandidateSpan span_of(const std::vector<Feature>& list) {
 
 // The pass's outcome over the whole response: candidates in row-major order, as spans to be read
 // one after the other (into the kernel's own buffer with one strip, else copies in `owned`). Kept
-// per calling thread and refilled by each call: its vectors only grow, so that selection frame after
-// frame allocates nothing.
+// per calling thread and refilled by each call: its vectors only grow, so that selection frame
+// after frame allocates nothing.
 struct Pass {
   std::vector<CandidateSpan> spans;
-  std::vector<std::vector<Feature>> owned;  // with strips: slot k's candidates, of rows rows_of[k]
+  std::vector<std::vector<Feature>> owned;   // with strips: slot k's candidates, of rows rows_of[k]
   std::vector<std::pair<int, int>> rows_of;  // [first, last) of the rows each slot's strip passed
   std::vector<kernel::StripResult> result_of;
   std::vector<int> order;
@@ -125,10 +131,12 @@ kernel::FloatView view_of(const cv::Mat& m) {
   return {m.ptr<float>(), static_cast<std::ptrdiff_t>(m.step), m.cols, m.rows};
 }
 
-// A strip's candidate arrays (the kernel's three, each of `capacity` elements) at `base`, which holds
-// candidate_bytes(capacity) bytes, aligned to 64.
+// A strip's candidate arrays (the kernel's three, each of `capacity` elements) at `base`, which
+// holds candidate_bytes(capacity) bytes, aligned to 64.
 std::size_t candidate_stride(std::size_t capacity) { return (capacity + 15) / 16 * 16; }
-std::size_t candidate_bytes(std::size_t capacity) { return 3 * candidate_stride(capacity) * sizeof(std::int32_t); }
+std::size_t candidate_bytes(std::size_t capacity) {
+  return 3 * candidate_stride(capacity) * sizeof(std::int32_t);
+}
 kernel::CandidateBuffer candidate_arrays(void* base, std::size_t capacity) {
   const std::size_t stride = candidate_stride(capacity);
   kernel::CandidateBuffer buffer;
@@ -162,10 +170,10 @@ void single_strip(Pass& pass, const kernel::StripResult& r, const kernel::Candid
   pass.finite = r.finite;
 }
 
-// The strips of a pass that several threads run: each strip's candidates, which its thread's scratch
-// holds only until that thread's next strip, are copied into the next of the pass's lists, and the
-// lists then read in row order. `lists` of them are used at most, each holding at most `room`
-// candidates: the lists then keep their memory from call to call and never grow again.
+// The strips of a pass that several threads run: each strip's candidates, which its thread's
+// scratch holds only until that thread's next strip, are copied into the next of the pass's lists,
+// and the lists then read in row order. `lists` of them are used at most, each holding at most
+// `room` candidates: the lists then keep their memory from call to call and never grow again.
 class StripLists {
  public:
   StripLists(Pass& pass, std::size_t lists, std::size_t room) : pass_(pass), room_(room) {
@@ -215,11 +223,13 @@ class StripLists {
   std::size_t used_ = 0;
 };
 
-void cpu_pass(Backend backend, const cv::Mat& response, Rect area, const kernel::Thresholds& thresholds, Pass& pass) {
+void cpu_pass(Backend backend, const cv::Mat& response, Rect area,
+              const kernel::Thresholds& thresholds, Pass& pass) {
   const kernel::FloatView view = view_of(response);
   const auto run = [&](int begin, int end, const kernel::CandidateBuffer& buffer) {
-    return backend == Backend::Scalar ? kernel::candidates_reference(view, area, begin, end, thresholds, buffer)
-                                      : kernel::simd::candidates(view, area, begin, end, thresholds, buffer);
+    return backend == Backend::Scalar
+               ? kernel::candidates_reference(view, area, begin, end, thresholds, buffer)
+               : kernel::simd::candidates(view, area, begin, end, thresholds, buffer);
   };
   pass.clear();
   pass.bound = strip_capacity(area, 0, response.rows);
@@ -232,7 +242,8 @@ void cpu_pass(Backend backend, const cv::Mat& response, Rect area, const kernel:
   }
   const int strips = detail::strip_count(response.rows, kMinStripRows);
   // Room for any strip of this partition, whichever list takes it.
-  StripLists lists(pass, static_cast<std::size_t>(strips), strip_capacity(area, 0, (response.rows + strips - 1) / strips));
+  StripLists lists(pass, static_cast<std::size_t>(strips),
+                   strip_capacity(area, 0, (response.rows + strips - 1) / strips));
   detail::parallel_strips_of(response.rows, strips, [&](int begin, int end) {
     const StripBuffers b(strip_capacity(area, begin, end));
     lists.keep(begin, end, run(begin, end, b.buffer), b.buffer);
@@ -240,21 +251,26 @@ void cpu_pass(Backend backend, const cv::Mat& response, Rect area, const kernel:
   lists.merge();
 }
 
-// The candidate pass of one Harris strip of rows [begin, end), fused with it: Harris reports each row
-// it writes, and the rows whose neighbours the strip writes itself (all but its first and last row,
-// except at the image's top and bottom: rows [first, last)) are passed in runs of kFusedRows, each
-// while its rows are still in the caches. The runs make one strip of the pass: the peak so far, as
-// an absolute threshold, gives each run the floor that a single strip would have at its rows
-// (max(m, r p) = max(max(m, r p'), r p'') for the peaks p' before the run and p'' in it, p = max of
-// both: products by r >= 0 round monotonically), so the list is a single strip's over [first, last).
+// The candidate pass of one Harris strip of rows [begin, end), fused with it: Harris reports each
+// row it writes, and the rows whose neighbours the strip writes itself (all but its first and last
+// row, except at the image's top and bottom: rows [first, last)) are passed in runs of kFusedRows,
+// each while its rows are still in the caches. The runs make one strip of the pass: the peak so
+// far, as an absolute threshold, gives each run the floor that a single strip would have at its
+// rows (max(m, r p) = max(max(m, r p'), r p'') for the peaks p' before the run and p'' in it, p =
+// max of both: products by r >= 0 round monotonically), so the list is a single strip's over
+// [first, last).
 constexpr int kFusedRows = 16;
 
 class FusedStrip {
  public:
-  FusedStrip(kernel::FloatView response, Rect area, const kernel::Thresholds& thresholds, int begin, int end,
-             kernel::CandidateBuffer buffer)
-      : response_(response), area_(area), thresholds_(thresholds), buffer_(buffer),
-        first_(begin == 0 ? 0 : begin + 1), last_(end == response.height ? end : std::max(end - 1, first_)),
+  FusedStrip(kernel::FloatView response, Rect area, const kernel::Thresholds& thresholds, int begin,
+             int end, kernel::CandidateBuffer buffer)
+      : response_(response),
+        area_(area),
+        thresholds_(thresholds),
+        buffer_(buffer),
+        first_(begin == 0 ? 0 : begin + 1),
+        last_(end == response.height ? end : std::max(end - 1, first_)),
         next_(first_) {}
 
   harris_kernel::simd::RowsWritten listener() { return {&FusedStrip::written, this}; }
@@ -263,7 +279,9 @@ class FusedStrip {
   const kernel::StripResult& result() const { return result_; }
 
  private:
-  static void written(void* self, int done) noexcept { static_cast<FusedStrip*>(self)->rows_written(done); }
+  static void written(void* self, int done) noexcept {
+    static_cast<FusedStrip*>(self)->rows_written(done);
+  }
   void rows_written(int done) noexcept {
     // Row y can be passed once row y + 1 is written (or y is the image's last row).
     const int ready = std::min(done == response_.height ? done : done - 1, last_);
@@ -271,7 +289,8 @@ class FusedStrip {
   }
   void pass_to(int y) noexcept {
     const kernel::Thresholds raised{
-        std::max(thresholds_.min_strength, thresholds_.relative * static_cast<double>(result_.peak)),
+        std::max(thresholds_.min_strength,
+                 thresholds_.relative * static_cast<double>(result_.peak)),
         thresholds_.relative};
     const kernel::CandidateBuffer at{buffer_.x + result_.count, buffer_.y + result_.count,
                                      buffer_.value + result_.count};
@@ -290,9 +309,10 @@ class FusedStrip {
   kernel::StripResult result_;
 };
 
-// Harris's strips (`job`, which writes `response`) with the candidate pass fused into them: the same
-// pass as cpu_pass over the response (a pass of other strips: the same picks, fallback/selection.hpp).
-// The rows beside another strip's are passed after all strips, in strips of their own.
+// Harris's strips (`job`, which writes `response`) with the candidate pass fused into them: the
+// same pass as cpu_pass over the response (a pass of other strips: the same picks,
+// fallback/selection.hpp). The rows beside another strip's are passed after all strips, in strips
+// of their own.
 void fused_pass(const harris_kernel::simd::Job& job, const cv::Mat& response, Rect area,
                 const kernel::Thresholds& thresholds, Pass& pass) {
   const kernel::FloatView view = view_of(response);
@@ -300,7 +320,8 @@ void fused_pass(const harris_kernel::simd::Job& job, const cv::Mat& response, Re
   // One fused strip: its pass's result and candidates (in the thread's scratch).
   const auto strip = [&](int begin, int end) {
     const std::size_t capacity = strip_capacity(area, begin, end);
-    char* scratch = static_cast<char*>(detail::thread_scratch(harris_bytes + candidate_bytes(capacity)));
+    char* scratch =
+        static_cast<char*>(detail::thread_scratch(harris_bytes + candidate_bytes(capacity)));
     const kernel::CandidateBuffer buffer = candidate_arrays(scratch + harris_bytes, capacity);
     FusedStrip fused(view, area, thresholds, begin, end, buffer);
     harris_kernel::simd::response_rows(job, begin, end, scratch, fused.listener());
@@ -327,9 +348,11 @@ void fused_pass(const harris_kernel::simd::Job& job, const cv::Mat& response, Re
   const auto pass_rows = [&](int begin, int end) {
     if (begin >= end) return;
     const StripBuffers b(strip_capacity(area, begin, end));
-    lists.keep(begin, end, kernel::simd::candidates(view, area, begin, end, thresholds, b.buffer), b.buffer);
+    lists.keep(begin, end, kernel::simd::candidates(view, area, begin, end, thresholds, b.buffer),
+               b.buffer);
   };
-  for (const int k : lists.in_row_order()) {  // keep() appends lists; the order is refreshed by merge()
+  for (const int k :
+       lists.in_row_order()) {  // keep() appends lists; the order is refreshed by merge()
     pass_rows(next, lists.rows(k).first);
     next = std::max(next, lists.rows(k).second);
   }
@@ -337,8 +360,8 @@ void fused_pass(const harris_kernel::simd::Job& job, const cv::Mat& response, Re
   lists.merge();
 }
 
-// Strongest first, then row-major: the key of a candidate with float strength s >= 0 at list index i
-// (row-major) is (~bits(s) << 32) | i, so that keys sort ascending in the order of the picks.
+// Strongest first, then row-major: the key of a candidate with float strength s >= 0 at list index
+// i (row-major) is (~bits(s) << 32) | i, so that keys sort ascending in the order of the picks.
 std::uint64_t pick_key(float strength, std::size_t index) {
   return (static_cast<std::uint64_t>(~std::bit_cast<std::uint32_t>(strength)) << 32) | index;
 }
@@ -353,8 +376,8 @@ class Suppression {
     distance_ = min_distance;
     picked_.clear();
     next_.clear();
-    // Cells need be no smaller than min_distance, and no larger than the image (a spacing wider than
-    // the image admits one pick whatever the cell); bigger cells keep the grid small
+    // Cells need be no smaller than min_distance, and no larger than the image (a spacing wider
+    // than the image admits one pick whatever the cell); bigger cells keep the grid small
     // (min_distance 1). 64-bit sizes: min_distance may be up to INT_MAX.
     const long long side = std::max(cols, rows);
     long long cell = std::min<long long>(min_distance, side);
@@ -365,7 +388,8 @@ class Suppression {
     grid_w_ = static_cast<int>((cols + cell - 1) / cell);
     grid_h_ = static_cast<int>((rows + cell - 1) / cell);
     head_.assign(static_cast<std::size_t>(grid_w_) * grid_h_, -1);
-    // candidates is the pass's bound, not its count: the memory does not grow with the frame's content.
+    // candidates is the pass's bound, not its count: the memory does not grow with the frame's
+    // content.
     const std::size_t most = std::min(static_cast<std::size_t>(max_features), candidates);
     picked_.reserve(most);
     next_.reserve(most);
@@ -376,7 +400,8 @@ class Suppression {
     const int gx = c.x / cell_, gy = c.y / cell_;
     for (int ny = std::max(0, gy - 1); ny <= std::min(grid_h_ - 1, gy + 1); ++ny)
       for (int nx = std::max(0, gx - 1); nx <= std::min(grid_w_ - 1, gx + 1); ++nx)
-        for (int i = head_[static_cast<std::size_t>(ny) * grid_w_ + nx]; i >= 0; i = next_[static_cast<std::size_t>(i)]) {
+        for (int i = head_[static_cast<std::size_t>(ny) * grid_w_ + nx]; i >= 0;
+             i = next_[static_cast<std::size_t>(i)]) {
           const Feature& p = picked_[static_cast<std::size_t>(i)];
           if (std::max(std::abs(p.x - c.x), std::abs(p.y - c.y)) <= distance_) return false;
         }
@@ -398,12 +423,14 @@ class Suppression {
 
 // The shared finish: relative threshold, epipole weighting, then the greedy picks in key order,
 // sorting only as far as the picks reach (partial selection of chunks that double in size).
-void finish(const Pass& pass, const FeatureOptions& o, int cols, int rows, std::vector<Feature>& out) {
+void finish(const Pass& pass, const FeatureOptions& o, int cols, int rows,
+            std::vector<Feature>& out) {
   const double d_max = [&] {
     if (!o.epipole) return 1.0;
     double m = 0;
     for (double cx : {0.0, cols - 1.0})
-      for (double cy : {0.0, rows - 1.0}) m = std::max(m, std::hypot(cx - o.epipole->x, cy - o.epipole->y));
+      for (double cy : {0.0, rows - 1.0})
+        m = std::max(m, std::hypot(cx - o.epipole->x, cy - o.epipole->y));
     return std::max(m, 1.0);
   }();
   const bool weighted_by_epipole = o.epipole && o.epipole_weight != 0;
@@ -411,7 +438,8 @@ void finish(const Pass& pass, const FeatureOptions& o, int cols, int rows, std::
     const double d = std::hypot(x - o.epipole->x, y - o.epipole->y);
     return (1.0 - o.epipole_weight) + o.epipole_weight * d / d_max;
   };
-  // The threshold applies to the weighted strength; the relative one to the frame's unweighted peak.
+  // The threshold applies to the weighted strength; the relative one to the frame's unweighted
+  // peak.
   const double threshold = std::max({o.min_strength, o.min_relative_strength * pass.peak, 0.0});
 
   // Reused per calling thread: a textured frame has some ten thousand candidates, and fresh
@@ -462,8 +490,8 @@ void finish(const Pass& pass, const FeatureOptions& o, int cols, int rows, std::
   Suppression& picks = picks_storage;
   picks.reset(cols, rows, o.min_distance, o.max_features, std::max(pass.bound, kept.size()));
   const std::size_t wanted = static_cast<std::size_t>(o.max_features);
-  // The suppression skips some candidates (a quarter or so of the strongest, on natural frames); more
-  // chunks, each twice the last, follow when the picks are not complete.
+  // The suppression skips some candidates (a quarter or so of the strongest, on natural frames);
+  // more chunks, each twice the last, follow when the picks are not complete.
   std::size_t chunk = wanted + wanted / 2 + 32;
   std::size_t sorted = 0;
   for (std::size_t i = 0; i < keys.size() && picks.size() < wanted; ++i) {
@@ -485,28 +513,34 @@ void finish(const Pass& pass, const FeatureOptions& o, int cols, int rows, std::
   out.assign(picks.picked().begin(), picks.picked().end());
 }
 
-// The hint for the next frame: a margin below this selection's weakest pick, when its picks completed.
-// The margin trades the first pass's candidates against the frames whose picks do not complete at
-// the hint and are selected again (the picks are the same either way). In the default flight
-// (`sightline fly`, 1721 top-ups; counted once with a temporary counter): 0.5 lists 671 candidates a top-up and completes 99.4% of them,
-// 0.8 lists 381 and completes 99.2%, 0.9 lists 325 and completes 98.5%.
+// The hint for the next frame: a margin below this selection's weakest pick, when its picks
+// completed. The margin trades the first pass's candidates against the frames whose picks do not
+// complete at the hint and are selected again (the picks are the same either way). In the default
+// flight
+// (`sightline fly`, 1721 top-ups; counted once with a temporary counter): 0.5 lists 671 candidates
+// a top-up and completes 99.4% of them, 0.8 lists 381 and completes 99.2%, 0.9 lists 325 and
+// completes 98.5%.
 constexpr double kHintMargin = 0.8;
-void update_hint(detail::SelectionHint& hint, const std::vector<Feature>& picks, const FeatureOptions& o) {
-  const bool complete = o.max_features > 0 && picks.size() == static_cast<std::size_t>(o.max_features);
+void update_hint(detail::SelectionHint& hint, const std::vector<Feature>& picks,
+                 const FeatureOptions& o) {
+  const bool complete =
+      o.max_features > 0 && picks.size() == static_cast<std::size_t>(o.max_features);
   // Picks come strongest first: the last is the weakest.
   hint.strength = complete ? kHintMargin * picks.back().strength : 0.0;
 }
 
-// The Harris job whose strips run the first candidate pass of a selection (fused_pass), and how long
-// that took.
+// The Harris job whose strips run the first candidate pass of a selection (fused_pass), and how
+// long that took.
 struct FusedHarris {
   const harris_kernel::simd::Job& job;
   double ms = 0;
 };
 
-// fused: the first pass runs fused with Harris, which writes the response then; later passes read it.
-void select_cpu(Backend backend, const cv::Mat& response, const FeatureOptions& o, std::vector<Feature>& out,
-                detail::SelectionHint* hint, FusedHarris* fused = nullptr) {
+// fused: the first pass runs fused with Harris, which writes the response then; later passes read
+// it.
+void select_cpu(Backend backend, const cv::Mat& response, const FeatureOptions& o,
+                std::vector<Feature>& out, detail::SelectionHint* hint,
+                FusedHarris* fused = nullptr) {
   const Rect area = selection_area(o, response.cols, response.rows);
   thread_local Pass pass_storage;
   Pass& pass = pass_storage;
@@ -516,7 +550,9 @@ void select_cpu(Backend backend, const cv::Mat& response, const FeatureOptions& 
     if (fused) {
       const auto start = std::chrono::steady_clock::now();
       fused_pass(fused->job, response, area, thresholds, pass);
-      fused->ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count();
+      fused->ms =
+          std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start)
+              .count();
       fused = nullptr;
     } else {
       cpu_pass(backend, response, area, thresholds, pass);
@@ -527,7 +563,8 @@ void select_cpu(Backend backend, const cv::Mat& response, const FeatureOptions& 
   if (hint) hint->completed = false;
   // The hint as an absolute threshold, from the first row on: the pass's floor then starts there
   // instead of rising with the peak seen so far.
-  if (hint && hint->strength > std::max(o.min_strength, 0.0) && o.max_features > 0 && !area.empty()) {
+  if (hint && hint->strength > std::max(o.min_strength, 0.0) && o.max_features > 0 &&
+      !area.empty()) {
     FeatureOptions raised = o;
     raised.min_strength = hint->strength;
     select(raised);
@@ -547,8 +584,8 @@ void select_opencl(const cv::UMat& response, const FeatureOptions& o, std::vecto
   out.clear();
   Pass pass;
   pass.owned.emplace_back();
-  const kernel::StripResult r =
-      opencl::selection_candidates(response, area, kernel::candidate_floor(o.min_strength), pass.owned.back());
+  const kernel::StripResult r = opencl::selection_candidates(
+      response, area, kernel::candidate_floor(o.min_strength), pass.owned.back());
   pass.spans.push_back(span_of(pass.owned.back()));
   if (!r.finite) throw_non_finite(response.getMat(cv::ACCESS_READ));
   if (area.empty()) return;
@@ -615,22 +652,27 @@ std::vector<Feature> select_features(const cv::UMat& response, const FeatureOpti
   select_any(response, o, picks);
   return picks;
 }
-void detail::select_features_into(const cv::Mat& response, const FeatureOptions& o, std::vector<Feature>& picks,
-                                  SelectionHint* hint) {
+void detail::select_features_into(const cv::Mat& response, const FeatureOptions& o,
+                                  std::vector<Feature>& picks, SelectionHint* hint) {
   select_any(response, o, picks, hint);
 }
 
-void detail::harris_and_select_into(const cv::Mat& frame, const HarrisOptions& harris, const FeatureOptions& features,
-                                    cv::Mat& response, std::vector<Feature>& picks, SelectionHint* hint,
+void detail::harris_and_select_into(const cv::Mat& frame, const HarrisOptions& harris,
+                                    const FeatureOptions& features, cv::Mat& response,
+                                    std::vector<Feature>& picks, SelectionHint* hint,
                                     double* harris_ms) {
   const auto start = std::chrono::steady_clock::now();
   const auto unfused = [&] {
     detail::harris_for_selection(frame, response, harris);
-    if (harris_ms) *harris_ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count();
+    if (harris_ms)
+      *harris_ms =
+          std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start)
+              .count();
     select_any(response, features, picks, hint);
   };
   if (resolve_backend(features.backend) != Backend::Simd) return unfused();
-  const std::optional<harris_kernel::simd::Job> job = detail::harris_selection_job(frame, response, harris);
+  const std::optional<harris_kernel::simd::Job> job =
+      detail::harris_selection_job(frame, response, harris);
   if (!job) return unfused();
   check_options(features, response.type(), response.cols, response.rows);
   FusedHarris fused{*job};

@@ -21,15 +21,15 @@ namespace sightline::detail {
 namespace {
 
 constexpr int kMaxSize = correlation_kernel::kMaxTemplateSize;
-constexpr int kTaps = 6;                       // Lanczos-3: taps at -2..3 around the pixel below
+constexpr int kTaps = 6;  // Lanczos-3: taps at -2..3 around the pixel below
 constexpr int kMaxIterations = 10;
 constexpr double kStopStep = 1e-3;
 constexpr double kMinTextureRatio = 1e-2;
 constexpr double kPi = 3.14159265358979323846;
 
 // The six Lanczos-3 weights L(f - k), k = -2..3, for a fraction f in [0, 1), normalised to sum 1.
-// sin(pi (f - k)) = (-1)^k sin(pi f) and sin(pi (f - k) / 3) by the angle-sum rule, all from the sine and
-// cosine of pi f / 3.
+// sin(pi (f - k)) = (-1)^k sin(pi f) and sin(pi (f - k) / 3) by the angle-sum rule, all from the
+// sine and cosine of pi f / 3.
 void lanczos3_weights(double f, float out[kTaps]) {
   if (f == 0) {
     for (int k = 0; k < kTaps; ++k) out[k] = k == 2 ? 1.0f : 0.0f;
@@ -37,7 +37,8 @@ void lanczos3_weights(double f, float out[kTaps]) {
   }
   static constexpr double kCos[kTaps] = {-0.5, 0.5, 1.0, 0.5, -0.5, -1.0};  // cos(pi k / 3)
   static constexpr double kHalfRoot3 = 0.86602540378443864676;
-  static constexpr double kSin[kTaps] = {-kHalfRoot3, -kHalfRoot3, 0.0, kHalfRoot3, kHalfRoot3, 0.0};
+  static constexpr double kSin[kTaps] = {-kHalfRoot3, -kHalfRoot3, 0.0,
+                                         kHalfRoot3,  kHalfRoot3,  0.0};
   const double s3 = std::sin(kPi * f / 3), c3 = std::cos(kPi * f / 3);
   const double s = s3 * (3 - 4 * s3 * s3);  // sin(pi f) = sin(3 a), a = pi f / 3
   double w[kTaps], sum = 0;
@@ -85,7 +86,8 @@ void load_frame(const GrayView& frame, int x0, int y0, int count, float* out) {
         const std::uint8_t* row = frame.row(std::clamp(y0 + r, 0, frame.height - 1)) + x0;
         float* o = out + r * stride;
         hn::StoreU(hn::ConvertTo(df, hn::PromoteTo(di, hn::MaskedLoad(first, d8, row))), df, o);
-        hn::BlendedStore(hn::ConvertTo(df, hn::PromoteTo(di, hn::MaskedLoad(second, d8, row + 16))), tail, df, o + 16);
+        hn::BlendedStore(hn::ConvertTo(df, hn::PromoteTo(di, hn::MaskedLoad(second, d8, row + 16))),
+                         tail, df, o + 16);
       }
       return;
     }
@@ -126,7 +128,9 @@ TemplateSums PrepareTemplate(const TemplatePatch& patch, float* t, float* gx, fl
     const hn::Rebind<std::int32_t, decltype(d8)> di;
     const hn::Rebind<float, decltype(d8)> df;
     const auto in = hn::FirstN(d8, static_cast<std::size_t>(w));
-    const auto load = [&](const std::uint8_t* p) { return hn::PromoteTo(di, hn::MaskedLoad(in, d8, p)); };
+    const auto load = [&](const std::uint8_t* p) {
+      return hn::PromoteTo(di, hn::MaskedLoad(in, d8, p));
+    };
     auto sdx = hn::Zero(di), sdy = sdx, sdxx = sdx, sdxy = sdx, sdyy = sdx, stt = sdx, st = sdx;
     const auto half = hn::Set(df, 0.5f);
     for (int v = 0; v < w; ++v) {
@@ -152,8 +156,9 @@ TemplateSums PrepareTemplate(const TemplatePatch& patch, float* t, float* gx, fl
   }
 #endif
   // Per-lane sums, reduced once after the rows (a reduction per row cost a quarter of the call).
-  alignas(64) std::int32_t lane_dx[kLanes] = {}, lane_dy[kLanes] = {}, lane_dxx[kLanes] = {}, lane_dxy[kLanes] = {},
-                           lane_dyy[kLanes] = {}, lane_tt[kLanes] = {}, lane_t[kLanes] = {};
+  alignas(64) std::int32_t lane_dx[kLanes] = {}, lane_dy[kLanes] = {}, lane_dxx[kLanes] = {},
+                           lane_dxy[kLanes] = {}, lane_dyy[kLanes] = {}, lane_tt[kLanes] = {},
+                           lane_t[kLanes] = {};
   for (int v = 0; v < w; ++v) {
     // The template row and its differences as kLanes integer lanes, zero beyond w, so that every
     // loop below has a fixed trip count.
@@ -199,17 +204,17 @@ TemplateSums PrepareTemplate(const TemplatePatch& patch, float* t, float* gx, fl
 // Each column is its own lane: the result does not depend on how the compiler vectorises.
 template <int kLanes>
 Refinement RefineLanes(const TemplatePatch& patch, const GrayView& frame, cv::Point centre,
-                        cv::Point2d& displacement) noexcept {
+                       cv::Point2d& displacement) noexcept {
   const int w = patch.size, half = w / 2, n = w * w;
   constexpr int kStride = kLanes + kTaps - 1;
   Refinement result;
   // The template and its gradients, lanes u >= w zero. The normative double sums (row-major) are of
-  // quarter-integers below 2^23 in magnitude, which double holds exactly in any order: they are taken
-  // here as exact int32 sums of the integer differences dx = 2 gx and dy = 2 gy, then scaled.
+  // quarter-integers below 2^23 in magnitude, which double holds exactly in any order: they are
+  // taken here as exact int32 sums of the integer differences dx = 2 gx and dy = 2 gy, then scaled.
   alignas(64) float t[kLanes * kLanes], gx[kLanes * kLanes], gy[kLanes * kLanes];
   const TemplateSums sums = PrepareTemplate<kLanes>(patch, t, gx, gy);
-  const std::int32_t sdx = sums.dx, sdy = sums.dy, sdxx = sums.dxx, sdxy = sums.dxy, sdyy = sums.dyy,
-                     stt_i = sums.tt, st_i = sums.t;
+  const std::int32_t sdx = sums.dx, sdy = sums.dy, sdxx = sums.dxx, sdxy = sums.dxy,
+                     sdyy = sums.dyy, stt_i = sums.tt, st_i = sums.t;
   const double sgx = 0.5 * sdx, sgy = 0.5 * sdy;
   double hxx = 0.25 * sdxx, hxy = 0.25 * sdxy, hyy = 0.25 * sdyy;
   const double stt = stt_i, st = st_i;
@@ -220,11 +225,12 @@ Refinement RefineLanes(const TemplatePatch& patch, const GrayView& frame, cv::Po
   if (!(det > 0) || det < kMinTextureRatio * trace * trace) return result;
 
   alignas(64) float img[(kLanes + kTaps - 1) * kStride];  // the frame's pixels the filter reads
-  alignas(64) float rows[(kLanes + kTaps - 1) * kLanes];       // filtered along rows
-  alignas(64) float win[kLanes * kLanes];                      // the interpolated window
+  alignas(64) float rows[(kLanes + kTaps - 1) * kLanes];  // filtered along rows
+  alignas(64) float win[kLanes * kLanes];                 // the interpolated window
   alignas(64) float col_e[kLanes], col_xe[kLanes], col_ye[kLanes];
   const int count = w + kTaps - 1;
-  for (int r = 0; r < count; ++r) std::fill(img + r * kStride + count, img + (r + 1) * kStride, 0.0f);  // read by lanes >= w only
+  for (int r = 0; r < count; ++r)
+    std::fill(img + r * kStride + count, img + (r + 1) * kStride, 0.0f);  // read by lanes >= w only
   cv::Point2d d = displacement;
   int loaded_x = std::numeric_limits<int>::min(), loaded_y = 0;  // the window cell img holds
   bool done = false;
@@ -233,7 +239,8 @@ Refinement RefineLanes(const TemplatePatch& patch, const GrayView& frame, cv::Po
     if (!(std::abs(ox) < 1e8) || !(std::abs(oy) < 1e8)) return result;
     const double fx_floor = std::floor(ox), fy_floor = std::floor(oy);
     const int bx = static_cast<int>(fx_floor), by = static_cast<int>(fy_floor);
-    if (bx - half < 0 || by - half < 0 || bx + half >= frame.width || by + half >= frame.height) return result;
+    if (bx - half < 0 || by - half < 0 || bx + half >= frame.width || by + half >= frame.height)
+      return result;
     float wx[kTaps], wy[kTaps];
     lanczos3_weights(ox - fx_floor, wx);
     lanczos3_weights(oy - fy_floor, wy);
@@ -319,8 +326,8 @@ Refinement RefineLanes(const TemplatePatch& patch, const GrayView& frame, cv::Po
   return result;
 }
 
-// Lanes for templates up to 12 wide (the default 11): three SSE or NEON vectors, two AVX2 vectors or
-// one AVX-512 vector of 16.
+// Lanes for templates up to 12 wide (the default 11): three SSE or NEON vectors, two AVX2 vectors
+// or one AVX-512 vector of 16.
 #if HWY_ARCH_X86 && HWY_TARGET <= HWY_AVX2
 constexpr int kNarrowLanes = 16;
 #else
@@ -330,7 +337,8 @@ constexpr int kNarrowLanes = 12;
 Refinement RefineTranslation(const TemplatePatch& patch, const GrayView& frame, cv::Point centre,
                              cv::Point2d& displacement) {
   static_assert(kMaxSize <= 32);
-  if (patch.size <= kNarrowLanes) return RefineLanes<kNarrowLanes>(patch, frame, centre, displacement);
+  if (patch.size <= kNarrowLanes)
+    return RefineLanes<kNarrowLanes>(patch, frame, centre, displacement);
   return patch.size <= 16 ? RefineLanes<16>(patch, frame, centre, displacement)
                           : RefineLanes<32>(patch, frame, centre, displacement);
 }
@@ -344,7 +352,8 @@ namespace sightline::detail {
 
 HWY_EXPORT(RefineTranslation);
 
-TemplatePatch template_patch(const GrayView& image, cv::Point centre, int w, PatchStorage& storage) {
+TemplatePatch template_patch(const GrayView& image, cv::Point centre, int w,
+                             PatchStorage& storage) {
   const int half = w / 2, side = w + 2;
   const int x0 = centre.x - half - 1, y0 = centre.y - half - 1;
   if (x0 >= 0 && y0 >= 0 && x0 + side <= image.width && y0 + side <= image.height)

@@ -9,8 +9,8 @@
 namespace sightline::detail {
 
 QuadricFit fit_quadric(const float s[9]) {
-  // The 3 x 3 grid is an orthogonal design for x, y and x y, so b, c, e are plain projections; a, d, f
-  // solve the 3 x 3 normal equations of 1, x^2, y^2 (sums 9, 6, 6, 6, 4), in closed form.
+  // The 3 x 3 grid is an orthogonal design for x, y and x y, so b, c, e are plain projections; a,
+  // d, f solve the 3 x 3 normal equations of 1, x^2, y^2 (sums 9, 6, 6, 6, 4), in closed form.
   double s0 = 0, sx = 0, sy = 0, sxy = 0, sxx = 0, syy = 0;
   for (int y = -1; y <= 1; ++y)
     for (int x = -1; x <= 1; ++x) {
@@ -45,8 +45,8 @@ QuadricFit fit_quadric(const float s[9]) {
 
 cv::Point second_peak(const float* surface, int s, int px, int py) {
   const int side = 2 * s + 1;
-  const peak_kernel::Exclusion box{px - kAmbiguityExclusion, py - kAmbiguityExclusion, px + kAmbiguityExclusion,
-                                   py + kAmbiguityExclusion};
+  const peak_kernel::Exclusion box{px - kAmbiguityExclusion, py - kAmbiguityExclusion,
+                                   px + kAmbiguityExclusion, py + kAmbiguityExclusion};
   const int at = peak_kernel::simd::first_maximum(surface, side, box);
   return at < 0 ? cv::Point(-1, -1) : cv::Point(at % side, at / side);
 }
@@ -66,16 +66,17 @@ float second_peak_score(const float* surface, int s, int px, int py) {
 
 bool ambiguous(float best, float second, double max_ambiguity) {
   if (!(max_ambiguity > 0)) return false;
-  // (1 - best) / (1 - second) > max_ambiguity without the division: 1 - score is the windows' squared
-  // difference over their energy, so this is a ratio test on the two matches' SSDs (Lowe's, squared).
-  // Equal scores are a ratio of 1 (also when both are 1, where the quotient is 0 / 0).
+  // (1 - best) / (1 - second) > max_ambiguity without the division: 1 - score is the windows'
+  // squared difference over their energy, so this is a ratio test on the two matches' SSDs (Lowe's,
+  // squared). Equal scores are a ratio of 1 (also when both are 1, where the quotient is 0 / 0).
   const double miss_best = 1.0 - best, miss_second = 1.0 - second;
   return miss_best > max_ambiguity * miss_second || (second >= best && max_ambiguity < 1);
 }
 
 PeakResult find_peak(const float* surface, int s, const TrackOptions& o) {
   const int side = 2 * s + 1;
-  const int best = peak_kernel::simd::first_maximum(surface, side, {});  // the first of equal scores wins
+  const int best =
+      peak_kernel::simd::first_maximum(surface, side, {});  // the first of equal scores wins
   PeakResult r{};
   r.peak = {best % side - s, best / side - s};
   r.offset = r.peak;
@@ -110,7 +111,8 @@ PeakResult find_peak(const float* surface, int s, const TrackOptions& o) {
   r.second_at = second_peak(surface, s, px, py);
   r.second_searched = true;
   r.second = score_at(surface, s, r.second_at);
-  r.status = ambiguous(r.score, r.second, o.max_ambiguity) ? TrackStatus::Ambiguous : TrackStatus::Tracked;
+  r.status =
+      ambiguous(r.score, r.second, o.max_ambiguity) ? TrackStatus::Ambiguous : TrackStatus::Tracked;
   return r;
 }
 

@@ -1,5 +1,5 @@
-// The peak of a correlation surface and its sub-pixel position (reference paper, eqs. 4-6): one piece
-// of code after every backend's surface, so every backend yields identical tracks.
+// The peak of a correlation surface and its sub-pixel position (reference paper, eqs. 4-6): one
+// piece of code after every backend's surface, so every backend yields identical tracks.
 #pragma once
 
 #include <opencv2/core.hpp>
@@ -20,11 +20,12 @@ struct QuadricFit {
 QuadricFit fit_quadric(const float neighbourhood[9]);
 
 struct PeakResult {
-  TrackStatus status;  // Tracked, PeakOnBorder, LowScore, NotAMaximum, SubpixelJump, BadFit or Ambiguous
+  TrackStatus
+      status;  // Tracked, PeakOnBorder, LowScore, NotAMaximum, SubpixelJump, BadFit or Ambiguous
   cv::Point peak;      // integer offset (dx, dy) of the best score
   cv::Point2d offset;  // sub-pixel offset of the peak (dx, dy)
   float score;
-  float second;        // the best score outside the exclusion around the peak (0 until it is needed)
+  float second;  // the best score outside the exclusion around the peak (0 until it is needed)
   double residual;
   cv::Point second_at{-1, -1};   // where `second` lies (column, row of the surface), once searched
   bool second_searched = false;  // whether the ambiguity test searched it
@@ -34,9 +35,10 @@ struct PeakResult {
 // main lobe of the correlation peak (5 x 5).
 inline constexpr int kAmbiguityExclusion = 2;
 
-// Where the highest score of the surface outside the exclusion box around (px, py) lies (column, row;
-// the first of equal scores in row-major order), or (-1, -1) when the box covers the whole surface.
-// The scans of these functions are fallback/peak.hpp's kernel (its SIMD form, exact on every target).
+// Where the highest score of the surface outside the exclusion box around (px, py) lies (column,
+// row; the first of equal scores in row-major order), or (-1, -1) when the box covers the whole
+// surface. The scans of these functions are fallback/peak.hpp's kernel (its SIMD form, exact on
+// every target).
 cv::Point second_peak(const float* surface, int search_radius, int px, int py);
 
 // The highest score of the surface outside the (2 kAmbiguityExclusion + 1)^2 box centred on the
@@ -47,8 +49,8 @@ float second_peak_score(const float* surface, int search_radius, int px, int py)
 bool ambiguous(float best, float second, double max_ambiguity);
 
 // The highest score (ties: first in row-major order) of a (2s+1)^2 surface, then the checks in the
-// paper's order: interior to the search area, minimum score, quadric maximum, within one pixel, fit;
-// then (beyond the paper) the ambiguity test against the second-best peak.
+// paper's order: interior to the search area, minimum score, quadric maximum, within one pixel,
+// fit; then (beyond the paper) the ambiguity test against the second-best peak.
 PeakResult find_peak(const float* surface, int search_radius, const TrackOptions& options);
 
 }  // namespace sightline::detail

@@ -17,14 +17,14 @@ namespace sightline {
 namespace {
 
 using detail::gray_view;
-using detail::Refinement;
-using detail::TemplatePatch;
-using detail::template_patch;
 using detail::refine_translation;
+using detail::Refinement;
+using detail::template_patch;
+using detail::TemplatePatch;
 
 constexpr std::array<std::string_view, 10> kStatusNames = {
-    "tracked", "out_of_image", "peak_on_border", "low_score", "not_a_maximum", "subpixel_jump", "bad_fit",
-    "invalid_input", "ambiguous", "inconsistent"};
+    "tracked",       "out_of_image", "peak_on_border", "low_score", "not_a_maximum",
+    "subpixel_jump", "bad_fit",      "invalid_input",  "ambiguous", "inconsistent"};
 
 // One feature's match from its surface: the shared peak search and fit, then the chosen sub-pixel
 // method. displacement is the template window's, from `from` (the template's frame) into `to`.
@@ -38,24 +38,25 @@ struct Match {
 // The Refined method (beyond the paper): Lucas-Kanade from the quadric's peak, or from the integer
 // peak where the quadric is no maximum, jumps or fits badly (those checks judge the quadric as a
 // sub-pixel estimator, which the refinement replaces; such a match is kept only when the refined
-// windows correlate, zero-mean, at least kMinRescuedZncc: under a translation they do up to the 8-bit
-// rounding and the aliasing of sharp edges, 0.95-1 on photographs, while at occlusions and other
-// motion the surface's odd shape was the paper's evidence of a wrong match). Then the ambiguity test
-// like with like (below). A refinement that cannot run (too little texture, the window leaves the
-// frame) keeps the paper's result and statuses; one that ends more than a pixel from the integer peak
-// is a SubpixelJump.
+// windows correlate, zero-mean, at least kMinRescuedZncc: under a translation they do up to the
+// 8-bit rounding and the aliasing of sharp edges, 0.95-1 on photographs, while at occlusions and
+// other motion the surface's odd shape was the paper's evidence of a wrong match). Then the
+// ambiguity test like with like (below). A refinement that cannot run (too little texture, the
+// window leaves the frame) keeps the paper's result and statuses; one that ends more than a pixel
+// from the integer peak is a SubpixelJump.
 constexpr float kMinRescuedZncc = 0.95f;
 
 // The peak search, fit and refinement of this many features make one task for a thread.
 constexpr int kFeaturesPerStrip = 16;
 
-void refine_match(Match& m, const correlation_kernel::Query& q, const cv::Mat& from, const cv::Mat& to, int half,
-                  int search_radius, const TrackOptions& o) {
+void refine_match(Match& m, const correlation_kernel::Query& q, const cv::Mat& from,
+                  const cv::Mat& to, int half, int search_radius, const TrackOptions& o) {
   const TrackStatus paper = m.status;
-  const bool quadric_failed =
-      paper == TrackStatus::NotAMaximum || paper == TrackStatus::SubpixelJump || paper == TrackStatus::BadFit;
+  const bool quadric_failed = paper == TrackStatus::NotAMaximum ||
+                              paper == TrackStatus::SubpixelJump || paper == TrackStatus::BadFit;
   if (paper != TrackStatus::Tracked && paper != TrackStatus::Ambiguous && !quadric_failed) return;
-  const cv::Point2d integer(q.search_x - q.template_x + m.peak.peak.x, q.search_y - q.template_y + m.peak.peak.y);
+  const cv::Point2d integer(q.search_x - q.template_x + m.peak.peak.x,
+                            q.search_y - q.template_y + m.peak.peak.y);
   const cv::Point2d start = quadric_failed ? integer : m.displacement;
   detail::PatchStorage storage;
   const cv::Point centre(q.template_x, q.template_y);
@@ -75,31 +76,38 @@ void refine_match(Match& m, const correlation_kernel::Query& q, const cv::Mat& f
   // localise the feature under any change of appearance (exempting those made the closed loop's
   // near features worse: median error 0.84 m against 0.58 m at 50-100 m on the short flight).
   const int px = m.peak.peak.x + search_radius, py = m.peak.peak.y + search_radius;
-  const cv::Point rival =
-      m.peak.second_searched ? m.peak.second_at : detail::second_peak(m.surface, search_radius, px, py);
-  const float second = rival.x < 0 ? 0.0f : std::max(0.0f, m.surface[rival.y * (2 * search_radius + 1) + rival.x]);
+  const cv::Point rival = m.peak.second_searched
+                              ? m.peak.second_at
+                              : detail::second_peak(m.surface, search_radius, px, py);
+  const float second =
+      rival.x < 0 ? 0.0f : std::max(0.0f, m.surface[rival.y * (2 * search_radius + 1) + rival.x]);
   m.status = TrackStatus::Tracked;
   if (!detail::ambiguous(m.peak.score, second, o.max_ambiguity)) return;
-  cv::Point2d d2(q.search_x - q.template_x + rival.x - search_radius, q.search_y - q.template_y + rival.y - search_radius);
+  cv::Point2d d2(q.search_x - q.template_x + rival.x - search_radius,
+                 q.search_y - q.template_y + rival.y - search_radius);
   const Refinement r2 = refine_translation(patch, gray_view(to), centre, d2);
-  if (!r2.ok || detail::ambiguous(r.score, r2.score, o.max_ambiguity)) m.status = TrackStatus::Ambiguous;
+  if (!r2.ok || detail::ambiguous(r.score, r2.score, o.max_ambiguity))
+    m.status = TrackStatus::Ambiguous;
 }
 
 // backward: the forward-backward check's way back, which only asks where the match returns to,
-// well within its max_forward_backward of a pixel: with the Refined method the quadric's peak, or the
-// integer peak where the quadric fails (as the forward refinement starts from), without refining.
-Match match_from_surface(const float* surface, const correlation_kernel::Query& q, const cv::Mat& from,
-                         const cv::Mat& to, int half, int search_radius, const TrackOptions& o,
-                         bool backward = false) {
+// well within its max_forward_backward of a pixel: with the Refined method the quadric's peak, or
+// the integer peak where the quadric fails (as the forward refinement starts from), without
+// refining.
+Match match_from_surface(const float* surface, const correlation_kernel::Query& q,
+                         const cv::Mat& from, const cv::Mat& to, int half, int search_radius,
+                         const TrackOptions& o, bool backward = false) {
   Match m{detail::find_peak(surface, search_radius, o), TrackStatus::Tracked, {}, surface};
   m.status = m.peak.status;
-  m.displacement = {q.search_x - q.template_x + m.peak.offset.x, q.search_y - q.template_y + m.peak.offset.y};
+  m.displacement = {q.search_x - q.template_x + m.peak.offset.x,
+                    q.search_y - q.template_y + m.peak.offset.y};
   if (o.subpixel != SubpixelMethod::Refined) return m;
   if (!backward) {
     refine_match(m, q, from, to, half, search_radius, o);
   } else if (m.status == TrackStatus::NotAMaximum || m.status == TrackStatus::SubpixelJump ||
              m.status == TrackStatus::BadFit) {
-    m.displacement = cv::Point2d(q.search_x - q.template_x + m.peak.peak.x, q.search_y - q.template_y + m.peak.peak.y);
+    m.displacement = cv::Point2d(q.search_x - q.template_x + m.peak.peak.x,
+                                 q.search_y - q.template_y + m.peak.peak.y);
     m.status = TrackStatus::Tracked;
   }
   return m;
@@ -123,14 +131,15 @@ bool fitting_search_centre(cv::Point& c, int half, int radius, cv::Size size) {
 //
 // The search back of a tracked feature (its result r, its start), or false when none can be made
 // (r is then Inconsistent).
-bool back_query(TrackResult& r, cv::Point2d start, const correlation_kernel::Params& params, cv::Size size,
-                correlation_kernel::Query& q) {
+bool back_query(TrackResult& r, cv::Point2d start, const correlation_kernel::Params& params,
+                cv::Size size, correlation_kernel::Query& q) {
   const int half = params.template_size / 2;
   const cv::Point t(cvRound(r.point.x), cvRound(r.point.y));
   // Near the border the search is moved inwards: it still holds the start when the feature is at
   // least one pixel plus the template's half inside the search's reach.
   cv::Point c(cvRound(start.x), cvRound(start.y));
-  if (!detail::template_fits(t, half, size) || !fitting_search_centre(c, half, params.search_radius, size)) {
+  if (!detail::template_fits(t, half, size) ||
+      !fitting_search_centre(c, half, params.search_radius, size)) {
     r.status = TrackStatus::Inconsistent;
     r.point = start;
     return false;
@@ -140,13 +149,16 @@ bool back_query(TrackResult& r, cv::Point2d start, const correlation_kernel::Par
 }
 
 // The verdict from the way back's surface.
-void judge_back(TrackResult& r, cv::Point2d start, const float* surface, const correlation_kernel::Query& q,
-                const cv::Mat& prev, const cv::Mat& curr, const correlation_kernel::Params& params,
-                const TrackOptions& back, double max_forward_backward) {
-  const Match m = match_from_surface(surface, q, curr, prev, params.template_size / 2, params.search_radius, back,
+void judge_back(TrackResult& r, cv::Point2d start, const float* surface,
+                const correlation_kernel::Query& q, const cv::Mat& prev, const cv::Mat& curr,
+                const correlation_kernel::Params& params, const TrackOptions& back,
+                double max_forward_backward) {
+  const Match m = match_from_surface(surface, q, curr, prev, params.template_size / 2,
+                                     params.search_radius, back,
                                      /*backward=*/true);
   const cv::Point2d returned = r.point + m.displacement;
-  if (m.status != TrackStatus::Tracked || std::hypot(returned.x - start.x, returned.y - start.y) > max_forward_backward) {
+  if (m.status != TrackStatus::Tracked ||
+      std::hypot(returned.x - start.x, returned.y - start.y) > max_forward_backward) {
     r.status = TrackStatus::Inconsistent;
     r.point = start;
   }
@@ -161,8 +173,9 @@ TrackOptions back_options(const TrackOptions& o) {
 
 // The check of every tracked feature at once, in one batched run_surfaces call (the OpenCL path).
 void check_forward_backward(Backend backend, const cv::Mat& prev, const cv::Mat& curr,
-                            std::span<const cv::Point2d> points, const correlation_kernel::Params& params,
-                            const TrackOptions& o, detail::TrackWorkspace& ws) {
+                            std::span<const cv::Point2d> points,
+                            const correlation_kernel::Params& params, const TrackOptions& o,
+                            detail::TrackWorkspace& ws) {
   std::vector<TrackResult>& results = ws.results;
   std::vector<correlation_kernel::Query>& queries = ws.back_queries;
   std::vector<std::size_t>& owner = ws.back_owner;
@@ -180,11 +193,12 @@ void check_forward_backward(Backend backend, const cv::Mat& prev, const cv::Mat&
                                            static_cast<int>(params.surface_size()));
   detail::run_surfaces(backend, curr, prev, queries, params, surfaces);
   const TrackOptions back = back_options(o);
-  detail::parallel_strips(static_cast<int>(queries.size()), kFeaturesPerStrip, [&](int begin, int end) {
-    for (int k = begin; k < end; ++k)
-      judge_back(results[owner[k]], points[owner[k]], surfaces.ptr<float>(k), queries[k], prev, curr, params, back,
-                 o.max_forward_backward);
-  });
+  detail::parallel_strips(
+      static_cast<int>(queries.size()), kFeaturesPerStrip, [&](int begin, int end) {
+        for (int k = begin; k < end; ++k)
+          judge_back(results[owner[k]], points[owner[k]], surfaces.ptr<float>(k), queries[k], prev,
+                     curr, params, back, o.max_forward_backward);
+      });
 }
 
 }  // namespace
@@ -199,10 +213,12 @@ void detail::check_track_options(const TrackOptions& o, const char* who) {
   if (!std::isfinite(o.min_score)) throw Error(std::string(who) + ": min_score must be finite");
   if (!(o.max_residual >= 0)) throw Error(std::string(who) + ": max_residual must be >= 0");
   if (!(o.max_ambiguity >= 0) || !std::isfinite(o.max_ambiguity))
-    throw Error(std::string(who) + ": max_ambiguity must be finite and >= 0 (0 turns the check off), got " +
+    throw Error(std::string(who) +
+                ": max_ambiguity must be finite and >= 0 (0 turns the check off), got " +
                 std::to_string(o.max_ambiguity));
   if (!(o.max_forward_backward >= 0) || !std::isfinite(o.max_forward_backward))
-    throw Error(std::string(who) + ": max_forward_backward must be finite and >= 0 (0 turns the check off), got " +
+    throw Error(std::string(who) +
+                ": max_forward_backward must be finite and >= 0 (0 turns the check off), got " +
                 std::to_string(o.max_forward_backward));
 }
 
@@ -212,11 +228,13 @@ cv::Mat detail::reusable_rows(cv::Mat& storage, int rows, int cols) {
   return storage.rowRange(0, rows);
 }
 
-void detail::track_into(const cv::Mat& prev, const cv::Mat& curr, std::span<const cv::Point2d> points,
-                        std::span<const cv::Point2d> predicted, const TrackOptions& o, TrackWorkspace& ws) {
+void detail::track_into(const cv::Mat& prev, const cv::Mat& curr,
+                        std::span<const cv::Point2d> points, std::span<const cv::Point2d> predicted,
+                        const TrackOptions& o, TrackWorkspace& ws) {
   const char* who = "track";
   detail::check_track_options(o, who);
-  const correlation_kernel::Params params = detail::checked_correlation_params(o.template_size, o.search_radius, who);
+  const correlation_kernel::Params params =
+      detail::checked_correlation_params(o.template_size, o.search_radius, who);
   detail::check_frames(prev.size(), prev.type(), curr.size(), curr.type(), who);
   if (!predicted.empty() && predicted.size() != points.size()) {
     throw Error(std::string(who) + ": predicted must be empty or as long as points (" +
@@ -240,7 +258,8 @@ void detail::track_into(const cv::Mat& prev, const cv::Mat& curr, std::span<cons
       continue;
     }
     const cv::Point t(cvRound(p.x), cvRound(p.y)), s(cvRound(q.x), cvRound(q.y));
-    if (!detail::template_fits(t, half, prev.size()) || !detail::search_fits(s, half, params.search_radius, curr.size())) {
+    if (!detail::template_fits(t, half, prev.size()) ||
+        !detail::search_fits(s, half, params.search_radius, curr.size())) {
       results[i].status = TrackStatus::OutOfImage;
       continue;
     }
@@ -250,7 +269,8 @@ void detail::track_into(const cv::Mat& prev, const cv::Mat& curr, std::span<cons
   if (queries.empty()) return;
 
   const auto take_match = [&](int k, const float* surface) {
-    const Match m = match_from_surface(surface, queries[k], prev, curr, half, params.search_radius, o);
+    const Match m =
+        match_from_surface(surface, queries[k], prev, curr, half, params.search_radius, o);
     TrackResult& r = results[owner[k]];
     r.status = m.status;
     r.score = m.peak.score;
@@ -271,7 +291,8 @@ void detail::track_into(const cv::Mat& prev, const cv::Mat& curr, std::span<cons
       if (forward_backward) check_forward_backward(backend, prev, curr, points, params, o, ws);
       if (ws.results_ready.call) {
         detail::parallel_strips(count, kFeaturesPerStrip, [&](int begin, int end) {
-          ws.results_ready.call(ws.results_ready.context, {owner.data() + begin, static_cast<std::size_t>(end - begin)});
+          ws.results_ready.call(ws.results_ready.context,
+                                {owner.data() + begin, static_cast<std::size_t>(end - begin)});
         });
       }
       return;
@@ -289,29 +310,34 @@ void detail::track_into(const cv::Mat& prev, const cv::Mat& curr, std::span<cons
       int n = begin;  // the strip's ways back, compacted into its own rows
       for (int k = begin; k < end; ++k) {
         TrackResult& r = results[owner[k]];
-        if (r.ok() && back_query(r, points[owner[k]], params, prev.size(), ws.back_queries[n])) ws.back_owner[n++] = owner[k];
+        if (r.ok() && back_query(r, points[owner[k]], params, prev.size(), ws.back_queries[n]))
+          ws.back_owner[n++] = owner[k];
       }
       if (n == begin) return;
-      cpu_surfaces(backend, v2, v1, {ws.back_queries.data() + begin, static_cast<std::size_t>(n - begin)}, params,
+      cpu_surfaces(backend, v2, v1,
+                   {ws.back_queries.data() + begin, static_cast<std::size_t>(n - begin)}, params,
                    back_surfaces.ptr<float>(begin));
       for (int k = begin; k < n; ++k)
-        judge_back(results[ws.back_owner[k]], points[ws.back_owner[k]], back_surfaces.ptr<float>(k), ws.back_queries[k],
-                   prev, curr, params, back, o.max_forward_backward);
+        judge_back(results[ws.back_owner[k]], points[ws.back_owner[k]], back_surfaces.ptr<float>(k),
+                   ws.back_queries[k], prev, curr, params, back, o.max_forward_backward);
     };
     detail::parallel_strips(count, kFeaturesPerStrip, [&](int begin, int end) {
-      const std::span<const correlation_kernel::Query> strip(queries.data() + begin, static_cast<std::size_t>(end - begin));
+      const std::span<const correlation_kernel::Query> strip(queries.data() + begin,
+                                                             static_cast<std::size_t>(end - begin));
       cpu_surfaces(backend, v1, v2, strip, params, surfaces.ptr<float>(begin));
       for (int k = begin; k < end; ++k) take_match(k, surfaces.ptr<float>(k));
       if (forward_backward) way_back(begin, end);
       if (ws.results_ready.call)
-        ws.results_ready.call(ws.results_ready.context, {owner.data() + begin, static_cast<std::size_t>(end - begin)});
+        ws.results_ready.call(ws.results_ready.context,
+                              {owner.data() + begin, static_cast<std::size_t>(end - begin)});
     });
   } catch (const cv::Exception& e) {
     throw Error(std::string(who) + ": OpenCV error: " + e.what());
   }
 }
 
-std::vector<TrackResult> track(const cv::Mat& prev, const cv::Mat& curr, std::span<const cv::Point2d> points,
+std::vector<TrackResult> track(const cv::Mat& prev, const cv::Mat& curr,
+                               std::span<const cv::Point2d> points,
                                std::span<const cv::Point2d> predicted, const TrackOptions& o) {
   detail::TrackWorkspace ws;
   detail::track_into(prev, curr, points, predicted, o, ws);

@@ -23,19 +23,22 @@ struct TrackerWorkspace {
   std::vector<cv::Point2d> points, predicted;
   cv::Mat response;  // the top-up's Harris response
   std::vector<Feature> candidates;
-  SelectionHint selection_hint;  // how strong the top-up's weakest pick was: it changes the time, not the picks
+  SelectionHint selection_hint;  // how strong the top-up's weakest pick was: it changes the time,
+                                 // not the picks
   // The top-up's grid of track positions: a linked list per cell (head per cell, next per point).
   std::vector<int> cell_head, cell_next;
   std::vector<cv::Point2d> cell_points;
   std::vector<char> key_verdict;  // per track, from its key-template match: a KeyVerdict
-  std::vector<cv::Point2d> key_position;  // per track: where its key template put it (KeyVerdict::Corrected)
+  std::vector<cv::Point2d>
+      key_position;          // per track: where its key template put it (KeyVerdict::Corrected)
   std::vector<Track> spare;  // ended tracks, whose memory new tracks take over
   std::vector<cv::Mat> spare_windows, spare_keys;  // pixel buffers nobody else holds
 };
 
 TrackerScratch::TrackerScratch() = default;
 TrackerScratch::TrackerScratch(const TrackerScratch&) {}
-TrackerScratch::TrackerScratch(TrackerScratch&& other) noexcept : workspace_(std::move(other.workspace_)) {}
+TrackerScratch::TrackerScratch(TrackerScratch&& other) noexcept
+    : workspace_(std::move(other.workspace_)) {}
 TrackerScratch& TrackerScratch::operator=(const TrackerScratch&) noexcept { return *this; }
 TrackerScratch& TrackerScratch::operator=(TrackerScratch&& other) noexcept {
   workspace_ = std::move(other.workspace_);
@@ -53,7 +56,9 @@ namespace {
 
 // Whether m's pixels are its own and held by nothing else (a copy of a Track, a NumPy view), so
 // that they may be overwritten in place.
-bool sole_owner(const cv::Mat& m) noexcept { return m.u != nullptr && m.u->refcount == 1 && m.data == m.datastart; }
+bool sole_owner(const cv::Mat& m) noexcept {
+  return m.u != nullptr && m.u->refcount == 1 && m.data == m.datastart;
+}
 
 // Makes m a side x side CV_8UC1 buffer that nothing else holds, to be overwritten: its own pixels
 // when so, else a spare buffer, else new memory (old pixels stay with whoever else holds them).
@@ -83,7 +88,8 @@ void spare_buffer(cv::Mat& m, std::vector<cv::Mat>& spares, std::size_t limit) {
 // otherwise the track is re-keyed in the new frame (its appearance changed, or the match slipped).
 constexpr double kMaxKeyCorrection = 0.5;
 constexpr float kMinKeyZncc = 0.98f;
-// The biquadratic method searches for the key template within this radius of the frame-to-frame match.
+// The biquadratic method searches for the key template within this radius of the frame-to-frame
+// match.
 constexpr int kKeySearchRadius = 2;
 
 // The track's position in `frame` by its key template, refined from `position` (the frame-to-frame
@@ -91,8 +97,9 @@ constexpr int kKeySearchRadius = 2;
 bool key_match(const Track& t, const cv::Mat& frame, const TrackOptions& o, cv::Point2d& position) {
   const int w = t.key_window.rows - 2, half = w / 2;
   const cv::Point key_pixel(cvRound(t.key_point.x), cvRound(t.key_point.y));
-  const GrayView key{t.key_window.ptr<std::uint8_t>(), static_cast<std::ptrdiff_t>(t.key_window.step),
-                     t.key_window.cols, t.key_window.rows};
+  const GrayView key{t.key_window.ptr<std::uint8_t>(),
+                     static_cast<std::ptrdiff_t>(t.key_window.step), t.key_window.cols,
+                     t.key_window.rows};
   const GrayView view = detail::gray_view(frame);
   if (o.subpixel == SubpixelMethod::Refined) {
     cv::Point2d d = position - t.key_point;
@@ -119,7 +126,8 @@ bool key_match(const Track& t, const cv::Mat& frame, const TrackOptions& o, cv::
 // the frame-to-frame one and the key is dropped (refresh_windows re-keys the track in this frame).
 enum KeyVerdict : char { kNoKeyMatch = 0, kCorrected = 1, kRekey = 2 };
 
-// The key-template matches of the tracks, run from track_into's strips as their results become final.
+// The key-template matches of the tracks, run from track_into's strips as their results become
+// final.
 struct KeyMatches {
   const std::vector<Track>& tracks;
   const std::vector<TrackResult>& results;
@@ -155,9 +163,11 @@ Tracker::Tracker(TrackerOptions options) : options_(std::move(options)) {
   // (track() and select_features() would find some only at the second frame).
   detail::check_track_options(options_.tracking, "Tracker");
   detail::check_feature_options(options_.features, "Tracker");
-  if (options_.harris.block_size < harris_kernel::kMinBlockSize || options_.harris.block_size > harris_kernel::kMaxBlockSize ||
+  if (options_.harris.block_size < harris_kernel::kMinBlockSize ||
+      options_.harris.block_size > harris_kernel::kMaxBlockSize ||
       options_.harris.block_size % 2 == 0)
-    throw Error("Tracker: block_size must be odd and in 3..15, got " + std::to_string(options_.harris.block_size));
+    throw Error("Tracker: block_size must be odd and in 3..15, got " +
+                std::to_string(options_.harris.block_size));
   if (options_.target_count < 0)
     throw Error("Tracker: target_count must be >= 0, got " + std::to_string(options_.target_count));
   if (options_.max_history < 1)
@@ -167,10 +177,11 @@ Tracker::Tracker(TrackerOptions options) : options_(std::move(options)) {
   if (!std::isfinite(options_.harris.k))
     throw Error("Tracker: k must be finite, got " + std::to_string(options_.harris.k));
   if (!(std::abs(options_.harris.k) <= 1e30))
-    throw Error("Tracker: k (the Harris constant) must be within +-1e30, got " + std::to_string(options_.harris.k));
+    throw Error("Tracker: k (the Harris constant) must be within +-1e30, got " +
+                std::to_string(options_.harris.k));
   // Room for the whole track set (up to a bound): cv::Mat's move may throw, so a vector of Tracks
-  // that grows copies them, and every history copied that way (capacity = size) would allocate again
-  // as it grows back.
+  // that grows copies them, and every history copied that way (capacity = size) would allocate
+  // again as it grows back.
   const std::size_t room = static_cast<std::size_t>(std::min(options_.target_count, 4096));
   tracks_.reserve(room);
   lost_.reserve(room);
@@ -238,13 +249,15 @@ void Tracker::retire(Track&& track) {
   if (ws.spare.size() < spare_limit()) ws.spare.push_back(std::move(track));
 }
 
-const std::vector<Track>& Tracker::update(const cv::Mat& frame, const std::optional<cv::Matx33d>& homography) {
+const std::vector<Track>& Tracker::update(const cv::Mat& frame,
+                                          const std::optional<cv::Matx33d>& homography) {
   std::vector<cv::Point2d>& predicted = scratch_.get().predicted;
   predicted.clear();
   if (homography) {
     const cv::Matx33d& h = *homography;
     for (int i = 0; i < 9; ++i)
-      if (!std::isfinite(h.val[i])) throw Error("Tracker.update: homography has a non-finite element");
+      if (!std::isfinite(h.val[i]))
+        throw Error("Tracker.update: homography has a non-finite element");
     for (const Track& t : tracks_) {
       const cv::Vec3d p = h * cv::Vec3d(t.position().x, t.position().y, 1.0);
       // A point mapped to or behind infinity cannot be predicted: keep it where it was (the
@@ -255,21 +268,24 @@ const std::vector<Track>& Tracker::update(const cv::Mat& frame, const std::optio
   return advance(frame, predicted);
 }
 
-const std::vector<Track>& Tracker::update(const cv::Mat& frame, std::span<const cv::Point2d> predicted) {
+const std::vector<Track>& Tracker::update(const cv::Mat& frame,
+                                          std::span<const cv::Point2d> predicted) {
   if (predicted.size() != tracks_.size()) {
-    throw Error("Tracker.update: predicted has " + std::to_string(predicted.size()) + " positions for " +
-                std::to_string(tracks_.size()) + " tracks");
+    throw Error("Tracker.update: predicted has " + std::to_string(predicted.size()) +
+                " positions for " + std::to_string(tracks_.size()) + " tracks");
   }
   return advance(frame, predicted);
 }
 
-const std::vector<Track>& Tracker::advance(const cv::Mat& frame, std::span<const cv::Point2d> predicted) {
+const std::vector<Track>& Tracker::advance(const cv::Mat& frame,
+                                           std::span<const cv::Point2d> predicted) {
   if (frame.empty()) throw Error("Tracker.update: frame is empty");
   if (frame.type() != CV_8UC1)
     throw Error("Tracker.update: frame must be CV_8UC1, got " + cv::typeToString(frame.type()));
   if (!previous_.empty() && frame.size() != previous_.size()) {
-    throw Error("Tracker.update: frame is " + std::to_string(frame.cols) + "x" + std::to_string(frame.rows) +
-                ", the earlier frames " + std::to_string(previous_.cols) + "x" + std::to_string(previous_.rows));
+    throw Error("Tracker.update: frame is " + std::to_string(frame.cols) + "x" +
+                std::to_string(frame.rows) + ", the earlier frames " +
+                std::to_string(previous_.cols) + "x" + std::to_string(previous_.rows));
   }
   detail::TrackerWorkspace& ws = scratch_.get();
   // The tracks that ended in the last update are no longer reported: new tracks take their memory.
@@ -318,8 +334,10 @@ const std::vector<Track>& Tracker::advance(const cv::Mat& frame, std::span<const
   }
   timings_.track_ms = watch.ms();
   if (static_cast<int>(tracks_.size()) < options_.target_count) top_up(frame);
-  if (!next_.empty() && frame.data == next_.data && frame.size() == next_.size() && frame.step == next_.step) {
-    std::swap(previous_, next_);  // written into next_frame(): kept without a copy (`frame` is next_ now)
+  if (!next_.empty() && frame.data == next_.data && frame.size() == next_.size() &&
+      frame.step == next_.step) {
+    std::swap(previous_,
+              next_);  // written into next_frame(): kept without a copy (`frame` is next_ now)
   } else {
     frame.copyTo(previous_);  // into the same memory every frame (previous_ is never shared)
   }
@@ -350,14 +368,16 @@ void Tracker::top_up(const cv::Mat& frame) {
   f.max_features = wanted + static_cast<int>(tracks_.size());
   detail::TrackerWorkspace& ws = scratch_.get();
   Stopwatch watch;
-  f.backend = options_.tracking.backend;  // the candidate pass runs where tracking does, like harris
+  f.backend =
+      options_.tracking.backend;  // the candidate pass runs where tracking does, like harris
   // Harris's time includes the candidate pass where it is fused into the Harris strips (SIMD).
-  detail::harris_and_select_into(frame, h, f, ws.response, ws.candidates, &ws.selection_hint, &timings_.harris_ms);
+  detail::harris_and_select_into(frame, h, f, ws.response, ws.candidates, &ws.selection_hint,
+                                 &timings_.harris_ms);
   timings_.select_ms = watch.lap() - timings_.harris_ms;
   const std::vector<Feature>& candidates = ws.candidates;
   // The tracks' positions in cells at least min_distance wide (and at most the frame's side): a
-  // candidate can only be beside tracks in the 3 x 3 cells around its own, so the top-up is linear in
-  // candidates plus tracks (a scan of every track per candidate was quadratic).
+  // candidate can only be beside tracks in the 3 x 3 cells around its own, so the top-up is linear
+  // in candidates plus tracks (a scan of every track per candidate was quadratic).
   const long long side = std::max(frame.cols, frame.rows);
   const int cell = static_cast<int>(std::min<long long>(std::max(f.min_distance, 1), side));
   const int grid_w = frame.cols / cell + 1, grid_h = frame.rows / cell + 1;
@@ -368,7 +388,8 @@ void Tracker::top_up(const cv::Mat& frame) {
   ws.cell_next.clear();
   ws.cell_points.clear();
   const auto insert = [&](cv::Point2d p) {
-    int& head = ws.cell_head[static_cast<std::size_t>(cell_of(p.y, grid_h)) * grid_w + cell_of(p.x, grid_w)];
+    int& head = ws.cell_head[static_cast<std::size_t>(cell_of(p.y, grid_h)) * grid_w +
+                             cell_of(p.x, grid_w)];
     ws.cell_next.push_back(head);
     head = static_cast<int>(ws.cell_points.size());
     ws.cell_points.push_back(p);
@@ -378,7 +399,8 @@ void Tracker::top_up(const cv::Mat& frame) {
     const int gx = cell_of(c.x, grid_w), gy = cell_of(c.y, grid_h);
     for (int y = std::max(0, gy - 1); y <= std::min(grid_h - 1, gy + 1); ++y)
       for (int x = std::max(0, gx - 1); x <= std::min(grid_w - 1, gx + 1); ++x)
-        for (int i = ws.cell_head[static_cast<std::size_t>(y) * grid_w + x]; i >= 0; i = ws.cell_next[static_cast<std::size_t>(i)]) {
+        for (int i = ws.cell_head[static_cast<std::size_t>(y) * grid_w + x]; i >= 0;
+             i = ws.cell_next[static_cast<std::size_t>(i)]) {
           const cv::Point2d& p = ws.cell_points[static_cast<std::size_t>(i)];
           if (std::max(std::abs(p.x - c.x), std::abs(p.y - c.y)) <= f.min_distance) return true;
         }
@@ -405,9 +427,11 @@ void Tracker::refresh_windows(const cv::Mat& frame) {
       detail::PatchStorage storage;
       const cv::Point c(cvRound(t.position().x), cvRound(t.position().y));
       if (detail::template_fits(c, half, frame.size())) {
-        const detail::TemplatePatch patch = detail::template_patch(detail::gray_view(frame), c, w, storage);
+        const detail::TemplatePatch patch =
+            detail::template_patch(detail::gray_view(frame), c, w, storage);
         own_buffer(t.key_window, w + 2, ws.spare_keys);
-        cv::Mat(w + 2, w + 2, CV_8UC1, const_cast<std::uint8_t*>(patch.data), patch.stride).copyTo(t.key_window);
+        cv::Mat(w + 2, w + 2, CV_8UC1, const_cast<std::uint8_t*>(patch.data), patch.stride)
+            .copyTo(t.key_window);
         t.key_point = t.position();
         t.key_frame = frame_index_;
       }
@@ -418,7 +442,8 @@ void Tracker::refresh_windows(const cv::Mat& frame) {
       own_buffer(t.window, w, ws.spare_windows);
       frame(r).copyTo(t.window);
     } else {
-      spare_buffer(t.window, ws.spare_windows, spare_limit());  // the next update reports it out of the image
+      spare_buffer(t.window, ws.spare_windows,
+                   spare_limit());  // the next update reports it out of the image
     }
   }
 }

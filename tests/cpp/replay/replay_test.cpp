@@ -24,8 +24,10 @@ namespace fs = std::filesystem;
 class ReplayInputs : public ::testing::Test {
  protected:
   void SetUp() override {
-    dir_ = fs::temp_directory_path() / ("sightline-replay-test-" + std::to_string(::testing::UnitTest::GetInstance()->random_seed()) +
-                                        "-" + ::testing::UnitTest::GetInstance()->current_test_info()->name());
+    dir_ = fs::temp_directory_path() /
+           ("sightline-replay-test-" +
+            std::to_string(::testing::UnitTest::GetInstance()->random_seed()) + "-" +
+            ::testing::UnitTest::GetInstance()->current_test_info()->name());
     fs::remove_all(dir_);
     fs::create_directories(dir_);
   }
@@ -49,10 +51,12 @@ class ReplayInputs : public ::testing::Test {
 };
 
 TEST_F(ReplayInputs, SampleTimesGiveTheSamplesExactly) {
-  const fs::path p = write("t.csv",
-                           "time,north,east,down,roll_rad,pitch_rad,yaw_rad,course_rad,ground_speed\n"
-                           "0,0.1,-200,-40,0.01,0.02,1.5707963267948966,1.5707963267948966,13\n"
-                           "0.066666666666666666,0.30000000000000004,-199.13333333333333,-40.5,-0.01,0.03,1.6,1.58,13.5\n");
+  const fs::path p =
+      write("t.csv",
+            "time,north,east,down,roll_rad,pitch_rad,yaw_rad,course_rad,ground_speed\n"
+            "0,0.1,-200,-40,0.01,0.02,1.5707963267948966,1.5707963267948966,13\n"
+            "0.066666666666666666,0.30000000000000004,-199.13333333333333,-40.5,-0.01,0.03,1.6,1."
+            "58,13.5\n");
   const Telemetry t = Telemetry::read(p);
   const TelemetrySample s = t.at(1.0 / 15);
   EXPECT_EQ(s.pose.position.x(), 0.30000000000000004);
@@ -66,10 +70,11 @@ TEST_F(ReplayInputs, SampleTimesGiveTheSamplesExactly) {
 }
 
 TEST_F(ReplayInputs, BetweenSamplesPositionIsLinearAndAttitudeSlerped) {
-  const fs::path p = write("t.csv",
-                           "time,north,east,down,roll_deg,pitch_deg,yaw_deg,course_deg,ground_speed\n"
-                           "10,0,0,-40,0,0,170,179,10\n"
-                           "11,10,-4,-42,0,0,-170,-179,12\n");
+  const fs::path p =
+      write("t.csv",
+            "time,north,east,down,roll_deg,pitch_deg,yaw_deg,course_deg,ground_speed\n"
+            "10,0,0,-40,0,0,170,179,10\n"
+            "11,10,-4,-42,0,0,-170,-179,12\n");
   const Telemetry t = Telemetry::read(p);
   const TelemetrySample s = t.at(10.25);
   EXPECT_NEAR(s.pose.position.x(), 2.5, 1e-12);
@@ -83,15 +88,18 @@ TEST_F(ReplayInputs, BetweenSamplesPositionIsLinearAndAttitudeSlerped) {
   EXPECT_NEAR(s.pose.roll, 0, 1e-12);
   EXPECT_NEAR(s.pose.pitch, 0, 1e-12);
   const std::string outside = error_of([&] { t.at(11.5); });
-  EXPECT_NE(outside.find("time 11.5 s is outside the telemetry log (10 to 11 s)"), std::string::npos) << outside;
+  EXPECT_NE(outside.find("time 11.5 s is outside the telemetry log (10 to 11 s)"),
+            std::string::npos)
+      << outside;
 }
 
 TEST_F(ReplayInputs, QuaternionsAndGimbalColumns) {
   // A 90-degree yaw as w, x, y, z = cos 45, 0, 0, sin 45; gimbal 10 degrees down.
-  const fs::path p = write("t.csv",
-                           "time,north,east,down,qw,qx,qy,qz,gimbal_azimuth_deg,gimbal_elevation_deg\n"
-                           "0,0,0,-40,0.7071067811865476,0,0,0.7071067811865476,0,-10\n"
-                           "1,0,13,-40,0.7071067811865476,0,0,0.7071067811865476,0,-10\n");
+  const fs::path p =
+      write("t.csv",
+            "time,north,east,down,qw,qx,qy,qz,gimbal_azimuth_deg,gimbal_elevation_deg\n"
+            "0,0,0,-40,0.7071067811865476,0,0,0.7071067811865476,0,-10\n"
+            "1,0,13,-40,0.7071067811865476,0,0,0.7071067811865476,0,-10\n");
   const Telemetry t = Telemetry::read(p);
   EXPECT_FALSE(t.has_navigation());
   ASSERT_TRUE(t.has_gimbal());
@@ -118,29 +126,45 @@ TEST_F(ReplayInputs, GeodeticRowsAboutTheFirstRowOrAnOrigin) {
 
 TEST_F(ReplayInputs, NativeCsvErrorsNameFileLineAndColumn) {
   const std::string header = "time,north,east,down,roll_rad,pitch_rad,yaw_rad\n";
-  std::string e = error_of([&] { Telemetry::read(write("a.csv", "time,north,east,roll_rad,pitch_rad,yaw_rad\n0,0,0,0,0,0\n")); });
-  EXPECT_NE(e.find("a.csv: missing position columns: needs north,east,down (metres, NED) or lat_deg,lon_deg,alt_m"), std::string::npos) << e;
+  std::string e = error_of([&] {
+    Telemetry::read(write("a.csv", "time,north,east,roll_rad,pitch_rad,yaw_rad\n0,0,0,0,0,0\n"));
+  });
+  EXPECT_NE(e.find("a.csv: missing position columns: needs north,east,down (metres, NED) or "
+                   "lat_deg,lon_deg,alt_m"),
+            std::string::npos)
+      << e;
   e = error_of([&] { Telemetry::read(write("b.csv", "time,north,east,down\n0,0,0,0\n")); });
   EXPECT_NE(e.find("missing attitude columns"), std::string::npos) << e;
-  e = error_of([&] { Telemetry::read(write("c.csv", header + "0,0,0,0,0,0,0\n1,0,0,0,0,0,0\n1,0,0,0,0,0,0\n")); });
-  EXPECT_NE(e.find("c.csv:4: column 'time': time 1 s is not after the previous row's 1 s (time must increase)"), std::string::npos) << e;
+  e = error_of([&] {
+    Telemetry::read(write("c.csv", header + "0,0,0,0,0,0,0\n1,0,0,0,0,0,0\n1,0,0,0,0,0,0\n"));
+  });
+  EXPECT_NE(e.find("c.csv:4: column 'time': time 1 s is not after the previous row's 1 s (time "
+                   "must increase)"),
+            std::string::npos)
+      << e;
   e = error_of([&] { Telemetry::read(write("d.csv", header + "0,0,x,0,0,0,0\n")); });
   EXPECT_NE(e.find("d.csv:2: column 'east': not a number: 'x'"), std::string::npos) << e;
   e = error_of([&] { Telemetry::read(write("e.csv", header + "0,0,0,0,0,0\n")); });
   EXPECT_NE(e.find("e.csv:2: 6 cells for 7 columns"), std::string::npos) << e;
-  e = error_of([&] { Telemetry::read(write("f.csv", "time,north,east,down,qw,qx,qy,qz\n0,0,0,0,0,0,0,0\n")); });
+  e = error_of([&] {
+    Telemetry::read(write("f.csv", "time,north,east,down,qw,qx,qy,qz\n0,0,0,0,0,0,0,0\n"));
+  });
   EXPECT_NE(e.find("is not a rotation"), std::string::npos) << e;
-  e = error_of([&] { Telemetry::read(write("g.csv", header + "0,0,0,0,0,0,0\n").string() + "-missing"); });
+  e = error_of(
+      [&] { Telemetry::read(write("g.csv", header + "0,0,0,0,0,0,0\n").string() + "-missing"); });
   EXPECT_NE(e.find("does not exist"), std::string::npos) << e;
 }
 
 TEST_F(ReplayInputs, Px4FolderReadsLocalPositionAndAttitude) {
   const fs::path px4 = dir_ / "px4";
   fs::create_directories(px4);
-  std::ofstream(px4 / "log_vehicle_local_position_0.csv") << "timestamp,x,y,z,vx,vy,vz\n1000000,0,0,-40,0,13,0\n2000000,0,13,-40,0,13,0\n";
-  std::ofstream(px4 / "log_vehicle_local_position_setpoint_0.csv") << "timestamp,x,y,z\n0,1e9,0,0\n";
+  std::ofstream(px4 / "log_vehicle_local_position_0.csv")
+      << "timestamp,x,y,z,vx,vy,vz\n1000000,0,0,-40,0,13,0\n2000000,0,13,-40,0,13,0\n";
+  std::ofstream(px4 / "log_vehicle_local_position_setpoint_0.csv")
+      << "timestamp,x,y,z\n0,1e9,0,0\n";
   std::ofstream(px4 / "log_vehicle_attitude_0.csv")
-      << "timestamp,q[0],q[1],q[2],q[3]\n900000,0.7071067811865476,0,0,0.7071067811865476\n2100000,0.7071067811865476,0,0,0.7071067811865476\n";
+      << "timestamp,q[0],q[1],q[2],q[3]\n900000,0.7071067811865476,0,0,0.7071067811865476\n2100000,"
+         "0.7071067811865476,0,0,0.7071067811865476\n";
   const Telemetry t = Telemetry::read(px4);
   EXPECT_EQ(t.start(), 1.0);  // where both topics have data
   EXPECT_EQ(t.end(), 2.0);
@@ -169,9 +193,13 @@ TEST_F(ReplayInputs, CalibrationRoundTripsEveryBit) {
   EXPECT_EQ(back.width, 320);
   EXPECT_EQ(back.height, 240);
   EXPECT_EQ(back.distortion, c.distortion);
-  // A camera without distortion is written as OpenCV writes one (five zeros) and reads back without.
-  EXPECT_TRUE(read_calibration(write("plain.yaml", calibration_text(Camera::from_fov(64, 48, 1.0)))).distortion.empty());
-  const std::string e = error_of([&] { read_calibration(write("bad.yaml", "%YAML:1.0\n---\nimage_width: 320\ncamera_matrix: 3\n")); });
+  // A camera without distortion is written as OpenCV writes one (five zeros) and reads back
+  // without.
+  EXPECT_TRUE(read_calibration(write("plain.yaml", calibration_text(Camera::from_fov(64, 48, 1.0))))
+                  .distortion.empty());
+  const std::string e = error_of([&] {
+    read_calibration(write("bad.yaml", "%YAML:1.0\n---\nimage_width: 320\ncamera_matrix: 3\n"));
+  });
   EXPECT_NE(e.find("missing image_height"), std::string::npos) << e;
 }
 
@@ -184,7 +212,8 @@ TEST_F(ReplayInputs, MountRoundTripsEveryBit) {
   EXPECT_EQ(back.azimuth, g.azimuth);
   EXPECT_EQ(back.elevation, g.elevation);
   EXPECT_EQ(back.offset, g.offset);
-  const std::string e = error_of([&] { read_mount(write("m.yaml", "azimuth_deg: 1\nazimuth_rad: 0.1\n")); });
+  const std::string e =
+      error_of([&] { read_mount(write("m.yaml", "azimuth_deg: 1\nazimuth_rad: 0.1\n")); });
   EXPECT_NE(e.find("give azimuth_deg or azimuth_rad, not both"), std::string::npos) << e;
 }
 

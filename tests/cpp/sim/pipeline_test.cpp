@@ -1,5 +1,5 @@
-// FramePipeline (sightline/pipeline.hpp) on frames the simulator renders of the default scene: it is
-// exactly its stages run by hand (Tracker, FeatureLocalizer, cluster, bounding_cylinders,
+// FramePipeline (sightline/pipeline.hpp) on frames the simulator renders of the default scene: it
+// is exactly its stages run by hand (Tracker, FeatureLocalizer, cluster, bounding_cylinders,
 // AvoidanceManager), it maps the building, and a refused frame leaves it as it was.
 #include "sightline/pipeline.hpp"
 
@@ -36,7 +36,8 @@ const Sequence& sequence() {
     for (int i = 0; i < 75; ++i) {
       const double t = i / s.rate;
       Pose pose;
-      pose.position = Eigen::Vector3d(0.0, -160.0 + s.scenario.vehicle.airspeed * t, -s.scenario.vehicle.start.altitude);
+      pose.position = Eigen::Vector3d(0.0, -160.0 + s.scenario.vehicle.airspeed * t,
+                                      -s.scenario.vehicle.start.altitude);
       pose.yaw = kPi / 2 + 0.01 * std::sin(2 * kPi * t / 2.0);
       s.poses.push_back(pose);
       VehicleState state = s.scenario.vehicle.start;
@@ -70,8 +71,10 @@ TEST(FramePipeline, IsItsStagesRunByHand) {
   TrackerOptions options = s.scenario.pipeline.tracker;
   options.tracking.backend = Backend::Simd;
   Tracker tracker(options);
-  FeatureLocalizer localizer(s.scenario.camera.camera, s.scenario.camera.gimbal, s.scenario.pipeline.localization);
-  AvoidanceManager manager(s.scenario.waypoints, VehicleModel(s.scenario.vehicle.model), s.scenario.pipeline.avoidance);
+  FeatureLocalizer localizer(s.scenario.camera.camera, s.scenario.camera.gimbal,
+                             s.scenario.pipeline.localization);
+  AvoidanceManager manager(s.scenario.waypoints, VehicleModel(s.scenario.vehicle.model),
+                           s.scenario.pipeline.avoidance);
   const PipelineSpec& spec = s.scenario.pipeline;
 
   int located = 0, started = 0;
@@ -80,7 +83,9 @@ TEST(FramePipeline, IsItsStagesRunByHand) {
     const FrameResult& r = pipeline.process(s.frames[i], time, s.poses[i], s.states[i]);
 
     std::optional<cv::Matx33d> h;
-    if (i > 0) h = rotation_homography(s.scenario.camera.camera, s.poses[i - 1], s.poses[i], s.scenario.camera.gimbal);
+    if (i > 0)
+      h = rotation_homography(s.scenario.camera.camera, s.poses[i - 1], s.poses[i],
+                              s.scenario.camera.gimbal);
     tracker.update(s.frames[i], h);
     std::vector<int> new_ids;
     for (const Track& t : tracker.tracks())
@@ -88,20 +93,24 @@ TEST(FramePipeline, IsItsStagesRunByHand) {
     localizer.update(tracker.frame_index(), time, s.poses[i], tracker.tracks());
     tracker.drop(localizer.rejected());
     const std::vector<Eigen::Vector3d> positions = localizer.map().positions();
-    const std::vector<int> labels = cluster(positions, spec.cluster_threshold, spec.linkage, spec.min_cluster_size);
+    const std::vector<int> labels =
+        cluster(positions, spec.cluster_threshold, spec.linkage, spec.min_cluster_size);
     const std::vector<Cylinder> cylinders = bounding_cylinders(positions, labels, &s.terrain);
-    const VehicleCommand command = manager.update(s.states[i], cylinders, s.scenario.vehicle.airspeed);
+    const VehicleCommand command =
+        manager.update(s.states[i], cylinders, s.scenario.vehicle.airspeed);
 
     ASSERT_EQ(r.frame, static_cast<int>(i));
     ASSERT_EQ(r.tracks.size(), tracker.tracks().size()) << "frame " << i;
     for (std::size_t k = 0; k < r.tracks.size(); ++k) {
       ASSERT_EQ(r.tracks[k].id, tracker.tracks()[k].id);
-      ASSERT_EQ(r.tracks[k].position(), tracker.tracks()[k].position()) << "track " << r.tracks[k].id << ", frame " << i;
+      ASSERT_EQ(r.tracks[k].position(), tracker.tracks()[k].position())
+          << "track " << r.tracks[k].id << ", frame " << i;
     }
     ASSERT_EQ(r.started.size(), new_ids.size()) << "frame " << i;
     for (std::size_t k = 0; k < new_ids.size(); ++k) ASSERT_EQ(r.started[k].id, new_ids[k]);
     ASSERT_EQ(r.map.located.size(), localizer.located().size()) << "frame " << i;
-    for (std::size_t k = 0; k < r.map.located.size(); ++k) ASSERT_EQ(r.map.located[k].point, localizer.located()[k].point);
+    for (std::size_t k = 0; k < r.map.located.size(); ++k)
+      ASSERT_EQ(r.map.located[k].point, localizer.located()[k].point);
     ASSERT_EQ(std::vector<int>(r.map.rejected.begin(), r.map.rejected.end()), localizer.rejected());
     ASSERT_EQ(std::vector<int>(r.map.labels.begin(), r.map.labels.end()), labels);
     ASSERT_EQ(r.map.cylinders.size(), cylinders.size());
@@ -128,11 +137,13 @@ TEST(FramePipeline, MapsWithoutWaypointsAndSaysItHasNoManager) {
   PipelineConfig config = config_of(s, false);
   config.backend = Backend::Auto;
   FramePipeline pipeline(config, &s.terrain);
-  EXPECT_NE(pipeline.backend(), Backend::Auto) << "the backend is resolved when the pipeline is made";
+  EXPECT_NE(pipeline.backend(), Backend::Auto)
+      << "the backend is resolved when the pipeline is made";
   EXPECT_FALSE(pipeline.guided());
   EXPECT_THROW((void)pipeline.manager(), Error);
   for (std::size_t i = 0; i < s.frames.size(); ++i) {
-    const FrameResult& r = pipeline.process(s.frames[i], static_cast<double>(i) / s.rate, s.poses[i]);
+    const FrameResult& r =
+        pipeline.process(s.frames[i], static_cast<double>(i) / s.rate, s.poses[i]);
     EXPECT_FALSE(r.command.has_value());
     EXPECT_EQ(r.avoidance, nullptr);
   }
@@ -151,7 +162,8 @@ TEST(FramePipeline, ARefusedFrameLeavesItAsItWas) {
   bad_pose.roll = nan;
   VehicleState bad_state = s.states[10];
   bad_state.course = std::numeric_limits<double>::infinity();
-  const auto refused = [&](const cv::Mat& frame, double time, const Pose& pose, const VehicleState& state, const char* what) {
+  const auto refused = [&](const cv::Mat& frame, double time, const Pose& pose,
+                           const VehicleState& state, const char* what) {
     try {
       pipeline.process(frame, time, pose, state);
       ADD_FAILURE() << what << " was accepted";
@@ -161,7 +173,8 @@ TEST(FramePipeline, ARefusedFrameLeavesItAsItWas) {
     EXPECT_EQ(pipeline.tracker().frame_index(), 9) << what;
     EXPECT_EQ(static_cast<int>(pipeline.tracker().tracks().size()), tracks) << what;
   };
-  refused(s.frames[10](cv::Rect(0, 0, 320, 240)).clone(), 10 / s.rate, s.poses[10], s.states[10], "a frame not the camera's size");
+  refused(s.frames[10](cv::Rect(0, 0, 320, 240)).clone(), 10 / s.rate, s.poses[10], s.states[10],
+          "a frame not the camera's size");
   refused(s.frames[10], 10 / s.rate, bad_pose, s.states[10], "a NaN pose");
   refused(s.frames[10], nan, s.poses[10], s.states[10], "a NaN time");
   refused(s.frames[10], 8 / s.rate, s.poses[10], s.states[10], "a time before the last frame's");
@@ -172,7 +185,8 @@ TEST(FramePipeline, ARefusedFrameLeavesItAsItWas) {
   for (int i = 0; i <= 10; ++i) reference.process(s.frames[i], i / s.rate, s.poses[i], s.states[i]);
   const FrameResult& r = pipeline.process(s.frames[10], 10 / s.rate, s.poses[10], s.states[10]);
   ASSERT_EQ(r.tracks.size(), reference.last().tracks.size());
-  for (std::size_t k = 0; k < r.tracks.size(); ++k) EXPECT_EQ(r.tracks[k].position(), reference.last().tracks[k].position());
+  for (std::size_t k = 0; k < r.tracks.size(); ++k)
+    EXPECT_EQ(r.tracks[k].position(), reference.last().tracks[k].position());
 }
 
 }  // namespace

@@ -1,5 +1,6 @@
 // The synthetic camera: pixels agree with project()/pixel_to_ray, truth points are exact, the image
-// has texture at every range, sky is uniform and NaN, and the bits depend on nothing but the inputs.
+// has texture at every range, sky is uniform and NaN, and the bits depend on nothing but the
+// inputs.
 #include "sightline/sim/renderer.hpp"
 
 #include <cmath>
@@ -86,7 +87,8 @@ TEST(Renderer, PixelCentreOnTheWestFaceIsWhereProjectPutsIt) {
     for (const cv::Point pixel : {cv::Point(320, 240), cv::Point(290, 210), cv::Point(365, 280)}) {
       // The exact point on the face (east = -40) seen through this pixel centre.
       const Ray ray = pixel_to_ray(renderer.camera(), pose, renderer.gimbal(), pixel);
-      const Eigen::Vector3d p = ray.origin + ((-40 - ray.origin.y()) / ray.direction.y()) * ray.direction;
+      const Eigen::Vector3d p =
+          ray.origin + ((-40 - ray.origin.y()) / ray.direction.y()) * ray.direction;
       ASSERT_LT(std::abs(p.x()), 40) << "the test pixel must see the west face";
       ASSERT_GT(-p.z(), 0);
       ASSERT_LT(-p.z(), 60);
@@ -104,7 +106,8 @@ TEST(Renderer, BoxCornerSeparatesFaceFromSky) {
   const Renderer renderer(test_scene());
   const Pose pose = approach(-250);
   const RenderedFrame f = renderer.render(pose, 0);
-  // The west face's top north corner: the top-left corner of the face in the image (camera right is south).
+  // The west face's top north corner: the top-left corner of the face in the image (camera right is
+  // south).
   const auto c = project(renderer.camera(), pose, renderer.gimbal(), Eigen::Vector3d(40, -40, -60));
   ASSERT_TRUE(c);
   const int u = static_cast<int>(std::lround(c->x)), v = static_cast<int>(std::lround(c->y));
@@ -118,8 +121,9 @@ TEST(Renderer, BoxCornerSeparatesFaceFromSky) {
 TEST(Renderer, TraceThroughProjectedPixelReturnsThePoint) {
   const Renderer renderer(test_scene());
   const Pose pose = approach(-250);
-  for (const Eigen::Vector3d& p : {Eigen::Vector3d(12.3, -40, -25.7), Eigen::Vector3d(-37.1, -40, -59.5),
-                                  Eigen::Vector3d(5, -150, 0)}) {
+  for (const Eigen::Vector3d& p :
+       {Eigen::Vector3d(12.3, -40, -25.7), Eigen::Vector3d(-37.1, -40, -59.5),
+        Eigen::Vector3d(5, -150, 0)}) {
     const auto pixel = project(renderer.camera(), pose, renderer.gimbal(), p);
     ASSERT_TRUE(pixel);
     const Hit hit = renderer.trace(pose, *pixel);
@@ -138,7 +142,8 @@ TEST(Renderer, BuildingHasTextureNearAndFarAndSkyIsUniform) {
   const Renderer renderer(test_scene(0.0));  // no image noise: contrast is the texture's own
   for (const double east : {-340.0, -100.0, -60.0}) {  // 300, 60 and 20 m before the face
     const RenderedFrame f = renderer.render(approach(east), 3);
-    std::printf("range %.0f m: local contrast building %.2f ground %.2f\n", -40 - east, local_contrast(f, 1), local_contrast(f, kTerrain));
+    std::printf("range %.0f m: local contrast building %.2f ground %.2f\n", -40 - east,
+                local_contrast(f, 1), local_contrast(f, kTerrain));
     EXPECT_GT(local_contrast(f, 1), 4.0) << "east " << east;
     if (east < -300) {
       EXPECT_GT(local_contrast(f, kTerrain), 1.0);
@@ -208,7 +213,8 @@ TEST(Renderer, ImageNoiseIsGaussianWithTheScenarioSigma) {
   cv::meanStdDev(grey, mean, sd);
   EXPECT_NEAR(mean[0], 0, 0.02);
   EXPECT_NEAR(sd[0], std::sqrt(4 + 1.0 / 12), 0.02);  // sigma 2 plus the rounding's 1/12
-  EXPECT_NEAR(cv::countNonZero(cv::abs(grey) > 4.5) / (640.0 * 480), 0.0244, 0.003);  // two-sided tail P(|z| > 2.25)
+  EXPECT_NEAR(cv::countNonZero(cv::abs(grey) > 4.5) / (640.0 * 480), 0.0244,
+              0.003);  // two-sided tail P(|z| > 2.25)
 }
 
 TEST(Renderer, CylinderRendersWhereItStands) {
@@ -224,9 +230,9 @@ TEST(Renderer, CylinderRendersWhereItStands) {
   const Eigen::Vector3d seen = point_at(f, front.x, front.y);
   EXPECT_NEAR(std::hypot(seen.x(), seen.y()), 20, 1e-3);
   EXPECT_LT((seen - Eigen::Vector3d(0, -20, -30)).norm(), 0.5);
-  EXPECT_EQ(f.object.at<int>(pixel_of({19, 0, -30})), 1);   // inside the silhouette
+  EXPECT_EQ(f.object.at<int>(pixel_of({19, 0, -30})), 1);  // inside the silhouette
   EXPECT_EQ(f.object.at<int>(pixel_of({-19, 0, -30})), 1);
-  EXPECT_NE(f.object.at<int>(pixel_of({22, 0, -30})), 1);   // beside it
+  EXPECT_NE(f.object.at<int>(pixel_of({22, 0, -30})), 1);  // beside it
   EXPECT_NE(f.object.at<int>(pixel_of({-22, 0, -30})), 1);
   EXPECT_EQ(f.object.at<int>(pixel_of({0, -20, -49})), 1);  // below the top
   EXPECT_EQ(f.object.at<int>(pixel_of({0, -20, -51.5})), kSky);
@@ -245,14 +251,16 @@ TEST(Renderer, YawedBoxAndDistortedCameraAgreeWithTheCameraModel) {
   const Renderer renderer(s);
   const Pose pose = approach(-150);
   const RenderedFrame f = renderer.render(pose, 0);
-  for (const cv::Point pixel : {cv::Point(10, 300), cv::Point(320, 240), cv::Point(630, 470), cv::Point(600, 20)}) {
+  for (const cv::Point pixel :
+       {cv::Point(10, 300), cv::Point(320, 240), cv::Point(630, 470), cv::Point(600, 20)}) {
     const Hit hit = renderer.trace(pose, pixel);
     EXPECT_EQ(f.object.at<int>(pixel), hit.object);
     if (hit.object != kSky) {
       EXPECT_LT((point_at(f, pixel.x, pixel.y) - hit.point).norm(), 1e-3 * (1 + hit.distance));
     }
   }
-  const Eigen::Vector3d corner(40 * std::cos(0.4) + 40 * std::sin(0.4), 40 * std::sin(0.4) - 40 * std::cos(0.4), -30);
+  const Eigen::Vector3d corner(40 * std::cos(0.4) + 40 * std::sin(0.4),
+                               40 * std::sin(0.4) - 40 * std::cos(0.4), -30);
   const auto c = project(renderer.camera(), pose, renderer.gimbal(), corner);
   ASSERT_TRUE(c);
   const Hit hit = renderer.trace(pose, *c);
@@ -267,7 +275,9 @@ TEST(Renderer, WritesPreviewImagesWhenAsked) {
   const Renderer renderer(test_scene());
   for (const double range : {300.0, 60.0}) {
     const RenderedFrame f = renderer.render(approach(-40 - range), 0);
-    cv::imwrite(std::string(folder) + "/render_" + std::to_string(static_cast<int>(range)) + "m.png", f.image);
+    cv::imwrite(
+        std::string(folder) + "/render_" + std::to_string(static_cast<int>(range)) + "m.png",
+        f.image);
   }
   Scenario s = cylinder_scene();
   s.obstacles[0].north = 45;

@@ -23,8 +23,9 @@ Scenario parse(const std::string& yaml, std::vector<std::string> overrides = {},
 
 // Parses and expects a ScenarioError from `file` at `line` (0: none) for `key_path`, whose message
 // contains `what`.
-void expect_error(const std::string& yaml, const std::string& file, int line, const std::string& key_path,
-                  const std::string& what, std::vector<std::string> overrides = {},
+void expect_error(const std::string& yaml, const std::string& file, int line,
+                  const std::string& key_path, const std::string& what,
+                  std::vector<std::string> overrides = {},
                   const std::filesystem::path& base_dir = {}) {
   SCOPED_TRACE(yaml);
   try {
@@ -44,7 +45,8 @@ void expect_error(const std::string& yaml, const std::string& file, int line, co
   }
 }
 
-void expect_override_error(const std::string& override_text, const std::string& key_path, const std::string& what) {
+void expect_override_error(const std::string& override_text, const std::string& key_path,
+                           const std::string& what) {
   expect_error("", "--set", 0, key_path, what, {override_text});
 }
 
@@ -110,7 +112,8 @@ TEST(Scenario, PaperYamlIsTheDefault) {
   EXPECT_EQ(file.vehicle.start.course, builtin.vehicle.start.course);
   EXPECT_EQ(file.vehicle.model.limits.max_bank, builtin.vehicle.model.limits.max_bank);
   EXPECT_EQ(file.pipeline.localization.min_parallax, builtin.pipeline.localization.min_parallax);
-  EXPECT_EQ(file.pipeline.localization.max_epipolar_error, builtin.pipeline.localization.max_epipolar_error);
+  EXPECT_EQ(file.pipeline.localization.max_epipolar_error,
+            builtin.pipeline.localization.max_epipolar_error);
   EXPECT_EQ(file.pipeline.avoidance.path.chi_inf, builtin.pipeline.avoidance.path.chi_inf);
   EXPECT_EQ(file.lighting.sun, builtin.lighting.sun);
   EXPECT_NE(file.source.find("paper.yaml"), std::string::npos);
@@ -134,7 +137,8 @@ TEST(Scenario, PaperShortYaml) {
 
 TEST(Scenario, EmptyFileIsTheDefault) {
   EXPECT_EQ(scenario_to_json(parse("")), scenario_to_json(default_scenario()));
-  EXPECT_EQ(scenario_to_json(parse("# nothing but a comment\n")), scenario_to_json(default_scenario()));
+  EXPECT_EQ(scenario_to_json(parse("# nothing but a comment\n")),
+            scenario_to_json(default_scenario()));
 }
 
 TEST(Scenario, FileValuesOverTheDefault) {
@@ -166,108 +170,137 @@ TEST(Scenario, SunIsNormalised) {
 }
 
 TEST(ScenarioErrors, SyntaxError) {
-  expect_error("name: x\ncamera:\n  width: [1, 2\n  height: 3\n", "test.yaml", 4, "", "YAML syntax error");
+  expect_error("name: x\ncamera:\n  width: [1, 2\n  height: 3\n", "test.yaml", 4, "",
+               "YAML syntax error");
   expect_error("name: x\n  bad indent: 1\n", "test.yaml", 2, "", "YAML syntax error");
 }
 
 TEST(ScenarioErrors, UnknownKey) {
   expect_error("name: x\nbogus: 1\n", "test.yaml", 2, "bogus", "unknown key");
-  expect_error("camera:\n  width: 320\n  widht: 3\n", "test.yaml", 3, "camera.widht", "valid here: width, height");
-  expect_error("avoidance:\n  orbit:\n    k: 1\n    alpha: 2\n", "test.yaml", 4, "avoidance.orbit.alpha", "unknown key");
+  expect_error("camera:\n  width: 320\n  widht: 3\n", "test.yaml", 3, "camera.widht",
+               "valid here: width, height");
+  expect_error("avoidance:\n  orbit:\n    k: 1\n    alpha: 2\n", "test.yaml", 4,
+               "avoidance.orbit.alpha", "unknown key");
   expect_error("tracking:\n  backend: simd\n", "test.yaml", 2, "tracking.backend", "unknown key");
-  expect_error("obstacles:\n  - shape: box\n  - shape: box\n    colour: red\n", "test.yaml", 4, "obstacles[1].colour",
-               "unknown key");
+  expect_error("obstacles:\n  - shape: box\n  - shape: box\n    colour: red\n", "test.yaml", 4,
+               "obstacles[1].colour", "unknown key");
   expect_error("seed: 1\nseed: 2\n", "test.yaml", 2, "seed", "appears twice");
 }
 
 TEST(ScenarioErrors, WrongType) {
-  expect_error("camera:\n  width: abc\n", "test.yaml", 2, "camera.width", "must be an integer, got 'abc'");
+  expect_error("camera:\n  width: abc\n", "test.yaml", 2, "camera.width",
+               "must be an integer, got 'abc'");
   expect_error("camera:\n  width: 320.5\n", "test.yaml", 2, "camera.width", "must be an integer");
   expect_error("duration_s: fast\n", "test.yaml", 1, "duration_s", "must be a number, got 'fast'");
-  expect_error("tracking:\n  min_score: \"0.7\"\n", "test.yaml", 2, "tracking.min_score", "the string \"0.7\"");
-  expect_error("obstacles:\n  north: 3\n", "test.yaml", 2, "obstacles", "must be a list, got a map");
+  expect_error("tracking:\n  min_score: \"0.7\"\n", "test.yaml", 2, "tracking.min_score",
+               "the string \"0.7\"");
+  expect_error("obstacles:\n  north: 3\n", "test.yaml", 2, "obstacles",
+               "must be a list, got a map");
   expect_error("camera: 5\n", "test.yaml", 1, "camera", "must be a map");
-  expect_error("camera:\n  gimbal:\n    offset: [1, 2]\n", "test.yaml", 3, "camera.gimbal.offset", "exactly 3");
-  expect_error("mapping:\n  terrain_floors: yes please\n", "test.yaml", 2, "mapping.terrain_floors", "true or false");
-  expect_error("mapping:\n  linkage: ward\n", "test.yaml", 2, "mapping.linkage", "single, complete, average");
-  expect_error("obstacles:\n  - texture: brick\n", "test.yaml", 2, "obstacles[0].texture", "noise, facade, plain");
-  expect_error("waypoints:\n  - [0, 0, 40]\n  - hello\n", "test.yaml", 3, "waypoints[1]", "[north, east, altitude]");
+  expect_error("camera:\n  gimbal:\n    offset: [1, 2]\n", "test.yaml", 3, "camera.gimbal.offset",
+               "exactly 3");
+  expect_error("mapping:\n  terrain_floors: yes please\n", "test.yaml", 2, "mapping.terrain_floors",
+               "true or false");
+  expect_error("mapping:\n  linkage: ward\n", "test.yaml", 2, "mapping.linkage",
+               "single, complete, average");
+  expect_error("obstacles:\n  - texture: brick\n", "test.yaml", 2, "obstacles[0].texture",
+               "noise, facade, plain");
+  expect_error("waypoints:\n  - [0, 0, 40]\n  - hello\n", "test.yaml", 3, "waypoints[1]",
+               "[north, east, altitude]");
   expect_error("seed: -1\n", "test.yaml", 1, "seed", "integer in [0, 2^64)");
   expect_error("[1, 2]\n", "test.yaml", 1, "", "a scenario is a map");
 }
 
 TEST(ScenarioErrors, NonFinite) {
   expect_error("duration_s: .nan\n", "test.yaml", 1, "duration_s", "finite");
-  expect_error("vehicle:\n  start:\n    north: -.inf\n", "test.yaml", 3, "vehicle.start.north", "finite");
-  expect_error("image_noise:\n  sigma: 1e999\n", "test.yaml", 2, "image_noise.sigma", "out of the range");
+  expect_error("vehicle:\n  start:\n    north: -.inf\n", "test.yaml", 3, "vehicle.start.north",
+               "finite");
+  expect_error("image_noise:\n  sigma: 1e999\n", "test.yaml", 2, "image_noise.sigma",
+               "out of the range");
 }
 
 TEST(ScenarioErrors, OutOfRange) {
   // The example of scenario.hpp: the second obstacle's size on line 12.
   const std::string two_obstacles =
-      "name: two\n"             // 1
-      "obstacles:\n"            // 2
-      "  - shape: box\n"        // 3
-      "    north: 0\n"          // 4
-      "    east: 0\n"           // 5
-      "    size_north: 80\n"    // 6
-      "    size_east: 80\n"     // 7
-      "    height: 60\n"        // 8
-      "  - shape: box\n"        // 9
-      "    north: 200\n"        // 10
-      "    east: 0\n"           // 11
-      "    size_north: -3\n"    // 12
-      "    size_east: 10\n";    // 13
-  expect_error(two_obstacles, "test.yaml", 12, "obstacles[1].size_north", "must be positive, got -3");
-  expect_error("camera:\n  width: 0\n", "test.yaml", 2, "camera.width", "must be in [1, 65535], got 0");
+      "name: two\n"           // 1
+      "obstacles:\n"          // 2
+      "  - shape: box\n"      // 3
+      "    north: 0\n"        // 4
+      "    east: 0\n"         // 5
+      "    size_north: 80\n"  // 6
+      "    size_east: 80\n"   // 7
+      "    height: 60\n"      // 8
+      "  - shape: box\n"      // 9
+      "    north: 200\n"      // 10
+      "    east: 0\n"         // 11
+      "    size_north: -3\n"  // 12
+      "    size_east: 10\n";  // 13
+  expect_error(two_obstacles, "test.yaml", 12, "obstacles[1].size_north",
+               "must be positive, got -3");
+  expect_error("camera:\n  width: 0\n", "test.yaml", 2, "camera.width",
+               "must be in [1, 65535], got 0");
   expect_error("camera:\n  fov_deg: 180\n", "test.yaml", 2, "camera.fov_deg", "in (0, 180)");
   expect_error("camera:\n  frame_rate: 0\n", "test.yaml", 2, "camera.frame_rate", "positive");
-  expect_error("camera:\n  distortion: [0.1, 0.2, 0.3]\n", "test.yaml", 2, "camera.distortion", "0, 4, 5 or 8");
-  expect_error("tracking:\n  template_size: 10\n", "test.yaml", 2, "tracking.template_size", "must be odd");
+  expect_error("camera:\n  distortion: [0.1, 0.2, 0.3]\n", "test.yaml", 2, "camera.distortion",
+               "0, 4, 5 or 8");
+  expect_error("tracking:\n  template_size: 10\n", "test.yaml", 2, "tracking.template_size",
+               "must be odd");
   expect_error("tracking:\n  min_score: 1.5\n", "test.yaml", 2, "tracking.min_score", "in [0, 1]");
   expect_error("harris:\n  block_size: 17\n", "test.yaml", 2, "harris.block_size", "[3, 15]");
   expect_error("lighting:\n  ambient: -0.1\n", "test.yaml", 2, "lighting.ambient", "in [0, 1]");
-  expect_error("vehicle:\n  max_bank_deg: 90\n", "test.yaml", 2, "vehicle.max_bank_deg", "in (0, 90)");
-  expect_error("vehicle:\n  airspeed: 30\n", "test.yaml", 2, "vehicle.airspeed", "[min_airspeed, max_airspeed]");
+  expect_error("vehicle:\n  max_bank_deg: 90\n", "test.yaml", 2, "vehicle.max_bank_deg",
+               "in (0, 90)");
+  expect_error("vehicle:\n  airspeed: 30\n", "test.yaml", 2, "vehicle.airspeed",
+               "[min_airspeed, max_airspeed]");
   expect_error("vehicle:\n  wind: [10, 0]\n", "test.yaml", 2, "vehicle.wind", "below min_airspeed");
-  expect_error("localization:\n  min_range: 5\n  max_range: 2\n", "test.yaml", 3, "localization.max_range",
-               "less than max_range");
-  expect_error("localization:\n  min_observations: 10\ntracking:\n  max_history: 5\n", "test.yaml", 2,
-               "localization.min_observations", "must not exceed tracking.max_history");
-  expect_error("features:\n  roi: [600, 0, 100, 100]\n", "test.yaml", 2, "features.roi", "inside the 640x480 image");
-  expect_error("avoidance:\n  path:\n    chi_inf_deg: 0\n", "test.yaml", 3, "avoidance.path.chi_inf_deg", "in (0, 90]");
+  expect_error("localization:\n  min_range: 5\n  max_range: 2\n", "test.yaml", 3,
+               "localization.max_range", "less than max_range");
+  expect_error("localization:\n  min_observations: 10\ntracking:\n  max_history: 5\n", "test.yaml",
+               2, "localization.min_observations", "must not exceed tracking.max_history");
+  expect_error("features:\n  roi: [600, 0, 100, 100]\n", "test.yaml", 2, "features.roi",
+               "inside the 640x480 image");
+  expect_error("avoidance:\n  path:\n    chi_inf_deg: 0\n", "test.yaml", 3,
+               "avoidance.path.chi_inf_deg", "in (0, 90]");
   expect_error("name: a/b\n", "test.yaml", 1, "name", "without /");
 }
 
 TEST(ScenarioErrors, ShapeAndCameraConflicts) {
-  expect_error("obstacles:\n  - shape: box\n    radius: 3\n", "test.yaml", 3, "obstacles[0].radius", "is for a cylinder");
+  expect_error("obstacles:\n  - shape: box\n    radius: 3\n", "test.yaml", 3, "obstacles[0].radius",
+               "is for a cylinder");
   expect_error("obstacles:\n  - shape: cylinder\n    radius: 3\n    size_east: 4\n", "test.yaml", 4,
                "obstacles[0].size_east", "is for a box");
-  expect_error("obstacles:\n  - shape: cylinder\n    height: 3\n", "test.yaml", 2, "obstacles[0].radius",
-               "a cylinder needs a radius");
-  expect_error("camera:\n  fov_deg: 50\n  fx: 500\n  fy: 500\n  cx: 320\n  cy: 240\n", "test.yaml", 2, "camera.fov_deg",
-               "not both");
+  expect_error("obstacles:\n  - shape: cylinder\n    height: 3\n", "test.yaml", 2,
+               "obstacles[0].radius", "a cylinder needs a radius");
+  expect_error("camera:\n  fov_deg: 50\n  fx: 500\n  fy: 500\n  cx: 320\n  cy: 240\n", "test.yaml",
+               2, "camera.fov_deg", "not both");
   expect_error("camera:\n  fx: 500\n", "test.yaml", 2, "camera.fy", "given together");
-  expect_error("terrain:\n  altitude: 3\n  cell_size: 2\n", "test.yaml", 3, "terrain.cell_size", "only for kind heightmap");
+  expect_error("terrain:\n  altitude: 3\n  cell_size: 2\n", "test.yaml", 3, "terrain.cell_size",
+               "only for kind heightmap");
 }
 
 TEST(ScenarioErrors, Waypoints) {
   expect_error("waypoints: []\n", "test.yaml", 1, "waypoints", "at least 2, got 0 entries");
-  expect_error("waypoints:\n  - [0, 0, 40]\n", "test.yaml", 2, "waypoints", "at least 2, got 1 entry");
-  expect_error("waypoints:\n  - [0, 0, 40]\n  - [0, 0, 60]\n", "test.yaml", 3, "waypoints[1]", "same north and east");
-  expect_error("waypoints:\n  - [0, 0, 40]\n  - {north: 1, east: 2}\n", "test.yaml", 3, "waypoints[1].altitude", "missing");
+  expect_error("waypoints:\n  - [0, 0, 40]\n", "test.yaml", 2, "waypoints",
+               "at least 2, got 1 entry");
+  expect_error("waypoints:\n  - [0, 0, 40]\n  - [0, 0, 60]\n", "test.yaml", 3, "waypoints[1]",
+               "same north and east");
+  expect_error("waypoints:\n  - [0, 0, 40]\n  - {north: 1, east: 2}\n", "test.yaml", 3,
+               "waypoints[1].altitude", "missing");
 }
 
 TEST(ScenarioErrors, MissingTerrainFile) {
-  const std::filesystem::path dir = std::filesystem::temp_directory_path() / "sightline_scenario_test";
+  const std::filesystem::path dir =
+      std::filesystem::temp_directory_path() / "sightline_scenario_test";
   std::filesystem::create_directories(dir);
   const std::string yaml = "name: hills\nterrain:\n  kind: heightmap\n  path: missing.png\n";
   expect_error(yaml, "test.yaml", 4, "terrain.path", (dir / "missing.png").string(), {}, dir);
   expect_error("terrain:\n  kind: mesh\n", "test.yaml", 2, "terrain.path", "a mesh needs a file");
-  expect_error("terrain:\n  kind: mesh\n  path: ground.stl\n", "test.yaml", 3, "terrain.path", ".obj or .ply");
+  expect_error("terrain:\n  kind: mesh\n  path: ground.stl\n", "test.yaml", 3, "terrain.path",
+               ".obj or .ply");
   // Present, it is resolved against the scenario's folder.
   std::ofstream(dir / "hills.png") << "not really a PNG";
-  const Scenario s = parse("terrain:\n  kind: heightmap\n  path: hills.png\n  cell_size: 5\n", {}, dir);
+  const Scenario s =
+      parse("terrain:\n  kind: heightmap\n  path: hills.png\n  cell_size: 5\n", {}, dir);
   EXPECT_EQ(s.terrain.path, dir / "hills.png");
   EXPECT_EQ(s.terrain.heightmap.cell_size, 5);
 }
@@ -277,14 +310,17 @@ TEST(ScenarioErrors, LoadMissingFile) {
     load_scenario("/nonexistent/nowhere.yaml");
     ADD_FAILURE() << "no error";
   } catch (const ScenarioError& e) {
-    EXPECT_NE(std::string(e.what()).find("/nonexistent/nowhere.yaml"), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find("/nonexistent/nowhere.yaml"), std::string::npos)
+        << e.what();
   }
 }
 
 TEST(ScenarioOverrides, SetValues) {
-  const std::vector<std::string> set = {"camera.width=320", "camera.height=240", "obstacles[0].height=55",
-                                        "waypoints=[[0,-300,40],[0,300,40]]", "tracking.min_score=0.7",
-                                        "tracking.min_score=0.75", "vehicle.start.east=-300"};
+  const std::vector<std::string> set = {
+      "camera.width=320",       "camera.height=240",
+      "obstacles[0].height=55", "waypoints=[[0,-300,40],[0,300,40]]",
+      "tracking.min_score=0.7", "tracking.min_score=0.75",
+      "vehicle.start.east=-300"};
   const Scenario s = parse("", set);
   EXPECT_EQ(s.camera.camera.width, 320);
   EXPECT_EQ(s.camera.camera.fx, Camera::from_fov(320, 240, 60 * kPi / 180).fx);
@@ -298,8 +334,10 @@ TEST(ScenarioOverrides, SetValues) {
 }
 
 TEST(ScenarioOverrides, OverFileValuesAndAppend) {
-  const std::string yaml = "camera:\n  width: 800\n  height: 600\nobstacles:\n  - {north: 10, height: 20}\n";
-  const Scenario s = parse(yaml, {"camera.width=400", "obstacles[1].shape=cylinder", "obstacles[1].radius=7"});
+  const std::string yaml =
+      "camera:\n  width: 800\n  height: 600\nobstacles:\n  - {north: 10, height: 20}\n";
+  const Scenario s =
+      parse(yaml, {"camera.width=400", "obstacles[1].shape=cylinder", "obstacles[1].radius=7"});
   EXPECT_EQ(s.camera.camera.width, 400);
   EXPECT_EQ(s.camera.camera.height, 600);
   ASSERT_EQ(s.obstacles.size(), 2u);
@@ -317,14 +355,16 @@ TEST(ScenarioOverrides, BadOverrides) {
   expect_override_error("obstacles[3].height=5", "obstacles[3]", "out of range");
   expect_override_error("camera..width=5", "camera..width", "bad key path");
   expect_override_error("camera.width.x=5", "camera.width", "must be an integer, got a map");
-  expect_error("camera:\n  width: 3\n", "--set", 0, "camera.width.x", "camera.width is not a map", {"camera.width.x=5"});
+  expect_error("camera:\n  width: 3\n", "--set", 0, "camera.width.x", "camera.width is not a map",
+               {"camera.width.x=5"});
   expect_override_error("camera[0]=5", "camera[0]", "camera is not a list");
   expect_override_error("waypoints=[[0,0,40]]", "waypoints", "at least 2");
   expect_override_error("tracking.min_score=[0.7", "tracking.min_score", "not valid YAML");
   // The built-in list an index addressed came from --set too.
   expect_override_error("obstacles[0].shape=cylinder", "obstacles[0].size_north", "is for a box");
   // Errors in the file stay the file's.
-  expect_error("camera:\n  height: -1\n", "test.yaml", 2, "camera.height", "got -1", {"camera.width=320"});
+  expect_error("camera:\n  height: -1\n", "test.yaml", 2, "camera.height", "got -1",
+               {"camera.width=320"});
 }
 
 TEST(ScenarioJson, RoundTripOfTheDefault) {
@@ -339,7 +379,8 @@ TEST(ScenarioJson, RoundTripOfTheDefault) {
 }
 
 TEST(ScenarioJson, RoundTripOfEverythingChanged) {
-  const std::filesystem::path dir = std::filesystem::temp_directory_path() / "sightline_scenario_test";
+  const std::filesystem::path dir =
+      std::filesystem::temp_directory_path() / "sightline_scenario_test";
   std::filesystem::create_directories(dir);
   std::ofstream(dir / "ground.obj") << "v 0 0 0\n";
   const std::string yaml = R"(name: "all \"quoted\" things"
@@ -387,7 +428,8 @@ avoidance: {safety_margin: 20, association_distance: 25, orbit: {k: 0.04, kappa:
   EXPECT_EQ(back.telemetry.attitude_sigma, s.telemetry.attitude_sigma);
   EXPECT_EQ(back.lighting.sun, s.lighting.sun);
   EXPECT_EQ(back.terrain.path, s.terrain.path);
-  EXPECT_EQ(back.pipeline.localization.max_epipolar_error, s.pipeline.localization.max_epipolar_error);
+  EXPECT_EQ(back.pipeline.localization.max_epipolar_error,
+            s.pipeline.localization.max_epipolar_error);
 }
 
 }  // namespace

@@ -1,8 +1,8 @@
-// The closed loop (the main job): at the camera's frame rate, render the frame at the vehicle's true
-// pose, track it with the rotation homography from the telemetry's attitude change, localise the
-// tracks, cluster the map into cylinders over the known terrain, let the avoidance manager command
-// the vehicle, and integrate the vehicle model to the next frame. The pipeline sees only the image
-// and the (noisy) telemetry; the renderer's truth is used only to score.
+// The closed loop (the main job): at the camera's frame rate, render the frame at the vehicle's
+// true pose, track it with the rotation homography from the telemetry's attitude change, localise
+// the tracks, cluster the map into cylinders over the known terrain, let the avoidance manager
+// command the vehicle, and integrate the vehicle model to the next frame. The pipeline sees only
+// the image and the (noisy) telemetry; the renderer's truth is used only to score.
 //
 // A run is a pure function of the scenario and its seed: the same scenario gives the same output
 // files byte for byte on every backend and at every thread count (only summary.json's timing
@@ -10,7 +10,7 @@
 //
 // Output files (each written whole or not at all):
 //   summary.json     the results (see FlightSummary), the scenario as run, the seed and the version
-//   trajectory.csv   frame,time,north,east,altitude,course,heading,roll,pitch,airspeed,ground_speed,
+//   trajectory.csv frame,time,north,east,altitude,course,heading,roll,pitch,airspeed,ground_speed,
 //                    reported_north,reported_east,reported_altitude,reported_yaw,reported_pitch,
 //                    reported_roll,command_course,command_altitude,command_airspeed,mode,clearance
 //                    (angles in degrees; mode is "following" or "avoiding"; clearance in metres,
@@ -19,7 +19,7 @@
 //                    track_length,observations,frame: each localised track's latest estimate
 //   cylinders.csv    frame,time,label,count,center_n,center_e,radius,top,bottom,avoided
 //                    (top and bottom as altitudes, up positive; bottom empty when open)
-//   decisions.csv    frame,time,mode,command_course,command_altitude,command_airspeed,target_waypoint,
+//   decisions.csv frame,time,mode,command_course,command_altitude,command_airspeed,target_waypoint,
 //                    obstacle_label,obstacle_n,obstacle_e,obstacle_radius,direction,orbit_radius,
 //                    cannot_avoid: the avoidance manager's decision each frame (course in degrees;
 //                    the obstacle columns empty while following)
@@ -47,11 +47,11 @@ namespace sightline::sim {
 
 struct FlightProgress {
   int frame = 0;
-  double time = 0;          // simulated seconds
-  double fps = 0;           // frames per wall-clock second so far
+  double time = 0;  // simulated seconds
+  double fps = 0;   // frames per wall-clock second so far
   bool avoiding = false;
-  std::string message;      // what the vehicle is doing ("following", "avoiding the cylinder at ...")
-  bool event = false;       // the mode changed this frame
+  std::string message;  // what the vehicle is doing ("following", "avoiding the cylinder at ...")
+  bool event = false;   // the mode changed this frame
 };
 
 struct RangeBin {
@@ -63,39 +63,42 @@ struct RangeBin {
 struct FlightSummary {
   bool collided = false;
   bool reached_final_waypoint = false;
-  double min_clearance = 0;      // metres, smallest horizontal distance to a footprint while below its top
+  double min_clearance =
+      0;  // metres, smallest horizontal distance to a footprint while below its top
   int frames = 0;
-  double duration = 0;           // simulated seconds flown
-  double fps = 0;                // frames per wall-clock second of the whole loop
+  double duration = 0;  // simulated seconds flown
+  double fps = 0;       // frames per wall-clock second of the whole loop
   std::vector<std::pair<std::string, double>> stages_ms;  // mean per frame, in loop order
-  int localized = 0;             // tracks with a final estimate
-  double outlier_fraction = 0;   // farther than max(5 m, 10% of the true range) from the truth
+  int localized = 0;                                      // tracks with a final estimate
+  double outlier_fraction = 0;  // farther than max(5 m, 10% of the true range) from the truth
   double median_error = 0;
   std::vector<RangeBin> error_by_range;
   struct CylinderEstimate {
     double center_n = 0, center_e = 0, radius = 0, top = 0, bottom = 0;  // altitudes up positive
     int frames = 0;
   };
-  std::optional<CylinderEstimate> cylinder;        // the avoided one, averaged over the frames avoided
-  std::optional<CylinderEstimate> cylinder_truth;  // the same features' true points' enclosing circle
+  std::optional<CylinderEstimate> cylinder;  // the avoided one, averaged over the frames avoided
+  std::optional<CylinderEstimate>
+      cylinder_truth;  // the same features' true points' enclosing circle
   struct Avoidance {
     double began = 0, resumed = -1;  // seconds (resumed -1: never)
     int direction = 0;               // +1 clockwise, -1 counter-clockwise
     double orbit_radius = 0;
-    bool cannot_avoid = false;       // when it began: too close to turn away in time (AvoidanceStatus)
+    bool cannot_avoid = false;  // when it began: too close to turn away in time (AvoidanceStatus)
   };
   std::vector<Avoidance> avoidances;
   struct Rejections {
-    int ambiguous = 0, forward_backward = 0, epipolar = 0, reprojection = 0, low_score = 0, other = 0;
+    int ambiguous = 0, forward_backward = 0, epipolar = 0, reprojection = 0, low_score = 0,
+        other = 0;
   } rejections;
-  std::string json;              // summary.json's text
+  std::string json;  // summary.json's text
 };
 
 struct FlightOptions {
   Backend backend = Backend::Auto;
-  int threads = 0;                           // 0: all hardware threads
-  std::filesystem::path out_dir;             // empty: write nothing
-  std::filesystem::path record_dir;          // non-empty: also write the flight as a recording there
+  int threads = 0;                   // 0: all hardware threads
+  std::filesystem::path out_dir;     // empty: write nothing
+  std::filesystem::path record_dir;  // non-empty: also write the flight as a recording there
   bool video = true;
   std::function<void(const FlightProgress&)> progress;  // called every frame
 };

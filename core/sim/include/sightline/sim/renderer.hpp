@@ -1,6 +1,6 @@
 // The synthetic camera: each frame rendered by Embree from the same Camera, Gimbal and Pose the
-// pipeline uses, terrain and obstacles in one scene, a solid procedural texture band-limited to each
-// pixel's footprint (detail at every range, no aliasing), Lambertian light from the sun, the
+// pipeline uses, terrain and obstacles in one scene, a solid procedural texture band-limited to
+// each pixel's footprint (detail at every range, no aliasing), Lambertian light from the sun, the
 // scenario's image noise, rounded to 8 bits. It also knows, for every pixel, the true 3D point and
 // the object it shows: the truth the localised features are scored against (never shown to the
 // pipeline).
@@ -37,7 +37,8 @@ struct Hit {
 
 class Renderer {
  public:
-  // Builds the Embree scene of the scenario's terrain (the same mesh as make_terrain) and obstacles.
+  // Builds the Embree scene of the scenario's terrain (the same mesh as make_terrain) and
+  // obstacles.
   explicit Renderer(const Scenario& scenario);
   ~Renderer();
   Renderer(Renderer&&) noexcept;

@@ -1,5 +1,5 @@
-// A simulated flight's scenario: the world (terrain, obstacles, light), the camera, the vehicle, its
-// waypoints, the noise of its sensors, and every parameter of the pipeline. Loaded from YAML
+// A simulated flight's scenario: the world (terrain, obstacles, light), the camera, the vehicle,
+// its waypoints, the noise of its sensors, and every parameter of the pipeline. Loaded from YAML
 // (scenarios/README.md documents each key); the defaults reproduce the reference paper's experiment
 // (section V): an 80 m square textured building at the origin, approached head on from the west.
 //
@@ -34,7 +34,7 @@ class ScenarioError : public Error {
  public:
   ScenarioError(std::string file, int line, std::string key_path, const std::string& what);
   const std::string& file() const noexcept { return file_; }
-  int line() const noexcept { return line_; }              // 1-based; 0 when unknown
+  int line() const noexcept { return line_; }  // 1-based; 0 when unknown
   const std::string& key_path() const noexcept { return key_path_; }
 
  private:
@@ -42,7 +42,8 @@ class ScenarioError : public Error {
   int line_;
 };
 
-// Surface textures, all solid (evaluated at the 3D hit point) and band-limited to the pixel footprint.
+// Surface textures, all solid (evaluated at the 3D hit point) and band-limited to the pixel
+// footprint.
 enum class Texture {
   Noise,   // multi-octave gradient noise: rich, non-repetitive detail at every range (the default)
   Facade,  // a regular grid of windows: repetitive, the paper's source of wrong correlations
@@ -54,53 +55,55 @@ std::optional<Texture> parse_texture(std::string_view name) noexcept;
 struct Obstacle {
   enum class Shape { Box, Cylinder };
   Shape shape = Shape::Box;
-  double north = 0, east = 0;          // centre of the footprint, metres
+  double north = 0, east = 0;              // centre of the footprint, metres
   double size_north = 80, size_east = 80;  // box footprint (before yaw); a cylinder uses radius
-  double radius = 0;                   // cylinder
-  double height = 40;                  // metres above its base
-  std::optional<double> base;          // altitude of the bottom (up positive); none: the ground at the centre
-  double yaw = 0;                      // radians, rotation of a box about the vertical, clockwise from north
+  double radius = 0;                       // cylinder
+  double height = 40;                      // metres above its base
+  std::optional<double>
+      base;        // altitude of the bottom (up positive); none: the ground at the centre
+  double yaw = 0;  // radians, rotation of a box about the vertical, clockwise from north
   Texture texture = Texture::Noise;
-  double texture_scale = 4.0;          // metres: wavelength of the texture's coarsest octave / window pitch
-  double albedo = 0.6;                 // mean reflectance in (0, 1]
+  double texture_scale = 4.0;  // metres: wavelength of the texture's coarsest octave / window pitch
+  double albedo = 0.6;         // mean reflectance in (0, 1]
 };
 
 struct TerrainSpec {
   enum class Kind { Flat, Heightmap, Mesh };
   Kind kind = Kind::Flat;
-  double altitude = 0;                 // flat: up positive
-  std::filesystem::path path;          // heightmap or mesh file, resolved against the scenario's folder
-  HeightmapGeometry heightmap;         // where a heightmap lies
+  double altitude = 0;          // flat: up positive
+  std::filesystem::path path;   // heightmap or mesh file, resolved against the scenario's folder
+  HeightmapGeometry heightmap;  // where a heightmap lies
   Texture texture = Texture::Plain;
   double texture_scale = 8.0;
   double albedo = 0.35;
 };
 
 struct CameraSpec {
-  Camera camera;                       // intrinsics (from fov_deg or fx/fy/cx/cy) and distortion
-  Gimbal gimbal;                       // mounting on the body
-  double frame_rate = 30;              // frames per second; the loop runs at this rate
+  Camera camera;           // intrinsics (from fov_deg or fx/fy/cx/cy) and distortion
+  Gimbal gimbal;           // mounting on the body
+  double frame_rate = 30;  // frames per second; the loop runs at this rate
 };
 
 struct VehicleSpec {
-  VehicleParams model;                 // bandwidths, limits, wind
-  VehicleState start;                  // position, course, airspeed (derived fields are recomputed)
-  double airspeed = 13;                // commanded airspeed, m/s
+  VehicleParams model;   // bandwidths, limits, wind
+  VehicleState start;    // position, course, airspeed (derived fields are recomputed)
+  double airspeed = 13;  // commanded airspeed, m/s
 };
 
-struct TelemetryNoise {                // white Gaussian noise on what the pipeline is told (0: off)
-  double position_sigma = 0;           // metres, each axis
-  double attitude_sigma = 0;           // radians, each of yaw, pitch, roll
+struct TelemetryNoise {       // white Gaussian noise on what the pipeline is told (0: off)
+  double position_sigma = 0;  // metres, each axis
+  double attitude_sigma = 0;  // radians, each of yaw, pitch, roll
 };
 
 struct ImageNoise {
-  double sigma = 1.0;                  // grey levels, white Gaussian, before rounding to 8 bits
+  double sigma = 1.0;  // grey levels, white Gaussian, before rounding to 8 bits
 };
 
 struct Lighting {
-  Eigen::Vector3d sun = Eigen::Vector3d(-0.5, 0.3, -0.8).normalized();  // NED, unit, towards the sun
-  double ambient = 0.35;               // fraction of light that reaches shaded faces, [0, 1]
-  double sky = 200;                    // grey level of the sky
+  Eigen::Vector3d sun =
+      Eigen::Vector3d(-0.5, 0.3, -0.8).normalized();  // NED, unit, towards the sun
+  double ambient = 0.35;  // fraction of light that reaches shaded faces, [0, 1]
+  double sky = 200;       // grey level of the sky
 };
 
 // The pipeline's parameters are sightline::PipelineSpec (sightline/pipeline.hpp): the scenario's
@@ -108,8 +111,8 @@ struct Lighting {
 using sightline::PipelineSpec;
 
 struct Scenario {
-  std::string name = "paper";          // used for the default output folder
-  std::string source = "<built-in>";   // the file it came from
+  std::string name = "paper";         // used for the default output folder
+  std::string source = "<built-in>";  // the file it came from
   TerrainSpec terrain;
   std::vector<Obstacle> obstacles;
   CameraSpec camera;
@@ -119,30 +122,32 @@ struct Scenario {
   ImageNoise image_noise;
   Lighting lighting;
   PipelineSpec pipeline;
-  double duration = 60;                // seconds of flight at most
+  double duration = 60;  // seconds of flight at most
   std::uint64_t seed = 1;
 };
 
 // The built-in scenario: the reference paper's experiment (scenarios/paper.yaml spells it out).
 Scenario default_scenario();
 
-// Reads a scenario file (YAML) over the defaults, then applies overrides "key.path=value" (the value
-// is YAML: `camera.width=320`, `waypoints=[[0,-300,60],[0,300,60]]`, `obstacles[0].height=55`).
-// Every problem is a ScenarioError naming the file, line and key path.
-Scenario load_scenario(const std::filesystem::path& path, std::span<const std::string> overrides = {});
+// Reads a scenario file (YAML) over the defaults, then applies overrides "key.path=value" (the
+// value is YAML: `camera.width=320`, `waypoints=[[0,-300,60],[0,300,60]]`,
+// `obstacles[0].height=55`). Every problem is a ScenarioError naming the file, line and key path.
+Scenario load_scenario(const std::filesystem::path& path,
+                       std::span<const std::string> overrides = {});
 // The same from YAML text; `source` names it in errors; relative paths resolve against base_dir.
-Scenario parse_scenario(std::string_view yaml, std::string_view source, std::span<const std::string> overrides = {},
+Scenario parse_scenario(std::string_view yaml, std::string_view source,
+                        std::span<const std::string> overrides = {},
                         const std::filesystem::path& base_dir = {});
 
-// The scenario as JSON (every key, in the file's units), for summary.json: parse_scenario of it gives
-// the same scenario back.
+// The scenario as JSON (every key, in the file's units), for summary.json: parse_scenario of it
+// gives the same scenario back.
 std::string scenario_to_json(const Scenario& scenario);
 
 // The known ground the scenario's terrain describes (a flat plane, heightmap or mesh).
 Terrain make_terrain(const Scenario& scenario);
 
-// Horizontal distance (metres) from a point to an obstacle's footprint (0 inside it), and whether the
-// point is within the obstacle's height range (between base and top).
+// Horizontal distance (metres) from a point to an obstacle's footprint (0 inside it), and whether
+// the point is within the obstacle's height range (between base and top).
 double footprint_distance(const Obstacle& obstacle, const Eigen::Vector2d& north_east);
 // The altitude of the obstacle's base and top (the base from the terrain when none is given).
 double obstacle_base(const Obstacle& obstacle, const Terrain& terrain);
