@@ -1,6 +1,7 @@
 // Peak, sub-pixel fit (eqs. 4-6), track() and feature selection.
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <cstring>
 #include <map>
 #include <random>
@@ -471,7 +472,11 @@ TEST(Track, ARepetitivePatternIsAmbiguous) {
   EXPECT_EQ(tracked, 0);
 }
 
-// Correct tracks under pure translation: the checks lose very few.
+// Correct tracks under pure translation: the checks lose very few. The checks reject a correct
+// match where the image itself is ambiguous (a second peak within max_ambiguity of the best), which
+// happens to 0.6% of the correct tracks on average. Over 24 frames (some 1 300 correct tracks) the
+// share lost has a standard deviation of 0.28 points across seeds, so 2% lies 5 of them above the
+// mean: 200 seeds lost at most 1.5%. (Over 8 frames the spread was too wide: 1 seed in 70 failed.)
 TEST(Track, TheChecksKeepCorrectTracksOfATranslation) {
   const std::uint32_t seed = test::test_seed();
   std::mt19937 rng(seed);
@@ -480,7 +485,7 @@ TEST(Track, TheChecksKeepCorrectTracksOfATranslation) {
   TrackOptions off;
   off.max_ambiguity = 0;
   off.max_forward_backward = 0;
-  for (int f = 0; f < 8; ++f) {
+  for (int f = 0; f < 24; ++f) {
     const cv::Mat base = test::photo_like(320, 240, seed + 100 + f);
     cv::Mat prev;
     base.convertTo(prev, CV_8UC1);
@@ -500,8 +505,9 @@ TEST(Track, TheChecksKeepCorrectTracksOfATranslation) {
       }
     }
   }
+  std::printf("seed %u: the checks kept %d of %d correct tracks\n", seed, kept, correct);
   SCOPED_TRACE(::testing::Message() << "seed " << seed << ": kept " << kept << " of " << correct);
-  ASSERT_GT(correct, 300);
+  ASSERT_GT(correct, 900);
   EXPECT_GE(kept, 0.98 * correct);
 }
 
