@@ -21,7 +21,8 @@ void CampaignCommand::add_options(CLI::App& app) {
 }
 
 int CampaignCommand::run() {
-  const std::filesystem::path package = python_package_folder();
+  const PythonHandOff python = python_hand_off();
+  const std::filesystem::path& package = python.package;
   if (package.empty())
     throw Error(
         "campaign: the sightline Python package was not found (build the python target, or install "
@@ -32,7 +33,7 @@ int CampaignCommand::run() {
   if (setenv("PYTHONPATH", path.c_str(), 1) != 0)
     throw Error("campaign: cannot set PYTHONPATH: " + std::string(std::strerror(errno)));
 
-  std::vector<std::string> args = {SIGHTLINE_PYTHON_EXECUTABLE, "-m", "sightline", "campaign"};
+  std::vector<std::string> args = {python.executable, "-m", "sightline", "campaign"};
   for (const std::string& a : app_->remaining()) args.push_back(a);
   std::vector<char*> argv;
   for (std::string& a : args) argv.push_back(a.data());

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <filesystem>
+#include <optional>
 #include <sstream>
 
 #include <opencv2/imgcodecs.hpp>
@@ -10,7 +11,14 @@
 
 namespace sightline::cli {
 
-std::filesystem::path python_package_folder() {
+namespace {
+
+std::optional<PythonHandOff>& hand_off_override() {
+  static std::optional<PythonHandOff> value;
+  return value;
+}
+
+std::filesystem::path found_package_folder() {
   namespace fs = std::filesystem;
   const fs::path build_tree = SIGHTLINE_BUILD_PYTHON_DIR;
   if (fs::exists(build_tree / "sightline" / "figures.py")) return build_tree;
@@ -23,6 +31,17 @@ std::filesystem::path python_package_folder() {
   }
   return {};
 }
+
+}  // namespace
+
+PythonHandOff python_hand_off() {
+  if (hand_off_override()) return *hand_off_override();
+  return {found_package_folder(), SIGHTLINE_PYTHON_EXECUTABLE};
+}
+
+void set_python_hand_off(PythonHandOff hand_off) { hand_off_override() = std::move(hand_off); }
+
+std::filesystem::path python_package_folder() { return python_hand_off().package; }
 
 double median_ms(int repeat, const std::function<void()>& fn) {
   fn();

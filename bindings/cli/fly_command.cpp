@@ -38,14 +38,15 @@ fs::path default_run_folder(const std::string& scenario_name) {
 
 // Draws the figures with the Python package (matplotlib); says how to do it later when it cannot.
 void draw_figures(const fs::path& out, bool quiet) {
-  const fs::path package = python_package_folder();
+  const PythonHandOff python = python_hand_off();
+  const fs::path& package = python.package;
   const std::string later = "draw them later with: python3 -m sightline.figures " + out.string();
   if (package.empty()) {
     std::printf("figures: the sightline Python package was not found; %s\n", later.c_str());
     return;
   }
   const std::string command = "PYTHONPATH=" + shell_quoted(package.string()) + " " +
-                              shell_quoted(SIGHTLINE_PYTHON_EXECUTABLE) + " -m sightline.figures " +
+                              shell_quoted(python.executable) + " -m sightline.figures " +
                               shell_quoted(out.string()) + (quiet ? " > /dev/null" : "");
   const int status = std::system(command.c_str());
   if (status != 0)

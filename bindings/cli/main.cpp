@@ -1,37 +1,5 @@
 // The `sightline` command line: the main job of the library on a built-in default or the user's
-// data. Exit codes: 0 success, 1 internal error, 2 bad input (nothing written).
-#include <cstdio>
-#include <exception>
+// data (run(), common.hpp). Exit codes: 0 success, 1 internal error, 2 bad input (nothing written).
+#include "common.hpp"
 
-#include <CLI/CLI.hpp>
-
-#include "command.hpp"
-#include "sightline/types.hpp"
-
-int main(int argc, char** argv) {
-  CLI::App app{"Sightline: vision-based obstacle avoidance for small UAVs"};
-  app.require_subcommand(1);
-  app.set_version_flag("--version", SIGHTLINE_VERSION);
-  auto commands = sightline::cli::all_commands();
-  std::vector<CLI::App*> apps;
-  for (auto& command : commands) {
-    CLI::App* sub = app.add_subcommand(command->name(), command->description());
-    command->add_options(*sub);
-    apps.push_back(sub);
-  }
-  CLI11_PARSE(app, argc, argv);
-  for (std::size_t i = 0; i < commands.size(); ++i) {
-    if (!apps[i]->parsed()) continue;
-    try {
-      return commands[i]->run();
-    } catch (const sightline::Error& e) {
-      std::fprintf(stderr, "sightline %s: error: %s\n", commands[i]->name().c_str(), e.what());
-      return 2;
-    } catch (const std::exception& e) {
-      std::fprintf(stderr, "sightline %s: internal error: %s\n", commands[i]->name().c_str(),
-                   e.what());
-      return 1;
-    }
-  }
-  return 0;
-}
+int main(int argc, char** argv) { return sightline::cli::run(argc, argv); }

@@ -23,8 +23,8 @@ pybind11_add_module(sightline_python MODULE
   src/bind_mapping.cpp
   src/bind_guidance.cpp
   src/bind_sim.cpp
-  src/bind_replay.cpp src/bind_pipeline.cpp)
-target_link_libraries(sightline_python PRIVATE sightline::sightline sightline_sim)
+  src/bind_replay.cpp src/bind_pipeline.cpp src/bind_cli.cpp)
+target_link_libraries(sightline_python PRIVATE sightline::sightline sightline_sim sightline_cli_commands)
 target_include_directories(sightline_python PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src)
 target_compile_definitions(sightline_python PRIVATE SIGHTLINE_VERSION="${PROJECT_VERSION}")
 

@@ -273,3 +273,30 @@ def test_module_fly_bad_input(tmp_path):
     assert bad_set.returncode == 2
     assert "camera.width" in bad_set.stderr
     assert os.listdir(tmp_path) == []
+
+
+def test_module_is_the_program_itself(tmp_path):
+    """python3 -m sightline runs the C++ program's own commands: the same help, the same exit codes
+    and the same files as build/bindings/cli/sightline, byte for byte."""
+    program = pathlib.Path(sightline.__file__).resolve().parents[2] / "bindings" / "cli" / "sightline"
+    assert program.is_file(), f"the sightline program is not beside the package: {program}"
+    for args in (["fly", "--help"], ["replay", "--help"], ["--version"]):
+        module = run_module("sightline", *args, cwd=tmp_path)
+        # (argv[0] "sightline", as the module names it: CLI11 prints argv[0] in its usage lines)
+        direct = subprocess.run(["sightline", *args], executable=str(program), cwd=tmp_path, capture_output=True,
+                                text=True, timeout=60)
+        assert (module.returncode, module.stdout) == (direct.returncode, direct.stdout), args
+    sets = ["--set", "duration_s=3", "--set", "camera.width=320", "--set", "camera.height=240", "--no-video",
+            "--no-figures", "--quiet"]
+    module = run_module("sightline", "fly", str(PAPER_SHORT), *sets, "--out", "module", cwd=tmp_path)
+    direct = subprocess.run([str(program), "fly", str(PAPER_SHORT), *sets, "--out", "direct"], cwd=tmp_path,
+                            capture_output=True, text=True, timeout=600)
+    assert module.returncode == direct.returncode == 0, module.stderr + direct.stderr
+    for name in ("trajectory.csv", "features.csv", "cylinders.csv", "decisions.csv", "obstacles.csv"):
+        assert (tmp_path / "module" / name).read_bytes() == (tmp_path / "direct" / name).read_bytes(), name
+    bad = ["fly", "no_such.yaml", "--out", "bad"]
+    module = run_module("sightline", *bad, cwd=tmp_path)
+    direct = subprocess.run(["sightline", *bad], executable=str(program), cwd=tmp_path, capture_output=True,
+                            text=True, timeout=60)
+    assert module.returncode == direct.returncode == 2
+    assert module.stderr == direct.stderr and "no_such.yaml" in module.stderr

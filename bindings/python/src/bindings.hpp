@@ -24,5 +24,6 @@ void bind_guidance(pybind11::module_& m);
 void bind_sim(pybind11::module_& m);
 void bind_replay(pybind11::module_& m);
 void bind_pipeline(pybind11::module_& m);
+void bind_cli(pybind11::module_& m);
 
 }  // namespace sightline::python

@@ -43,4 +43,5 @@ PYBIND11_MODULE(_sightline, m) {
   sightline::python::bind_sim(m);
   sightline::python::bind_replay(m);
   sightline::python::bind_pipeline(m);
+  sightline::python::bind_cli(m);
 }
