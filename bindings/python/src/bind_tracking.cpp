@@ -263,7 +263,7 @@ TrackResults track_py(const py::object& prev, const py::object& curr, const py::
 // overwrites while anything else holds them: it then gives the track a new window).
 class PyTracker {
  public:
-  explicit PyTracker(TrackerOptions options) : tracker_(std::move(options)) {}
+  explicit PyTracker(TrackerOptions options) : tracker_(options) {}
 
   template <class F>
   auto locked(F&& f) {

@@ -8,15 +8,20 @@
 
 namespace sightline {
 
+class StripBody;
+// What a StripBody refers to: a callable body(begin, end) other than a StripBody.
+template <class F>
+concept StripCallable =
+    !std::is_same_v<std::remove_cvref_t<F>, StripBody> && std::is_invocable_v<F&, int, int>;
+
 // A reference to a callable body(begin, end), which must outlive the call it is passed to (a lambda
 // written in the call does): neither copied nor allocated, so that a frame's parallel stages make
 // no heap allocation (a std::function of a lambda capturing more than two references does).
 class StripBody {
  public:
-  template <class F>
-  requires(!std::is_same_v<std::remove_cvref_t<F>, StripBody> && std::is_invocable_v<F&, int, int>)
-      StripBody(F&& body)
-  noexcept  // NOLINT(google-explicit-constructor): lambdas convert in the call
+  // Implicit, so that a lambda written in the call converts.
+  template <StripCallable F>
+  StripBody(F&& body) noexcept  // NOLINT(google-explicit-constructor)
       : body_(const_cast<void*>(static_cast<const void*>(std::addressof(body)))),
         call_([](void* b, int begin, int end) {
           (*static_cast<std::remove_reference_t<F>*>(b))(begin, end);

@@ -79,8 +79,10 @@ void own_buffer(cv::Mat& m, int side, std::vector<cv::Mat>& spares) {
 
 // Empties m, keeping its buffer among the (at most `limit`) spares when nothing else holds it.
 void spare_buffer(cv::Mat& m, std::vector<cv::Mat>& spares, std::size_t limit) {
-  if (sole_owner(m) && spares.size() < limit) spares.push_back(std::move(m));
-  m.release();
+  if (sole_owner(m) && spares.size() < limit)
+    spares.push_back(std::exchange(m, cv::Mat()));
+  else
+    m.release();
 }
 
 // The key template's match may move a track by at most this much from the frame-to-frame match
@@ -158,7 +160,7 @@ struct KeyMatches {
 
 }  // namespace
 
-Tracker::Tracker(TrackerOptions options) : options_(std::move(options)) {
+Tracker::Tracker(TrackerOptions options) : options_(options) {
   // Every option is checked here, so that a bad one fails where the Tracker is made and names it
   // (track() and select_features() would find some only at the second frame).
   detail::check_track_options(options_.tracking, "Tracker");
