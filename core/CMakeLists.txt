@@ -1,9 +1,10 @@
 # libsightline: the public API, the backend registry and the pipeline, with the kernels linked in.
-set(SIGHTLINE_CORE_SOURCES src/backend.cpp src/parallel.cpp src/harris.cpp src/io.cpp src/pipeline.cpp
+set(SIGHTLINE_CORE_SOURCES src/backend.cpp src/parallel.cpp src/io.cpp src/pipeline.cpp
     src/geometry/geometry.cpp src/geometry/localization.cpp src/guidance/vehicle_model.cpp src/guidance/waypoint_follower.cpp src/guidance/orbit_controller.cpp src/guidance/avoidance_manager.cpp src/mapping/clustering.cpp src/mapping/cylinders.cpp src/mapping/mesh_io.cpp src/mapping/terrain.cpp src/embree/embree_scene.cpp
-    src/tracking/correlation.cpp src/tracking/features.cpp src/tracking/refine.cpp src/tracking/subpixel.cpp src/tracking/track.cpp src/tracking/tracker.cpp)
+    src/vision/harris.cpp src/vision/selection.cpp src/vision/correlation.cpp src/vision/subpixel.cpp src/vision/refine.cpp src/vision/track.cpp
+    src/vision/tracker.cpp)
 if(SIGHTLINE_OPENCL)
-  list(APPEND SIGHTLINE_CORE_SOURCES src/opencl/runtime.cpp src/opencl/harris_opencl.cpp src/opencl/correlation_opencl.cpp src/opencl/selection_opencl.cpp
+  list(APPEND SIGHTLINE_CORE_SOURCES src/opencl/runtime.cpp src/vision/harris_opencl.cpp src/vision/selection_opencl.cpp src/vision/correlation_opencl.cpp
        $<TARGET_OBJECTS:sightline_opencl_sources>)
 endif()
 
@@ -11,7 +12,7 @@ add_library(sightline SHARED ${SIGHTLINE_CORE_SOURCES}
   $<TARGET_OBJECTS:sightline_fallback> $<TARGET_OBJECTS:sightline_simd>)
 add_library(sightline::sightline ALIAS sightline)
 # The refinement is shared by every backend with a documented order of float operations.
-set_source_files_properties(src/tracking/refine.cpp PROPERTIES COMPILE_OPTIONS "${SIGHTLINE_EXACT_FLAGS}"
+set_source_files_properties(src/vision/refine.cpp PROPERTIES COMPILE_OPTIONS "${SIGHTLINE_EXACT_FLAGS}"
   COMPILE_DEFINITIONS "HWY_COMPILE_ALL_ATTAINABLE;HWY_WANT_AVX3_DL")
 # The public headers use C++20 (defaulted comparisons, std::span): consumers need it too.
 target_compile_features(sightline PUBLIC cxx_std_20)

@@ -1,5 +1,5 @@
 // The peak search of a correlation surface (reference paper, II.D: the best score, then the checks
-// of core/src/tracking/subpixel.hpp): the contract every implementation of the scan repeats.
+// of core/src/vision/subpixel.hpp): the contract every implementation of the scan repeats.
 //
 // A surface is side x side scores in row-major order. first_maximum returns the row-major index of
 // the first cell holding the surface's highest value among the cells outside an exclusion box (the

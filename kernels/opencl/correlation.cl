@@ -1,5 +1,5 @@
 // Correlation search (paper, eq. 3) in OpenCL C: the contract of fallback/correlation.hpp.
-// Built by core/src/opencl/correlation_opencl.cpp with -D TEMPLATE_SIZE=<odd 3..31>,
+// Built by core/src/vision/correlation_opencl.cpp with -D TEMPLATE_SIZE=<odd 3..31>,
 // -D SEARCH_RADIUS=<1..32>, -D VEC=<4|8|16> (the lanes of one item) and -D PIXEL=<uchar|int> (how
 // local memory holds pixels: int saves the widening on CPUs, uchar saves local memory).
 //

@@ -1,5 +1,5 @@
 // Harris response (reference paper, eqs. 1-2) in OpenCL C: the contract of fallback/harris.hpp.
-// Built by core/src/opencl/harris_opencl.cpp with -D BORDER=<0 reflect101 | 1 replicate | 2 reflect>
+// Built by core/src/vision/harris_opencl.cpp with -D BORDER=<0 reflect101 | 1 replicate | 2 reflect>
 // and -D BLOCK_SIZE=<3..15>. Two passes: the exact integer products of the Sobel derivatives over the
 // product columns/rows, then the window sums of the border-extended products and the float64 finish.
 

@@ -1,5 +1,5 @@
 // Feature selection's candidate pass in OpenCL C: the contract of fallback/selection.hpp.
-// Built by core/src/opencl/selection_opencl.cpp with -D SEGMENT=<pixels per item>.
+// Built by core/src/vision/selection_opencl.cpp with -D SEGMENT=<pixels per item>.
 // One item per SEGMENT pixels of a response row: every pixel's finiteness, and in the area the peak
 // and the 3 x 3 local-maximum test, literally selection_kernel::is_candidate. Candidates are compacted
 // through an atomic counter, so their order is arbitrary: the host sorts them into row-major order.

@@ -20,14 +20,14 @@
 #include "kernels/simd/selection_simd.hpp"
 #ifdef SIGHTLINE_HAVE_OPENCL
 #include "opencl/runtime.hpp"
-#include "opencl/selection_opencl.hpp"
+#include "vision/selection_opencl.hpp"
 #endif
 #include "former_selection.hpp"
 #include "sightline/features.hpp"
 #include "sightline/harris.hpp"
 #include "test_backends.hpp"
 #include "test_images.hpp"
-#include "tracking/correlation_dispatch.hpp"
+#include "vision/correlation_dispatch.hpp"
 
 namespace sightline {
 namespace {

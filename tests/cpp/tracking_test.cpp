@@ -19,7 +19,7 @@
 #include "sightline/types.hpp"
 #include "test_backends.hpp"
 #include "test_images.hpp"
-#include "tracking/subpixel.hpp"
+#include "vision/subpixel.hpp"
 
 namespace sightline {
 namespace {

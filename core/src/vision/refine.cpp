@@ -1,4 +1,4 @@
-#include "tracking/refine.hpp"
+#include "vision/refine.hpp"
 
 #include <algorithm>
 #include <array>
@@ -11,7 +11,7 @@
 // One body compiled for every SIMD target (its loops vectorise for each); every lane is a column
 // of its own and every reduction has a fixed order, so every target gives the same bits.
 #undef HWY_TARGET_INCLUDE
-#define HWY_TARGET_INCLUDE "tracking/refine.cpp"
+#define HWY_TARGET_INCLUDE "vision/refine.cpp"
 #include <hwy/foreach_target.h>  // IWYU pragma: keep
 #include <hwy/highway.h>
 

@@ -1,4 +1,4 @@
-#include "tracking/subpixel.hpp"
+#include "vision/subpixel.hpp"
 
 #include <algorithm>
 #include <cmath>

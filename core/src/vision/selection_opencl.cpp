@@ -1,4 +1,4 @@
-#include "opencl/selection_opencl.hpp"
+#include "vision/selection_opencl.hpp"
 
 #include <algorithm>
 #include <bit>

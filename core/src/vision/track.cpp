@@ -9,9 +9,9 @@
 #include "parallel.hpp"
 #include "sightline/tracking.hpp"
 #include "sightline/types.hpp"
-#include "tracking/correlation_dispatch.hpp"
-#include "tracking/refine.hpp"
-#include "tracking/subpixel.hpp"
+#include "vision/correlation_dispatch.hpp"
+#include "vision/refine.hpp"
+#include "vision/subpixel.hpp"
 
 namespace sightline {
 namespace {

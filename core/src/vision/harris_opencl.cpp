@@ -1,4 +1,4 @@
-#include "opencl/harris_opencl.hpp"
+#include "vision/harris_opencl.hpp"
 
 #include <algorithm>
 #include <string>

@@ -8,10 +8,10 @@
 #include "parallel.hpp"
 #include "sightline/tracking.hpp"
 #include "sightline/types.hpp"
-#include "tracking/correlation_dispatch.hpp"
+#include "vision/correlation_dispatch.hpp"
 #ifdef SIGHTLINE_HAVE_OPENCL
-#include "opencl/correlation_opencl.hpp"
 #include "opencl/runtime.hpp"
+#include "vision/correlation_opencl.hpp"
 #endif
 
 namespace sightline {

@@ -19,10 +19,10 @@
 #include "kernels/simd/selection_simd.hpp"
 #include "parallel.hpp"
 #include "sightline/backend.hpp"
-#include "tracking/correlation_dispatch.hpp"
+#include "vision/correlation_dispatch.hpp"
 #ifdef SIGHTLINE_HAVE_OPENCL
 #include "opencl/runtime.hpp"
-#include "opencl/selection_opencl.hpp"
+#include "vision/selection_opencl.hpp"
 #endif
 
 namespace sightline {

@@ -9,10 +9,10 @@
 #include "fallback/harris.hpp"
 #include "kernels/simd/harris_simd.hpp"
 #include "parallel.hpp"
-#include "tracking/correlation_dispatch.hpp"
+#include "vision/correlation_dispatch.hpp"
 #ifdef SIGHTLINE_HAVE_OPENCL
-#include "opencl/harris_opencl.hpp"
 #include "opencl/runtime.hpp"
+#include "vision/harris_opencl.hpp"
 #endif
 
 namespace sightline {

@@ -1,4 +1,4 @@
-#include "opencl/correlation_opencl.hpp"
+#include "vision/correlation_opencl.hpp"
 
 #include <algorithm>
 #include <cstddef>
