@@ -42,12 +42,15 @@ set_target_properties(sightline_python PROPERTIES
   INSTALL_RPATH "$ORIGIN/${_sightline_py_to_lib}")
 
 # The pure-Python part, copied on every build so that edits are picked up.
-set(SIGHTLINE_PYTHON_FILES __init__.py __main__.py campaign.py cv2compat.py figures.py pipeline.py replay.py _atomic.py simulate.py __init__.pyi py.typed)
+set(SIGHTLINE_PYTHON_FILES __init__.py __main__.py cv2compat.py figures.py pipeline.py replay.py _atomic.py simulate.py
+  __init__.pyi py.typed campaign/__init__.py campaign/spec.py campaign/runs.py campaign/results.py campaign/runner.py
+  campaign/figures.py)
 set(_sightline_py_copies)
 foreach(file IN LISTS SIGHTLINE_PYTHON_FILES)
+  get_filename_component(_folder ${file} DIRECTORY)
   add_custom_command(
     OUTPUT ${SIGHTLINE_PYTHON_PACKAGE_DIR}/${file}
-    COMMAND ${CMAKE_COMMAND} -E make_directory ${SIGHTLINE_PYTHON_PACKAGE_DIR}
+    COMMAND ${CMAKE_COMMAND} -E make_directory ${SIGHTLINE_PYTHON_PACKAGE_DIR}/${_folder}
     COMMAND ${CMAKE_COMMAND} -E copy_if_different ${CMAKE_CURRENT_SOURCE_DIR}/sightline/${file}
             ${SIGHTLINE_PYTHON_PACKAGE_DIR}/${file}
     DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/sightline/${file}
@@ -58,9 +61,10 @@ endforeach()
 add_custom_target(sightline_python_files ALL DEPENDS ${_sightline_py_copies})
 add_dependencies(sightline_python sightline_python_files)
 
-list(TRANSFORM SIGHTLINE_PYTHON_FILES PREPEND ${CMAKE_CURRENT_SOURCE_DIR}/sightline/
-     OUTPUT_VARIABLE _sightline_py_sources)
 install(TARGETS sightline_python
   LIBRARY DESTINATION ${SIGHTLINE_PYTHON_INSTALL_DIR}/sightline COMPONENT python)
-install(FILES ${_sightline_py_sources}
-  DESTINATION ${SIGHTLINE_PYTHON_INSTALL_DIR}/sightline COMPONENT python)
+foreach(file IN LISTS SIGHTLINE_PYTHON_FILES)
+  get_filename_component(_folder ${file} DIRECTORY)
+  install(FILES ${CMAKE_CURRENT_SOURCE_DIR}/sightline/${file}
+    DESTINATION ${SIGHTLINE_PYTHON_INSTALL_DIR}/sightline/${_folder} COMPONENT python)
+endforeach()

@@ -1,4 +1,4 @@
-"""sightline.campaign: Monte-Carlo campaigns on Dask (bindings/python/sightline/campaign.py).
+"""sightline.campaign: Monte-Carlo campaigns on Dask (the package bindings/python/sightline/campaign/).
 
 A 6-run campaign of short flights on a LocalCluster of 2 workers: every run present once and equal
 to the same scenario flown alone with sightline.simulate; a rerun skips them all and gives the same
