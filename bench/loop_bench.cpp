@@ -17,7 +17,6 @@
 // cylinder; the counters report how many features were located and how many cylinders the last
 // frame held, so the rows are seen to do comparable work.
 #include <algorithm>
-#include <chrono>
 #include <cmath>
 #include <numbers>
 #include <string>

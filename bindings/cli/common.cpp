@@ -7,6 +7,7 @@
 
 #include <opencv2/imgcodecs.hpp>
 
+#include "sightline/stopwatch.hpp"
 #include "sightline/types.hpp"
 
 namespace sightline::cli {
@@ -47,9 +48,9 @@ double median_ms(int repeat, const std::function<void()>& fn) {
   fn();
   std::vector<double> times;
   for (int i = 0; i < repeat; ++i) {
-    const auto start = Clock::now();
+    const Stopwatch watch;
     fn();
-    times.push_back(ms_between(start, Clock::now()));
+    times.push_back(watch.ms());
   }
   std::nth_element(times.begin(), times.begin() + times.size() / 2, times.end());
   return times[times.size() / 2];

@@ -1,7 +1,6 @@
 // Pieces the subcommands share: image loading, the environment report, wall-clock timing.
 #pragma once
 
-#include <chrono>
 #include <filesystem>
 #include <functional>
 #include <string>
@@ -12,12 +11,6 @@
 #include "sightline/backend.hpp"
 
 namespace sightline::cli {
-
-using Clock = std::chrono::steady_clock;
-
-inline double ms_between(Clock::time_point start, Clock::time_point end) {
-  return std::chrono::duration<double, std::milli>(end - start).count();
-}
 
 // Median wall time of fn in milliseconds, after one untimed warm-up call (kernel builds, caches).
 double median_ms(int repeat, const std::function<void()>& fn);

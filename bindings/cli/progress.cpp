@@ -11,7 +11,7 @@ Progress::Progress(bool quiet) : quiet_(quiet), terminal_(isatty(fileno(stderr))
 
 void Progress::operator()(const sim::FlightProgress& p) {
   if (quiet_) return;
-  const double now = seconds();
+  const double now = clock_.ms() / 1000;
   const double fps = p.frame > 0 && now > 0 ? p.frame / now : 0;
   char line[512];
   std::snprintf(line, sizeof line, "frame %5d  t %6.2f s  %5.1f fps  %s", p.frame, p.time, fps,
@@ -30,10 +30,6 @@ void Progress::operator()(const sim::FlightProgress& p) {
 
 void Progress::finish() const {
   if (!quiet_ && terminal_) std::fprintf(stderr, "\n");
-}
-
-double Progress::seconds() const {
-  return std::chrono::duration<double>(Clock::now() - start_).count();
 }
 
 }  // namespace sightline::cli

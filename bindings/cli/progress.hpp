@@ -2,8 +2,8 @@
 // events and every 5 seconds of flight time) otherwise.
 #pragma once
 
-#include "common.hpp"
 #include "sightline/sim/flight.hpp"
+#include "sightline/stopwatch.hpp"
 
 namespace sightline::cli {
 
@@ -14,9 +14,8 @@ class Progress {
   void finish() const;
 
  private:
-  double seconds() const;
   bool quiet_, terminal_;
-  Clock::time_point start_ = Clock::now();
+  Stopwatch clock_;
   double last_ = -1, next_time_ = 0;
 };
 

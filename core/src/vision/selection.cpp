@@ -5,7 +5,6 @@
 
 #include <algorithm>
 #include <bit>
-#include <chrono>
 #include <cmath>
 #include <cstdint>
 #include <limits>
@@ -19,6 +18,7 @@
 #include "kernels/simd/selection_simd.hpp"
 #include "parallel.hpp"
 #include "sightline/backend.hpp"
+#include "sightline/stopwatch.hpp"
 #include "vision/correlation_dispatch.hpp"
 #ifdef SIGHTLINE_HAVE_OPENCL
 #include "opencl/runtime.hpp"
@@ -548,11 +548,9 @@ void select_cpu(Backend backend, const cv::Mat& response, const FeatureOptions& 
     out.clear();
     const kernel::Thresholds thresholds{with.min_strength, with.min_relative_strength};
     if (fused) {
-      const auto start = std::chrono::steady_clock::now();
+      const Stopwatch watch;
       fused_pass(fused->job, response, area, thresholds, pass);
-      fused->ms =
-          std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start)
-              .count();
+      fused->ms = watch.ms();
       fused = nullptr;
     } else {
       cpu_pass(backend, response, area, thresholds, pass);
@@ -661,13 +659,10 @@ void detail::harris_and_select_into(const cv::Mat& frame, const HarrisOptions& h
                                     const FeatureOptions& features, cv::Mat& response,
                                     std::vector<Feature>& picks, SelectionHint* hint,
                                     double* harris_ms) {
-  const auto start = std::chrono::steady_clock::now();
+  const Stopwatch watch;
   const auto unfused = [&] {
     detail::harris_for_selection(frame, response, harris);
-    if (harris_ms)
-      *harris_ms =
-          std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start)
-              .count();
+    if (harris_ms) *harris_ms = watch.ms();
     select_any(response, features, picks, hint);
   };
   if (resolve_backend(features.backend) != Backend::Simd) return unfused();
