@@ -11,6 +11,7 @@
 #include "convert.hpp"
 #include "sightline/backend.hpp"
 #include "sightline/harris.hpp"
+#include "sightline/parameters.hpp"
 #include "sightline/types.hpp"
 
 namespace py = pybind11;
@@ -81,9 +82,12 @@ py::array harris_py(const py::object& img, int block_size, double k, const std::
 
 void bind_harris(py::module_& m) {
   m.def(
-      "harris", &harris_py, py::arg("img"), py::arg("block_size") = 3, py::arg("k") = 0.04,
-      py::arg("border") = "reflect101", py::arg("roi") = py::none(), py::arg("backend") = "auto",
-      py::kw_only(), py::arg("out") = py::none(),
+      "harris", &harris_py, py::arg("img"), py::arg("block_size") = HarrisOptions{}.block_size,
+      py::arg("k") = HarrisOptions{}.k,
+      py::arg("border") =
+          std::string(kBorderNames[static_cast<std::size_t>(HarrisOptions{}.border)]),
+      py::arg("roi") = py::none(), py::arg("backend") = "auto", py::kw_only(),
+      py::arg("out") = py::none(),
       R"doc(harris(img, block_size=3, k=0.04, border="reflect101", roi=None, backend="auto", *, out=None) -> numpy.ndarray
 
 The Harris corner response R = det M - k (trace M)^2 of an 8-bit grey image (reference paper,

@@ -26,6 +26,7 @@
 #include "sightline/backend.hpp"
 #include "sightline/features.hpp"
 #include "sightline/harris.hpp"
+#include "sightline/parameters.hpp"
 #include "sightline/tracking.hpp"
 #include "sightline/types.hpp"
 
@@ -331,6 +332,13 @@ std::vector<Track> update_py(PyTracker& self, const py::object& frame, const py:
 
 }  // namespace
 
+// The keyword defaults, read off the library's own declarations (sightline/parameters.hpp names
+// the enums' values): no default is written here.
+const TrackOptions kTrack{};
+const TrackerOptions kTracker{};
+const FeatureOptions kFeatures{};
+const HarrisOptions kHarris{};
+
 void bind_tracking(py::module_& m) {
   // The classes first, so that the functions' signatures name them.
 
@@ -465,16 +473,22 @@ target_count (>= 0) live tracks are aimed for; max_history (>= 1) positions are 
 Every option is checked here: ValueError (sightline.Error) names a bad one;
 sightline.BackendUnavailableError when the backend does not work here. One Tracker may be shared
 by Python threads (calls are serialised); the GIL is released while it computes.)doc")
-      .def(py::init(&make_tracker), py::kw_only(), py::arg("template_size") = 11,
-           py::arg("search_radius") = 8, py::arg("target_count") = 150, py::arg("max_history") = 64,
-           py::arg("min_score") = 0.8, py::arg("max_residual") = 1e-3,
-           py::arg("max_ambiguity") = 0.4, py::arg("max_forward_backward") = 1.0,
-           py::arg("subpixel") = "refined", py::arg("backend") = "auto",
-           py::arg("min_distance") = 8, py::arg("min_strength") = 0.0,
-           py::arg("min_relative_strength") = 0.01, py::arg("margin") = py::none(),
-           py::arg("roi") = py::none(), py::arg("epipole") = py::none(),
-           py::arg("epipole_weight") = 0.0, py::arg("block_size") = 3, py::arg("k") = 0.04,
-           py::arg("border") = "reflect101",
+      .def(py::init(&make_tracker), py::kw_only(), py::arg("template_size") = kTrack.template_size,
+           py::arg("search_radius") = kTrack.search_radius,
+           py::arg("target_count") = kTracker.target_count,
+           py::arg("max_history") = kTracker.max_history, py::arg("min_score") = kTrack.min_score,
+           py::arg("max_residual") = kTrack.max_residual,
+           py::arg("max_ambiguity") = kTrack.max_ambiguity,
+           py::arg("max_forward_backward") = kTrack.max_forward_backward,
+           py::arg("subpixel") =
+               std::string(kSubpixelNames[static_cast<std::size_t>(kTrack.subpixel)]),
+           py::arg("backend") = "auto", py::arg("min_distance") = kFeatures.min_distance,
+           py::arg("min_strength") = kFeatures.min_strength,
+           py::arg("min_relative_strength") = kFeatures.min_relative_strength,
+           py::arg("margin") = py::none(), py::arg("roi") = py::none(),
+           py::arg("epipole") = py::none(), py::arg("epipole_weight") = kFeatures.epipole_weight,
+           py::arg("block_size") = kHarris.block_size, py::arg("k") = kHarris.k,
+           py::arg("border") = std::string(kBorderNames[static_cast<std::size_t>(kHarris.border)]),
            "Creates a Tracker with no tracks; every option is keyword-only (see the class).")
       .def("update", &update_py, py::arg("frame"), py::arg("homography") = py::none(),
            py::arg("predicted") = py::none(),
@@ -521,11 +535,14 @@ length.)doc")
           "Tracker(N tracks, M lost in the last update).");
 
   m.def(
-      "select_features", &select_features_py, py::arg("response"), py::arg("max_features") = 200,
-      py::arg("min_distance") = 8, py::arg("min_strength") = 0.0,
-      py::arg("min_relative_strength") = 0.01, py::arg("roi") = py::none(),
-      py::arg("epipole") = py::none(), py::arg("epipole_weight") = 0.0,
-      py::arg("margin") = py::none(), py::arg("backend") = "auto",
+      "select_features", &select_features_py, py::arg("response"),
+      py::arg("max_features") = kFeatures.max_features,
+      py::arg("min_distance") = kFeatures.min_distance,
+      py::arg("min_strength") = kFeatures.min_strength,
+      py::arg("min_relative_strength") = kFeatures.min_relative_strength,
+      py::arg("roi") = py::none(), py::arg("epipole") = py::none(),
+      py::arg("epipole_weight") = kFeatures.epipole_weight, py::arg("margin") = py::none(),
+      py::arg("backend") = "auto",
       R"doc(select_features(response, max_features=200, min_distance=8, min_strength=0.0, min_relative_strength=0.01, roi=None, epipole=None, epipole_weight=0.0, margin=None, backend="auto") -> numpy.ndarray
 
 The strongest corners of a Harris response, spread out (reference paper, II.C): the 3x3 local
@@ -561,8 +578,9 @@ name, naming it; sightline.BackendUnavailableError when the backend does not wor
 
   m.def(
       "correlation_surface", &correlation_surface_py, py::arg("prev"), py::arg("curr"),
-      py::arg("x"), py::arg("y"), py::arg("template_size") = 11, py::arg("search_radius") = 8,
-      py::arg("backend") = "auto", py::arg("predicted") = py::none(),
+      py::arg("x"), py::arg("y"), py::arg("template_size") = kTrack.template_size,
+      py::arg("search_radius") = kTrack.search_radius, py::arg("backend") = "auto",
+      py::arg("predicted") = py::none(),
       R"doc(correlation_surface(prev, curr, x, y, template_size=11, search_radius=8, backend="auto", predicted=None) -> numpy.ndarray
 
 The correlation scores of one feature (reference paper, eq. 3): the w x w template of prev centred
@@ -590,8 +608,8 @@ sightline.BackendUnavailableError when the backend does not work here.)doc");
 
   m.def(
       "correlation_surfaces", &correlation_surfaces_py, py::arg("prev"), py::arg("curr"),
-      py::arg("templates"), py::arg("searches"), py::arg("template_size") = 11,
-      py::arg("search_radius") = 8, py::arg("backend") = "auto",
+      py::arg("templates"), py::arg("searches"), py::arg("template_size") = kTrack.template_size,
+      py::arg("search_radius") = kTrack.search_radius, py::arg("backend") = "auto",
       R"doc(correlation_surfaces(prev, curr, templates, searches, template_size=11, search_radius=8, backend="auto") -> numpy.ndarray
 
 The correlation surfaces of a batch of features in one call (one OpenCL launch): surface i scores
@@ -608,10 +626,12 @@ templates or searches that are not integer arrays.)doc");
 
   m.def(
       "track", &track_py, py::arg("prev"), py::arg("curr"), py::arg("points"),
-      py::arg("template_size") = 11, py::arg("search_radius") = 8,
-      py::arg("predicted") = py::none(), py::arg("min_score") = 0.8, py::arg("max_residual") = 1e-3,
-      py::arg("subpixel") = "refined", py::arg("backend") = "auto", py::arg("max_ambiguity") = 0.4,
-      py::arg("max_forward_backward") = 1.0,
+      py::arg("template_size") = kTrack.template_size,
+      py::arg("search_radius") = kTrack.search_radius, py::arg("predicted") = py::none(),
+      py::arg("min_score") = kTrack.min_score, py::arg("max_residual") = kTrack.max_residual,
+      py::arg("subpixel") = std::string(kSubpixelNames[static_cast<std::size_t>(kTrack.subpixel)]),
+      py::arg("backend") = "auto", py::arg("max_ambiguity") = kTrack.max_ambiguity,
+      py::arg("max_forward_backward") = kTrack.max_forward_backward,
       R"doc(track(prev, curr, points, template_size=11, search_radius=8, predicted=None, min_score=0.8, max_residual=1e-3, subpixel="refined", backend="auto", max_ambiguity=0.4, max_forward_backward=1.0) -> sightline.TrackResults
 
 Tracks points of prev into curr by correlation (reference paper, II.D): the w x w template at each

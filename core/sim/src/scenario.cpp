@@ -6,6 +6,7 @@
 #include <fstream>
 #include <sstream>
 
+#include "sightline/parameters.hpp"
 #include "yaml_fields.hpp"
 
 namespace sightline::sim {
@@ -225,40 +226,79 @@ void read_lighting(const Section& s, Lighting& l) {
   s.read("sky", l.sky, {0, 255});
 }
 
-void read_tracking(const Section& s, TrackerOptions& t) {
-  TrackOptions& o = t.tracking;
-  s.read("template_size", o.template_size, 3, 31);
-  if (o.template_size % 2 == 0)
-    s.fail("template_size", "must be odd, got " + std::to_string(o.template_size));
-  s.read("search_radius", o.search_radius, 1, 32);
-  s.read("min_score", o.min_score, kUnitInterval);
-  s.read("max_residual", o.max_residual, kNonNegative);
-  if (auto f = s.get("subpixel"))
-    o.subpixel = yaml::choice<SubpixelMethod>(
-        *f, {{"refined", SubpixelMethod::Refined}, {"biquadratic", SubpixelMethod::Biquadratic}});
-  s.read("max_ambiguity", o.max_ambiguity, kUnitInterval);
-  s.read("max_forward_backward", o.max_forward_backward, kNonNegative);
-  s.read("target_count", t.target_count, 0, 100000);
-  s.read("max_history", t.max_history, 1, 100000);
+// Reads the keys of a parameter table (sightline/parameters.hpp) that the section holds, each
+// with its declared range (an angle from "<name>_deg", in degrees).
+struct ParameterReader {
+  const Section& section;
+
+  static yaml::Bounds bounds(const ParameterRange& r) {
+    return {r.low, r.high, r.low_open, r.high_open};
+  }
+  void operator()(const Parameter& p, double& field) const {
+    if (p.angle())
+      section.read_degrees(p.key(), field, bounds(p.range));
+    else
+      section.read(p.key(), field, bounds(p.range));
+  }
+  void operator()(const Parameter& p, int& field) const {
+    section.read(p.key(), field, static_cast<int>(p.range.low), static_cast<int>(p.range.high));
+    if (p.range.odd && field % 2 == 0)
+      section.fail(p.key(), "must be odd, got " + std::to_string(field));
+  }
+  void operator()(const Parameter& p, bool& field) const { section.read(p.key(), field); }
+  template <class E>
+  requires std::is_enum_v<E>
+  void operator()(const Parameter& p, E& field) const {
+    const auto f = section.get(p.key());
+    if (!f) return;
+    const std::string name = yaml::text(*f);
+    for (std::size_t i = 0; i < p.choices.size(); ++i)
+      if (p.choices[i] == name) {
+        field = static_cast<E>(i);
+        return;
+      }
+    std::string names;
+    for (std::string_view n : p.choices) names += (names.empty() ? "" : ", ") + std::string(n);
+    f->fail("must be one of " + names + "; got '" + name + "'");
+  }
+};
+
+// The keys of a section: its tables' and any others (`extra`).
+class SectionKeys {
+ public:
+  template <class Table>
+  SectionKeys& table(Table&& table) {
+    table([this](const Parameter& p, const auto&) { names_.push_back(p.key()); });
+    return *this;
+  }
+  SectionKeys& key(std::string_view key) {
+    names_.emplace_back(key);
+    return *this;
+  }
+  std::vector<std::string_view> views() const { return {names_.begin(), names_.end()}; }
+
+ private:
+  std::vector<std::string> names_;
+};
+
+void read_tracking(const Field& field, TrackerOptions& t) {
+  const auto table = [&t](auto&& v) { visit_tracking_parameters(t, v); };
+  const Section s(field, SectionKeys().table(table).views());
+  table(ParameterReader{s});
 }
 
-void read_harris(const Section& s, HarrisOptions& h) {
-  s.read("block_size", h.block_size, 3, 15);
-  if (h.block_size % 2 == 0)
-    s.fail("block_size", "must be odd, got " + std::to_string(h.block_size));
-  s.read("k", h.k);
-  if (auto f = s.get("border"))
-    h.border = yaml::choice<Border>(*f, {{"reflect101", Border::Reflect101},
-                                         {"replicate", Border::Replicate},
-                                         {"reflect", Border::Reflect}});
+void read_harris(const Field& field, HarrisOptions& h) {
+  const auto table = [&h](auto&& v) { visit_harris_parameters(h, v); };
+  const Section s(field, SectionKeys().table(table).views());
+  table(ParameterReader{s});
 }
 
-void read_features(const Section& s, FeatureOptions& o, const Camera& camera) {
-  s.read("min_distance", o.min_distance, 1, 100000);
-  s.read("min_strength", o.min_strength);
-  s.read("min_relative_strength", o.min_relative_strength, kUnitInterval);
-  s.read("margin", o.margin, 0, 100000);
-  s.read("epipole_weight", o.epipole_weight, kUnitInterval);
+void read_features(const Field& field, FeatureOptions& o, const Camera& camera) {
+  const auto table = [&o](auto&& v) { visit_feature_parameters(o, v); };
+  const auto weights = [&o](auto&& v) { visit_feature_weight_parameters(o, v); };
+  const Section s(field, SectionKeys().table(table).key("roi").table(weights).views());
+  table(ParameterReader{s});
+  weights(ParameterReader{s});
   if (auto f = s.get("roi"); f && !f->node.IsNull()) {
     const std::vector<Field> v = yaml::list(*f, 4, 4);
     const int big = std::numeric_limits<int>::max();
@@ -273,44 +313,30 @@ void read_features(const Section& s, FeatureOptions& o, const Camera& camera) {
                       "x" + std::to_string(camera.height) + " image");
 }
 
-void read_localization(const Section& s, LocalizationOptions& o) {
-  s.read_degrees("min_parallax_deg", o.min_parallax, {0, 179});
-  s.read("min_observations", o.min_observations, 2, 100000);
-  s.read("max_rays", o.max_rays, 2, 100000);
-  s.read("two_ray", o.two_ray);
-  s.read("pixel_sigma", o.pixel_sigma, kPositive);
-  s.read_degrees("max_epipolar_error_deg", o.max_epipolar_error, kNonNegative);
-  s.read("min_baseline", o.min_baseline, kNonNegative);
-  s.read("max_reprojection_error", o.max_reprojection_error, kNonNegative);
-  s.read("max_relative_sigma", o.max_relative_sigma, kNonNegative);
-  s.read("min_range", o.min_range, kNonNegative);
-  s.read("max_range", o.max_range, kPositive);
+void read_localization(const Field& field, LocalizationOptions& o) {
+  const auto table = [&o](auto&& v) { visit_localization_parameters(o, v); };
+  const Section s(field, SectionKeys().table(table).views());
+  table(ParameterReader{s});
   if (!(o.max_range > o.min_range))
     s.fail(s.has("max_range") ? "max_range" : "min_range", "min_range must be less than max_range");
-  s.read("map_max_age", o.map_max_age, kPositive);
 }
 
-void read_mapping(const Section& s, PipelineSpec& p) {
-  s.read("cluster_threshold", p.cluster_threshold, kNonNegative);
-  if (auto f = s.get("linkage"))
-    p.linkage = yaml::choice<Linkage>(*f, {{"single", Linkage::Single},
-                                           {"complete", Linkage::Complete},
-                                           {"average", Linkage::Average}});
-  s.read("min_cluster_size", p.min_cluster_size, 1, 1000000);
-  s.read("terrain_floors", p.terrain_floors);
+void read_mapping(const Field& field, PipelineSpec& p) {
+  const auto table = [&p](auto&& v) { visit_mapping_parameters(p, v); };
+  const Section s(field, SectionKeys().table(table).views());
+  table(ParameterReader{s});
 }
 
-void read_avoidance(const Section& s, AvoidanceParams& a) {
-  s.read("safety_margin", a.safety_margin, kNonNegative);
-  s.read("association_distance", a.association_distance, kPositive);
-  s.read("horizon", a.horizon, kNonNegative);
-  const Section orbit(s.field("orbit"), {"k", "kappa", "epsilon"});
-  orbit.read("k", a.orbit.k, kPositive);
-  orbit.read("kappa", a.orbit.kappa, kPositive);
-  orbit.read("epsilon", a.orbit.epsilon, kPositive);
-  const Section path(s.field("path"), {"chi_inf_deg", "k_path"});
-  path.read_degrees("chi_inf_deg", a.path.chi_inf, {0, 90, true, false});
-  path.read("k_path", a.path.k_path, kPositive);
+void read_avoidance(const Field& field, AvoidanceParams& a) {
+  const auto table = [&a](auto&& v) { visit_avoidance_parameters(a, v); };
+  const auto orbit_table = [&a](auto&& v) { visit_orbit_parameters(a.orbit, v); };
+  const auto path_table = [&a](auto&& v) { visit_path_parameters(a.path, v); };
+  const Section s(field, SectionKeys().table(table).key("orbit").key("path").views());
+  table(ParameterReader{s});
+  const Section orbit(s.field("orbit"), SectionKeys().table(orbit_table).views());
+  orbit_table(ParameterReader{orbit});
+  const Section path(s.field("path"), SectionKeys().table(path_table).views());
+  path_table(ParameterReader{path});
 }
 
 // A key deep in the document for a check that involves several sections: its node where present,
@@ -381,27 +407,12 @@ Scenario convert(const YAML::Node& root, const yaml::Origin& origin,
   image_noise.read("sigma", s.image_noise.sigma, kNonNegative);
   read_lighting(Section(top.field("lighting"), {"sun", "ambient", "sky"}), s.lighting);
   PipelineSpec& p = s.pipeline;
-  read_tracking(Section(top.field("tracking"),
-                        {"template_size", "search_radius", "min_score", "max_residual", "subpixel",
-                         "max_ambiguity", "max_forward_backward", "target_count", "max_history"}),
-                p.tracker);
-  read_harris(Section(top.field("harris"), {"block_size", "k", "border"}), p.tracker.harris);
-  read_features(
-      Section(top.field("features"), {"min_distance", "min_strength", "min_relative_strength",
-                                      "margin", "roi", "epipole_weight"}),
-      p.tracker.features, s.camera.camera);
-  read_localization(
-      Section(top.field("localization"),
-              {"min_parallax_deg", "min_observations", "max_rays", "two_ray", "pixel_sigma",
-               "max_epipolar_error_deg", "min_baseline", "max_reprojection_error",
-               "max_relative_sigma", "min_range", "max_range", "map_max_age"}),
-      p.localization);
-  read_mapping(Section(top.field("mapping"),
-                       {"cluster_threshold", "linkage", "min_cluster_size", "terrain_floors"}),
-               p);
-  read_avoidance(Section(top.field("avoidance"),
-                         {"safety_margin", "association_distance", "horizon", "orbit", "path"}),
-                 p.avoidance);
+  read_tracking(top.field("tracking"), p.tracker);
+  read_harris(top.field("harris"), p.tracker.harris);
+  read_features(top.field("features"), p.tracker.features, s.camera.camera);
+  read_localization(top.field("localization"), p.localization);
+  read_mapping(top.field("mapping"), p);
+  read_avoidance(top.field("avoidance"), p.avoidance);
   cross_check(top, s);
   return s;
 }

@@ -7,6 +7,7 @@
 #include <string>
 #include <vector>
 
+#include "sightline/parameters.hpp"
 #include "sightline/sim/scenario.hpp"
 #include "yaml_fields.hpp"
 
@@ -209,36 +210,37 @@ void write_world(JsonWriter& w, const Scenario& s) {
   w.key("ambient").number(l.ambient).key("sky").number(l.sky).close();
 }
 
+// Writes the fields of a parameter table (sightline/parameters.hpp) in its order, under their file
+// keys and units (degrees for an angle).
+struct ParameterWriter {
+  JsonWriter& w;
+  void operator()(const Parameter& p, double v) const {
+    if (p.angle())
+      w.key(p.key()).degrees(v);
+    else
+      w.key(p.key()).number(v);
+  }
+  void operator()(const Parameter& p, int v) const { w.key(p.key()).integer(v); }
+  void operator()(const Parameter& p, bool v) const { w.key(p.key()).boolean(v); }
+  template <class E>
+  requires std::is_enum_v<E>
+  void operator()(const Parameter& p, E v) const {
+    w.key(p.key()).string(p.choices[static_cast<std::size_t>(v)]);
+  }
+};
+
 void write_tracker(JsonWriter& w, const TrackerOptions& t) {
-  const TrackOptions& o = t.tracking;
-  w.key("tracking")
-      .open('{')
-      .key("template_size")
-      .integer(o.template_size)
-      .key("search_radius")
-      .integer(o.search_radius);
-  w.key("min_score").number(o.min_score).key("max_residual").number(o.max_residual);
-  w.key("subpixel").string(o.subpixel == SubpixelMethod::Refined ? "refined" : "biquadratic");
-  w.key("max_ambiguity")
-      .number(o.max_ambiguity)
-      .key("max_forward_backward")
-      .number(o.max_forward_backward);
-  w.key("target_count").integer(t.target_count).key("max_history").integer(t.max_history).close();
-  const HarrisOptions& h = t.harris;
-  w.key("harris").open('{').key("block_size").integer(h.block_size).key("k").number(h.k);
-  w.key("border").string(border_name(h.border)).close();
+  const ParameterWriter write{w};
+  w.key("tracking").open('{');
+  visit_tracking_parameters(t, write);
+  w.close();
+  w.key("harris").open('{');
+  visit_harris_parameters(t.harris, write);
+  w.close();
   const FeatureOptions& f = t.features;
-  w.key("features")
-      .open('{')
-      .key("min_distance")
-      .integer(f.min_distance)
-      .key("min_strength")
-      .number(f.min_strength);
-  w.key("min_relative_strength")
-      .number(f.min_relative_strength)
-      .key("margin")
-      .integer(f.margin)
-      .key("roi");
+  w.key("features").open('{');
+  visit_feature_parameters(f, write);
+  w.key("roi");
   if (f.roi) {
     w.open('[', true)
         .integer(f.roi->x)
@@ -249,43 +251,27 @@ void write_tracker(JsonWriter& w, const TrackerOptions& t) {
   } else {
     w.null();
   }
-  w.key("epipole_weight").number(f.epipole_weight).close();
+  visit_feature_weight_parameters(f, write);
+  w.close();
 }
 
 void write_pipeline(JsonWriter& w, const PipelineSpec& p) {
+  const ParameterWriter write{w};
   write_tracker(w, p.tracker);
-  const LocalizationOptions& l = p.localization;
-  w.key("localization").open('{').key("min_parallax_deg").degrees(l.min_parallax);
-  w.key("min_observations").integer(l.min_observations).key("max_rays").integer(l.max_rays);
-  w.key("two_ray").boolean(l.two_ray).key("pixel_sigma").number(l.pixel_sigma);
-  w.key("max_epipolar_error_deg")
-      .degrees(l.max_epipolar_error)
-      .key("min_baseline")
-      .number(l.min_baseline);
-  w.key("max_reprojection_error")
-      .number(l.max_reprojection_error)
-      .key("max_relative_sigma")
-      .number(l.max_relative_sigma);
-  w.key("min_range").number(l.min_range).key("max_range").number(l.max_range);
-  w.key("map_max_age").number(l.map_max_age).close();
-  w.key("mapping").open('{').key("cluster_threshold").number(p.cluster_threshold);
-  w.key("linkage")
-      .string(linkage_name(p.linkage))
-      .key("min_cluster_size")
-      .integer(p.min_cluster_size);
-  w.key("terrain_floors").boolean(p.terrain_floors).close();
-  const AvoidanceParams& a = p.avoidance;
-  w.key("avoidance").open('{').key("safety_margin").number(a.safety_margin);
-  w.key("association_distance").number(a.association_distance).key("horizon").number(a.horizon);
-  w.key("orbit").open('{').key("k").number(a.orbit.k).key("kappa").number(a.orbit.kappa);
-  w.key("epsilon").number(a.orbit.epsilon).close();
-  w.key("path")
-      .open('{')
-      .key("chi_inf_deg")
-      .degrees(a.path.chi_inf)
-      .key("k_path")
-      .number(a.path.k_path)
-      .close();
+  w.key("localization").open('{');
+  visit_localization_parameters(p.localization, write);
+  w.close();
+  w.key("mapping").open('{');
+  visit_mapping_parameters(p, write);
+  w.close();
+  w.key("avoidance").open('{');
+  visit_avoidance_parameters(p.avoidance, write);
+  w.key("orbit").open('{');
+  visit_orbit_parameters(p.avoidance.orbit, write);
+  w.close();
+  w.key("path").open('{');
+  visit_path_parameters(p.avoidance.path, write);
+  w.close();
   w.close();
 }
 

@@ -202,7 +202,9 @@ std::vector<double> numbers(const Field& f, std::size_t min_size, std::size_t ma
 }
 
 Section::Section(Field field, std::initializer_list<std::string_view> keys)
-    : self_(std::move(field)) {
+    : Section(std::move(field), std::vector<std::string_view>(keys)) {}
+
+Section::Section(Field field, const std::vector<std::string_view>& keys) : self_(std::move(field)) {
   if (!self_.present() || self_.node.IsNull()) return;
   if (!self_.node.IsMap()) self_.fail("must be a map, got " + describe(self_.node));
   for (auto it = self_.node.begin(); it != self_.node.end(); ++it) {

@@ -101,6 +101,7 @@ E choice(const Field& field, std::initializer_list<std::pair<std::string_view, E
 class Section {
  public:
   Section(Field field, std::initializer_list<std::string_view> keys);
+  Section(Field field, const std::vector<std::string_view>& keys);
   bool has(std::string_view key) const { return find(key) != nullptr; }
   // The key's field; absent keys give an undefined node located at the section.
   Field field(std::string_view key) const;
