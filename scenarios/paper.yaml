@@ -80,6 +80,7 @@ tracking:
   max_forward_backward: 1
   target_count: 150
   max_history: 64
+  max_key_correction: 0.5
 
 harris:
   block_size: 3

@@ -736,10 +736,12 @@ TEST(Tracker, TopUpEqualsTheSeparateCalls) {
 // Steady sub-pixel motion followed frame after frame: each frame's sub-pixel error must not add up
 // (the frame-to-frame matches alone drifted 0.3 px refined, 1-2 px biquadratic, in 30 frames).
 double median_drift(SubpixelMethod method, const cv::Point2d& step, int frames, std::uint32_t seed,
-                    int& started, int& survivors) {
+                    int& started, int& survivors,
+                    double max_key_correction = TrackerOptions{}.max_key_correction) {
   const auto sequence = panning(step, frames + 1, seed);
   TrackerOptions o;
   o.tracking.subpixel = method;
+  o.max_key_correction = max_key_correction;
   o.target_count = 100;
   // The texture's corners, not just the shapes': at 0.001 (OpenCV's qualityLevel scale) some seeds'
   // scenes gave only 54-75 of the 100 tracks asked (4% of seeds); 1e-4 is the closed loop's
@@ -781,6 +783,33 @@ TEST(Tracker, SteadySubpixelMotionDoesNotDrift) {
   EXPECT_LT(biquadratic, 0.2) << "seed " << seed
                               << ": the paper's method is worse, but bounded too";
   EXPECT_GE(survivors, 0.5 * started) << "seed " << seed;
+}
+
+// The key template's corrections are what stop the drift: allowed none (max_key_correction 0),
+// every track is re-keyed at each match and drifts as the frame-to-frame matches do.
+TEST(Tracker, KeyCorrectionsStopTheDriftAndTheirLimitIsChecked) {
+  const std::uint32_t seed = test::test_seed();
+  const cv::Point2d step(0.37, -0.23);
+  int started = 0, survivors = 0;
+  const double keyed = median_drift(SubpixelMethod::Refined, step, 30, seed, started, survivors);
+  const double unkeyed =
+      median_drift(SubpixelMethod::Refined, step, 30, seed, started, survivors, 0.0);
+  std::printf(
+      "seed %u: median error after 30 frames %.4f px with key corrections, %.4f px without\n", seed,
+      keyed, unkeyed);
+  EXPECT_GT(unkeyed, 3 * keyed) << "seed " << seed;
+  for (const double bad : {-0.1, 2.5, std::nan("")}) {
+    TrackerOptions o;
+    o.max_key_correction = bad;
+    try {
+      Tracker t(o);
+      ADD_FAILURE() << "max_key_correction " << bad << " was accepted";
+    } catch (const Error& e) {
+      EXPECT_NE(std::string(e.what()).find("Tracker: max_key_correction must be in [0, 2] px"),
+                std::string::npos)
+          << e.what();
+    }
+  }
 }
 
 TEST(Tracker, AHomographyKeepsTheSearchSmallForLargeMotion) {

@@ -72,18 +72,22 @@ inline constexpr std::array<std::string_view, 3> kLinkageNames = {"single", "com
 // The tables: visit(parameter, field) for every field, in file order. Options may be const.
 // `tracking` (TrackOptions and the Tracker's own two).
 template <class Options, class Visit>
-  requires std::is_same_v<std::remove_const_t<Options>, TrackerOptions>
+requires std::is_same_v<std::remove_const_t<Options>, TrackerOptions>
 void visit_tracking_parameters(Options& t, Visit&& visit) {
   auto& o = t.tracking;
   visit(Parameter{"template_size", "px", ranges::odd(3, 31), "correlation window w"},
         o.template_size);
-  visit(Parameter{"search_radius", "px", ranges::integers(1, 32), "search radius s around the prediction"},
+  visit(Parameter{"search_radius", "px", ranges::integers(1, 32),
+                  "search radius s around the prediction"},
         o.search_radius);
   visit(Parameter{"min_score", "", ranges::unit, "least correlation score (eq. 3)"}, o.min_score);
   visit(Parameter{"max_residual", "score^2", ranges::non_negative,
                   "residual variance of the 3 x 3 quadric fit"},
         o.max_residual);
-  visit(Parameter{"subpixel", "", {}, "the paper's fit, or then translation-only Lucas-Kanade",
+  visit(Parameter{"subpixel",
+                  "",
+                  {},
+                  "the paper's fit, or then translation-only Lucas-Kanade",
                   kSubpixelNames},
         o.subpixel);
   visit(Parameter{"max_ambiguity", "", ranges::unit,
@@ -92,18 +96,23 @@ void visit_tracking_parameters(Options& t, Visit&& visit) {
   visit(Parameter{"max_forward_backward", "px", ranges::non_negative,
                   "tracked back, the match must return within this; 0: off"},
         o.max_forward_backward);
-  visit(Parameter{"target_count", "", ranges::integers(0), "new features top the tracks up to this count"},
+  visit(Parameter{"target_count", "", ranges::integers(0),
+                  "new features top the tracks up to this count"},
         t.target_count);
   visit(Parameter{"max_history", "frames", ranges::integers(1), "positions kept per track"},
         t.max_history);
+  visit(Parameter{"max_key_correction",
+                  "px",
+                  {0, 2},
+                  "the key template's match may move a track this far, else it is re-keyed"},
+        t.max_key_correction);
 }
 
 // `harris` (eqs. 1-2).
 template <class Options, class Visit>
-  requires std::is_same_v<std::remove_const_t<Options>, HarrisOptions>
+requires std::is_same_v<std::remove_const_t<Options>, HarrisOptions>
 void visit_harris_parameters(Options& h, Visit&& visit) {
-  visit(Parameter{"block_size", "px", ranges::odd(3, 15),
-                  "window of the structure tensor sums"},
+  visit(Parameter{"block_size", "px", ranges::odd(3, 15), "window of the structure tensor sums"},
         h.block_size);
   visit(Parameter{"k", "", ranges::any, "R = det M - k (trace M)^2"}, h.k);
   visit(Parameter{"border", "", {}, "image border extension", kBorderNames}, h.border);
@@ -111,7 +120,7 @@ void visit_harris_parameters(Options& h, Visit&& visit) {
 
 // `features` (II.C), but for `roi` (a rectangle, read on its own).
 template <class Options, class Visit>
-  requires std::is_same_v<std::remove_const_t<Options>, FeatureOptions>
+requires std::is_same_v<std::remove_const_t<Options>, FeatureOptions>
 void visit_feature_parameters(Options& f, Visit&& visit) {
   visit(Parameter{"min_distance", "px", ranges::integers(1), "picks are more than this apart"},
         f.min_distance);
@@ -124,7 +133,7 @@ void visit_feature_parameters(Options& f, Visit&& visit) {
 }
 // After `roi` in files.
 template <class Options, class Visit>
-  requires std::is_same_v<std::remove_const_t<Options>, FeatureOptions>
+requires std::is_same_v<std::remove_const_t<Options>, FeatureOptions>
 void visit_feature_weight_parameters(Options& f, Visit&& visit) {
   visit(Parameter{"epipole_weight", "", ranges::unit,
                   "weights strength away from the epipole, where there is no parallax"},
@@ -133,14 +142,18 @@ void visit_feature_weight_parameters(Options& f, Visit&& visit) {
 
 // `localization` (II.E and beyond).
 template <class Options, class Visit>
-  requires std::is_same_v<std::remove_const_t<Options>, LocalizationOptions>
+requires std::is_same_v<std::remove_const_t<Options>, LocalizationOptions>
 void visit_localization_parameters(Options& o, Visit&& visit) {
-  visit(Parameter{"min_parallax", "deg", {0, 179},
+  visit(Parameter{"min_parallax",
+                  "deg",
+                  {0, 179},
                   "angle between a track's first and last ray before it is localised"},
         o.min_parallax);
-  visit(Parameter{"min_observations", "", ranges::integers(2), "positions in a track before it is localised"},
+  visit(Parameter{"min_observations", "", ranges::integers(2),
+                  "positions in a track before it is localised"},
         o.min_observations);
-  visit(Parameter{"max_rays", "", ranges::integers(2), "rays per triangulation, spread over the history"},
+  visit(Parameter{"max_rays", "", ranges::integers(2),
+                  "rays per triangulation, spread over the history"},
         o.max_rays);
   visit(Parameter{"two_ray", "", {}, "the paper's closest point of the first and last rays"},
         o.two_ray);
@@ -149,7 +162,8 @@ void visit_localization_parameters(Options& o, Visit&& visit) {
   visit(Parameter{"max_epipolar_error", "deg", ranges::non_negative,
                   "the newest ray must lie this close to the epipolar plane"},
         o.max_epipolar_error);
-  visit(Parameter{"min_baseline", "m", ranges::non_negative, "the epipolar check runs above this baseline"},
+  visit(Parameter{"min_baseline", "m", ranges::non_negative,
+                  "the epipolar check runs above this baseline"},
         o.min_baseline);
   visit(Parameter{"max_reprojection_error", "px", ranges::non_negative,
                   "RMS distance of a track's rays from its point; 0: off"},
@@ -159,14 +173,16 @@ void visit_localization_parameters(Options& o, Visit&& visit) {
         o.max_relative_sigma);
   visit(Parameter{"min_range", "m", ranges::non_negative, "located points nearer are dropped"},
         o.min_range);
-  visit(Parameter{"max_range", "m", ranges::positive, "located points farther are dropped"}, o.max_range);
-  visit(Parameter{"map_max_age", "s", ranges::positive, "map points unseen this long are forgotten"},
-        o.map_max_age);
+  visit(Parameter{"max_range", "m", ranges::positive, "located points farther are dropped"},
+        o.max_range);
+  visit(
+      Parameter{"map_max_age", "s", ranges::positive, "map points unseen this long are forgotten"},
+      o.map_max_age);
 }
 
 // `mapping` (III): PipelineSpec's clustering and cylinders.
 template <class Spec, class Visit>
-  requires std::is_same_v<std::remove_const_t<Spec>, PipelineSpec>
+requires std::is_same_v<std::remove_const_t<Spec>, PipelineSpec>
 void visit_mapping_parameters(Spec& p, Visit&& visit) {
   visit(Parameter{"cluster_threshold", "m", ranges::non_negative, "agglomerative clustering cut"},
         p.cluster_threshold);
@@ -179,7 +195,7 @@ void visit_mapping_parameters(Spec& p, Visit&& visit) {
 
 // `avoidance` (IV), its `orbit` and its `path`.
 template <class Params, class Visit>
-  requires std::is_same_v<std::remove_const_t<Params>, AvoidanceParams>
+requires std::is_same_v<std::remove_const_t<Params>, AvoidanceParams>
 void visit_avoidance_parameters(Params& a, Visit&& visit) {
   visit(Parameter{"safety_margin", "m", ranges::non_negative, "added to the cylinder's radius"},
         a.safety_margin);
@@ -191,18 +207,26 @@ void visit_avoidance_parameters(Params& a, Visit&& visit) {
         a.horizon);
 }
 template <class Params, class Visit>
-  requires std::is_same_v<std::remove_const_t<Params>, OrbitParams>
+requires std::is_same_v<std::remove_const_t<Params>, OrbitParams>
 void visit_orbit_parameters(Params& o, Visit&& visit) {
   visit(Parameter{"k", "1/m", ranges::positive, "convergence of the orbit vector field"}, o.k);
   visit(Parameter{"kappa", "rad/s", ranges::positive, "reaction to course error"}, o.kappa);
   visit(Parameter{"epsilon", "rad", ranges::positive, "width of the sliding band"}, o.epsilon);
 }
 template <class Params, class Visit>
-  requires std::is_same_v<std::remove_const_t<Params>, PathParams>
+requires std::is_same_v<std::remove_const_t<Params>, PathParams>
 void visit_path_parameters(Params& p, Visit&& visit) {
   visit(Parameter{"chi_inf", "deg", {0, 90, true, false}, "approach angle far from the path"},
         p.chi_inf);
   visit(Parameter{"k_path", "1/m", ranges::positive, "straight-line following gain"}, p.k_path);
 }
+
+// The declaration of `name` in the tracking table (an Error when there is none).
+Parameter tracking_parameter(std::string_view name);
+
+// Checks a value (in file units: degrees for an angle) against its declaration: an Error
+// "<who>: <name> must be <range>, got <value>" otherwise. For the core's classes, whose options
+// may come from code as well as from files.
+void check_parameter(const Parameter& parameter, double value, std::string_view who);
 
 }  // namespace sightline

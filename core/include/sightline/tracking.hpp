@@ -141,6 +141,10 @@ struct TrackerOptions {
   FeatureOptions features;  // selection of new features (max_features is ignored)
   int target_count = 150;   // top up with new features when fewer tracks remain
   int max_history = 64;     // positions kept per track (>= 1)
+  // Pixels (either axis) the key template's match may move a track from the frame-to-frame match;
+  // beyond it the track is re-keyed in the new frame (its appearance changed, or the match
+  // slipped).
+  double max_key_correction = 0.5;
 };
 
 // Wall-clock milliseconds the last update spent in each stage (for reports; results never depend on

@@ -7,6 +7,7 @@
 #include "fallback/correlation.hpp"
 #include "fallback/harris.hpp"
 #include "parallel.hpp"
+#include "sightline/parameters.hpp"
 #include "sightline/stopwatch.hpp"
 #include "sightline/tracking.hpp"
 #include "sightline/types.hpp"
@@ -85,10 +86,9 @@ void spare_buffer(cv::Mat& m, std::vector<cv::Mat>& spares, std::size_t limit) {
     m.release();
 }
 
-// The key template's match may move a track by at most this much from the frame-to-frame match
-// (pixels, either axis), and its zero-mean correlation after the refinement must reach kMinKeyZncc;
+// The key template's match may move a track by at most TrackerOptions::max_key_correction from the
+// frame-to-frame match, and its zero-mean correlation after the refinement must reach kMinKeyZncc;
 // otherwise the track is re-keyed in the new frame (its appearance changed, or the match slipped).
-constexpr double kMaxKeyCorrection = 0.5;
 constexpr float kMinKeyZncc = 0.98f;
 // The biquadratic method searches for the key template within this radius of the frame-to-frame
 // match.
@@ -135,6 +135,7 @@ struct KeyMatches {
   const std::vector<TrackResult>& results;
   const cv::Mat& frame;
   const TrackOptions& options;
+  double max_correction;
   int frame_index;
   detail::TrackerWorkspace& ws;
 
@@ -147,8 +148,8 @@ struct KeyMatches {
       if (!results[i].ok() || t.key_window.empty() || t.key_frame >= frame_index - 1) continue;
       const cv::Point2d tracked = results[i].point;
       cv::Point2d p = tracked;
-      if (key_match(t, frame, options, p) && std::abs(p.x - tracked.x) <= kMaxKeyCorrection &&
-          std::abs(p.y - tracked.y) <= kMaxKeyCorrection) {
+      if (key_match(t, frame, options, p) && std::abs(p.x - tracked.x) <= max_correction &&
+          std::abs(p.y - tracked.y) <= max_correction) {
         ws.key_verdict[i] = kCorrected;
         ws.key_position[i] = p;
       } else {
@@ -172,6 +173,7 @@ Tracker::Tracker(TrackerOptions options) : options_(options) {
                 std::to_string(options_.harris.block_size));
   if (options_.target_count < 0)
     throw Error("Tracker: target_count must be >= 0, got " + std::to_string(options_.target_count));
+  check_parameter(tracking_parameter("max_key_correction"), options_.max_key_correction, "Tracker");
   if (options_.max_history < 1)
     throw Error("Tracker: max_history must be >= 1, got " + std::to_string(options_.max_history));
   // |R| <= 1 + 4 |k| (the scale divides out the window sums), so below 1e30 the response the
@@ -303,7 +305,13 @@ const std::vector<Track>& Tracker::advance(const cv::Mat& frame,
     // same strips: a match that fails or disagrees with the frame-to-frame one drops the key.
     ws.key_verdict.assign(tracks_.size(), kNoKeyMatch);
     ws.key_position.resize(tracks_.size());
-    KeyMatches key_matches{tracks_, ws.track.results, frame, options_.tracking, frame_index_, ws};
+    KeyMatches key_matches{tracks_,
+                           ws.track.results,
+                           frame,
+                           options_.tracking,
+                           options_.max_key_correction,
+                           frame_index_,
+                           ws};
     ws.track.results_ready = {&KeyMatches::run, &key_matches};
     try {
       detail::track_into(previous_, frame, ws.points, predicted, options_.tracking, ws.track);
