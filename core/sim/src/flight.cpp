@@ -10,8 +10,9 @@
 #include <random>
 #include <system_error>
 
-#include "outputs.hpp"
+#include "json_text.hpp"
 #include "recording.hpp"
+#include "run_files.hpp"
 #include "run_writer.hpp"
 #include "scoring.hpp"
 #include "sightline/geometry.hpp"

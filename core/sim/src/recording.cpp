@@ -7,6 +7,7 @@
 #include <opencv2/core/persistence.hpp>
 
 #include "csv_reader.hpp"
+#include "json_text.hpp"
 #include "sightline/io.hpp"
 #include "sightline/types.hpp"
 #include "yaml_fields.hpp"

@@ -10,10 +10,11 @@
 
 #include <opencv2/core.hpp>
 
-#include "outputs.hpp"
+#include "run_files.hpp"
 #include "sightline/geometry.hpp"
 #include "sightline/guidance.hpp"
 #include "sightline/sim/scenario.hpp"
+#include "video_file.hpp"
 
 namespace sightline::sim::detail {
 

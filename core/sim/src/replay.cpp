@@ -11,9 +11,10 @@
 #include <opencv2/imgproc.hpp>
 #include <opencv2/videoio.hpp>
 
-#include "outputs.hpp"
+#include "json_text.hpp"
 #include "overhead_map.hpp"
 #include "recording.hpp"
+#include "run_files.hpp"
 #include "run_writer.hpp"
 #include "sightline/pipeline.hpp"
 #include "sightline/sim/scenario.hpp"

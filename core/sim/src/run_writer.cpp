@@ -3,6 +3,8 @@
 #include <cstdio>
 #include <numbers>
 
+#include "json_text.hpp"
+#include "overlay.hpp"
 #include "sightline/io.hpp"
 
 namespace sightline::sim::detail {

@@ -13,9 +13,10 @@
 
 #include <opencv2/core.hpp>
 
-#include "outputs.hpp"
+#include "run_files.hpp"
 #include "sightline/pipeline.hpp"
 #include "sightline/sim/flight.hpp"
+#include "video_file.hpp"
 
 namespace sightline::sim::detail {
 

@@ -3,7 +3,8 @@
 #include <algorithm>
 #include <cmath>
 
-#include "outputs.hpp"
+#include "json_text.hpp"
+#include "run_files.hpp"
 
 namespace sightline::sim::detail {
 namespace {
