@@ -13,7 +13,7 @@
 #include "sightline/harris.hpp"
 #include "test_backends.hpp"
 #include "test_images.hpp"
-#include "vision/correlation_dispatch.hpp"
+#include "vision/harris.hpp"
 
 namespace sightline {
 namespace {

@@ -27,7 +27,7 @@
 #include "sightline/harris.hpp"
 #include "test_backends.hpp"
 #include "test_images.hpp"
-#include "vision/correlation_dispatch.hpp"
+#include "vision/selection.hpp"
 
 namespace sightline {
 namespace {

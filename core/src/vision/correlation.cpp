@@ -8,7 +8,7 @@
 #include "parallel.hpp"
 #include "sightline/tracking.hpp"
 #include "sightline/types.hpp"
-#include "vision/correlation_dispatch.hpp"
+#include "vision/correlation.hpp"
 #ifdef SIGHTLINE_HAVE_OPENCL
 #include "opencl/runtime.hpp"
 #include "vision/correlation_opencl.hpp"

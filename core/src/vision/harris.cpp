@@ -9,7 +9,7 @@
 #include "fallback/harris.hpp"
 #include "kernels/simd/harris_simd.hpp"
 #include "parallel.hpp"
-#include "vision/correlation_dispatch.hpp"
+#include "vision/harris.hpp"
 #ifdef SIGHTLINE_HAVE_OPENCL
 #include "opencl/runtime.hpp"
 #include "vision/harris_opencl.hpp"

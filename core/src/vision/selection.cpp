@@ -19,7 +19,8 @@
 #include "parallel.hpp"
 #include "sightline/backend.hpp"
 #include "sightline/stopwatch.hpp"
-#include "vision/correlation_dispatch.hpp"
+#include "vision/harris.hpp"
+#include "vision/selection.hpp"
 #ifdef SIGHTLINE_HAVE_OPENCL
 #include "opencl/runtime.hpp"
 #include "vision/selection_opencl.hpp"

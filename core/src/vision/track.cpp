@@ -9,9 +9,10 @@
 #include "parallel.hpp"
 #include "sightline/tracking.hpp"
 #include "sightline/types.hpp"
-#include "vision/correlation_dispatch.hpp"
+#include "vision/correlation.hpp"
 #include "vision/refine.hpp"
 #include "vision/subpixel.hpp"
+#include "vision/track.hpp"
 
 namespace sightline {
 namespace {

@@ -11,9 +11,11 @@
 #include "sightline/stopwatch.hpp"
 #include "sightline/tracking.hpp"
 #include "sightline/types.hpp"
-#include "vision/correlation_dispatch.hpp"
+#include "vision/correlation.hpp"
 #include "vision/refine.hpp"
+#include "vision/selection.hpp"
 #include "vision/subpixel.hpp"
+#include "vision/track.hpp"
 
 namespace sightline {
 
