@@ -18,12 +18,12 @@
 #include <string_view>
 #include <type_traits>
 
-#include "sightline/features.hpp"
-#include "sightline/guidance.hpp"
-#include "sightline/harris.hpp"
-#include "sightline/localization.hpp"
-#include "sightline/mapping.hpp"
-#include "sightline/tracking.hpp"
+#include "sightline/geometry/localization.hpp"
+#include "sightline/guidance/avoidance_manager.hpp"
+#include "sightline/mapping/clustering.hpp"
+#include "sightline/vision/harris.hpp"
+#include "sightline/vision/selection.hpp"
+#include "sightline/vision/tracker.hpp"
 
 namespace sightline {
 

@@ -15,12 +15,14 @@
 #include <opencv2/core.hpp>
 
 #include "sightline/backend.hpp"
-#include "sightline/geometry.hpp"
-#include "sightline/guidance.hpp"
-#include "sightline/localization.hpp"
-#include "sightline/mapping.hpp"
-#include "sightline/terrain.hpp"
-#include "sightline/tracking.hpp"
+#include "sightline/geometry/localization.hpp"
+#include "sightline/geometry/rays.hpp"
+#include "sightline/guidance/avoidance_manager.hpp"
+#include "sightline/mapping/clustering.hpp"
+#include "sightline/mapping/cylinders.hpp"
+#include "sightline/mapping/feature_map.hpp"
+#include "sightline/mapping/terrain.hpp"
+#include "sightline/vision/tracker.hpp"
 
 namespace sightline {
 
