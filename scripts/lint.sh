@@ -19,7 +19,8 @@ done
 
 format=$(command -v clang-format-14 || command -v clang-format || true)
 [[ -n $format ]] || { echo "lint: clang-format is missing (apt-get install clang-format)" >&2; exit 2; }
-mapfile -t files < <(git ls-files '*.cpp' '*.hpp' '*.h' '*.cc')
+# Tracked files and new ones not yet added (but not ignored ones, such as build trees).
+mapfile -t files < <(git ls-files --cached --others --exclude-standard '*.cpp' '*.hpp' '*.h' '*.cc')
 if (( fix )); then
   "$format" -i "${files[@]}"
 else

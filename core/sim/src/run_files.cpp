@@ -21,7 +21,6 @@ void check_output_folder(const std::filesystem::path& dir) {
   std::filesystem::remove(probe, error);
 }
 
-
 CsvTable::CsvTable(std::vector<std::string> columns) : columns_(columns.size()) { row(columns); }
 
 void CsvTable::row(const std::vector<std::string>& cells) {

@@ -7,8 +7,8 @@
 
 namespace sightline {
 
-// The sliding-mode orbit law (eqs. 13-14, derived in core/src/guidance/orbit_controller.cpp): flies a circle of radius r
-// around centre, clockwise for direction +1, counter-clockwise for -1.
+// The sliding-mode orbit law (eqs. 13-14, derived in core/src/guidance/orbit_controller.cpp): flies
+// a circle of radius r around centre, clockwise for direction +1, counter-clockwise for -1.
 struct OrbitParams {
   double k = 0.05;       // 1/m: convergence of the vector field, > 0
   double kappa = 0.6;    // rad/s: reaction to course error, > 0
