@@ -242,6 +242,30 @@ def test_progress_exception_stops_the_flight(tmp_path):
     assert not (tmp_path / "run").exists()
 
 
+def test_error_range_keeps_its_axes_to_the_range_of_interest(tmp_path):
+    """A feature on the horizon (true point 100 km away, error 100 km) and the scorer's open last
+    range bin (400 m to 1e9 m) must not stretch the axes: the figure shows the range of interest and
+    says what it leaves out."""
+    import importlib
+
+    from matplotlib.figure import Figure
+
+    figures_module = importlib.import_module("sightline.figures")  # the module (sightline.figures is the function)
+
+    run = write_run(tmp_path / "run")
+    with open(run / "features.csv", "a", encoding="utf-8") as f:
+        f.write("98,40,0,-40,1e5,0,-40,0,100000,100000,9,4,130\n")
+    summary = json.loads((run / "summary.json").read_text())
+    summary["features"]["error_by_range"].append({"from_m": 400, "to_m": 1e9, "count": 1, "median_error_m": 1e5})
+    (run / "summary.json").write_text(json.dumps(summary))
+    fig = figures_module._error_range(Figure, figures_module._Run(run))
+    ax = fig.axes[0]
+    assert ax.get_xlim()[1] <= 400 and ax.get_ylim()[1] < 10, (ax.get_xlim(), ax.get_ylim())
+    texts = " ".join(t.get_text() for t in fig.texts)
+    assert "1 features beyond 400 m" in texts and "100,000" in texts, texts
+    assert all(x <= 400 for line in ax.lines for x in line.get_xdata())
+
+
 # python3 -m sightline fly.
 
 def test_module_fly(tmp_path):

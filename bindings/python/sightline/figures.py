@@ -224,28 +224,56 @@ def _features_face(Figure, run):
     return fig
 
 
+# The range of interest of the error figure: the scorer's finite range bins end at 400 m
+# (core/sim/src/scoring.cpp); beyond lie features on the horizon whose true point is kilometres away.
+_RANGE_OF_INTEREST_M = 400.0
+
+
 def _error_range(Figure, run):
+    """Every feature's error against its range within the range of interest, the median per range
+    bin at the bin's centre, and a note of what lies beyond the axes (far ranges, errors above the
+    99th percentile), so a few horizon points cannot stretch the axes to 100 km."""
     fig = Figure(figsize=(8, 5), dpi=120)
     ax = fig.add_subplot()
     error, distance = _column(run.features, "error"), _column(run.features, "range")
     known = np.isfinite(error) & np.isfinite(distance)
-    if known.any():
-        ax.plot(distance[known], error[known], linestyle="none", marker=".", markersize=3, alpha=0.5,
-                color="tab:blue", label=f"features ({int(known.sum())})")
-    bins = [b for b in (run.summary.get("features") or {}).get("error_by_range") or [] if b.get("count")]
+    near = known & (distance <= _RANGE_OF_INTEREST_M)
+    far = int((known & ~near).sum())
+    top = float(np.percentile(error[near], 99)) * 1.15 if near.any() else 1.0
+    top = max(top, 1.0)
+    shown = near & (error <= top)
+    above = int((near & ~shown).sum())
+    if shown.any():
+        ax.plot(distance[shown], error[shown], linestyle="none", marker=".", markersize=3, alpha=0.5,
+                color="tab:blue", label=f"features ({int(shown.sum())} of {int(known.sum())})")
+    bins = [b for b in (run.summary.get("features") or {}).get("error_by_range") or []
+            if b.get("count") and b.get("median_error_m") is not None and b["to_m"] <= _RANGE_OF_INTEREST_M]
     if bins:
         centres = [(b["from_m"] + b["to_m"]) / 2 for b in bins]
         ax.plot(centres, [b["median_error_m"] for b in bins], marker="o", color="tab:red", linewidth=1.8,
                 label="median per range bin")
-    if not known.any() and not bins:
-        ax.text(0.5, 0.5, "no located features", transform=ax.transAxes, ha="center", va="center")
+    notes = []
+    if far:
+        far_errors = error[known & ~near]
+        notes.append(f"{far} features beyond {_RANGE_OF_INTEREST_M:.0f} m (errors "
+                     f"{far_errors.min():,.0f} to {far_errors.max():,.0f} m)")
+    if above:
+        notes.append(f"{above} with errors above {top:.1f} m")
+    if notes:
+        fig.subplots_adjust(bottom=0.17)
+        fig.text(0.5, 0.015, "Not shown: " + "; ".join(notes) + ".", ha="center", va="bottom", fontsize=8,
+                 color="0.3")
+    if not shown.any() and not bins:
+        ax.text(0.5, 0.5, "no located features" if not known.any() else "no features within the range of interest",
+                transform=ax.transAxes, ha="center", va="center")
     else:
-        ax.legend(loc="best", fontsize=8)
-    ax.set_xlabel("range at the last observation (m)")
+        ax.legend(loc="upper left", fontsize=8)
+    ax.set_xlabel("true range at the last observation (m)")
     ax.set_ylabel("localisation error (m)")
     ax.set_title(f"{run.name}: localisation error against range")
-    ax.set_xlim(left=0)
-    ax.set_ylim(bottom=0)
+    right = max(float(distance[shown].max()) if shown.any() else 0.0, max((b["to_m"] for b in bins), default=0.0))
+    ax.set_xlim(0, min(_RANGE_OF_INTEREST_M, right * 1.05) if right > 0 else _RANGE_OF_INTEREST_M)
+    ax.set_ylim(0, top)
     ax.grid(True, linewidth=0.3)
     return fig
 
