@@ -200,7 +200,9 @@ py::tuple triangulate_py(const py::object& origins, const py::object& directions
 
 }  // namespace
 
-void bind_geometry(py::module_& m) {
+namespace {
+
+void bind_camera(py::module_& m) {
   py::class_<Camera> camera(m, "Camera", R"doc(Pinhole intrinsics with OpenCV's distortion model.
 
 Camera(fx, fy, cx, cy, width, height, distortion=())
@@ -260,7 +262,9 @@ pixels and the principal point at the image centre ((width - 1) / 2, (height - 1
           "OpenCV's distortion coefficients (k1 k2 p1 p2 [k3 [k4 k5 k6]]) as a read-only float64 "
           "array (assign the whole sequence to change them); empty for none.")
       .def("__repr__", &camera_repr, "Camera(fx=..., fy=..., cx=..., cy=..., width=..., ...).");
+}
 
+void bind_pose(py::module_& m) {
   py::class_<Pose> pose(m, "Pose", R"doc(The vehicle's position and attitude.
 
 Pose(position=(0, 0, 0), yaw=0, pitch=0, roll=0)
@@ -288,7 +292,9 @@ read-only array: assign the whole vector (pose.position = (n, e, d)) to change i
   convert::def_number(pose, "pitch", &Pose::pitch, "Pitch in radians, nose up positive.");
   convert::def_number(pose, "roll", &Pose::roll, "Roll in radians, right wing down positive.");
   pose.def("__repr__", &pose_repr, "Pose(position=(n, e, d), yaw=..., pitch=..., roll=...).");
+}
 
+void bind_gimbal(py::module_& m) {
   py::class_<Gimbal> gimbal(m, "Gimbal", R"doc(Where the camera points relative to the body.
 
 Gimbal(azimuth=0, elevation=0, offset=(0, 0, 0))
@@ -309,7 +315,9 @@ The default looks straight ahead along the body's x axis. NaN or infinite values
                                  "The camera centre in the body frame (forward, right, down), "
                                  "metres, a read-only float64 array (assign the whole vector).");
   gimbal.def("__repr__", &gimbal_repr, "Gimbal(azimuth=..., elevation=..., offset=(x, y, z)).");
+}
 
+void bind_frames_and_rays(py::module_& m) {
   m.def("body_to_ned", &body_to_ned, py::arg("pose"),
         "body_to_ned(pose) -> numpy.ndarray\n\nThe 3x3 rotation from the body frame to NED: "
         "Rz(yaw) Ry(pitch) Rx(roll).");
@@ -420,7 +428,9 @@ k1, k2  the distances along the (unit) directions from each origin to its closes
                    ", k1=" + number(r.k1) + ", k2=" + number(r.k2) + ")";
           },
           "RayIntersection(status=..., point=(n, e, d), gap=..., k1=..., k2=...).");
+}
 
+void bind_intersection_functions(py::module_& m) {
   m.def("closest_points", &closest_points_py, py::arg("p1"), py::arg("v1"), py::arg("p2"),
         py::arg("v2"), py::arg("min_angle") = 1e-4,
         R"doc(closest_points(p1, v1, p2, v2, min_angle=1e-4) -> RayIntersection
@@ -453,6 +463,16 @@ sigma_angle)^2.
 Raises ValueError (sightline.Error) naming the failure's RayStatus ("parallel": fewer than two rays
 or no parallax; "no_baseline": every origin the same; "behind_camera"; "non_finite") and for
 malformed arrays.)doc");
+}
+
+}  // namespace
+
+void bind_geometry(py::module_& m) {
+  bind_camera(m);
+  bind_pose(m);
+  bind_gimbal(m);
+  bind_frames_and_rays(m);
+  bind_intersection_functions(m);
 }
 
 }  // namespace sightline::python

@@ -181,7 +181,9 @@ std::string status_repr(const AvoidanceStatus& s) {
 
 }  // namespace
 
-void bind_guidance(py::module_& m) {
+namespace {
+
+void bind_guidance_functions(py::module_& m) {
   m.attr("GRAVITY") = kGravity;
 
   m.def("wrap_angle", py::vectorize([](double a) { return wrap_angle(a); }), py::arg("angle"),
@@ -201,7 +203,9 @@ void bind_guidance(py::module_& m) {
       py::arg("airspeed"), py::arg("max_bank") = VehicleLimits{}.max_bank,
       "min_turn_radius(airspeed, max_bank=radians(30)) -> float\n\nThe tightest coordinated "
       "turn radius V^2 / (g tan max_bank), metres (g = sightline.GRAVITY).");
+}
 
+void bind_vehicle_state(py::module_& m) {
   py::class_<VehicleState> state(m, "VehicleState", R"doc(The state of the kinematic vehicle model.
 
 VehicleState(north=0, east=0, altitude=0, course=0, airspeed=13, *, heading=None,
@@ -249,7 +253,9 @@ ValueError.)doc");
            "pose() -> Pose\n\nThe pose of the body for the camera: position, yaw = heading, "
            "pitch, roll.")
       .def("__repr__", &state_repr, "VehicleState(north=..., east=..., altitude=..., ...).");
+}
 
+void bind_vehicle_command(py::module_& m) {
   py::class_<VehicleCommand> command(m, "VehicleCommand", R"doc(What the autopilot is told to fly.
 
 VehicleCommand(course=0, altitude=0, airspeed=13)
@@ -263,7 +269,9 @@ course radians from north (clockwise positive), altitude metres (up positive), a
                       "Commanded altitude, metres, up positive.");
   convert::def_number(command, "airspeed", &VehicleCommand::airspeed, "Commanded airspeed, m/s.");
   command.def("__repr__", &command_repr, "VehicleCommand(course=..., altitude=..., airspeed=...).");
+}
 
+void bind_vehicle_model(py::module_& m) {
   const VehicleParams defaults;
   py::class_<VehicleModel>(m, "VehicleModel",
                            R"doc(Beard & McLain's kinematic fixed-wing model (ch. 9).
@@ -329,7 +337,9 @@ or dt.)doc")
           [](const VehicleModel& v) { return convert::vector_array<2>(v.params().wind, false); },
           "Wind (north, east), m/s, a read-only float64 array.")
       .def("__repr__", &model_repr, "VehicleModel(alpha_course=..., ..., wind=(n, e)).");
+}
 
+void bind_waypoint(py::module_& m) {
   py::class_<Waypoint> waypoint(m, "Waypoint", R"doc(A point of the planned path.
 
 Waypoint(north, east, altitude)
@@ -347,7 +357,9 @@ too.)doc");
           [](const Waypoint& w) { return convert::vector_array<3>(w.position(), false); },
           "(north, east, down) in metres, a read-only float64 array (down = -altitude).")
       .def("__repr__", &waypoint_repr, "Waypoint(north=..., east=..., altitude=...).");
+}
 
+void bind_waypoint_follower(py::module_& m) {
   const PathParams path_defaults;
   py::class_<WaypointFollower>(m, "WaypointFollower",
                                R"doc(Straight-line path following (Beard & McLain ch. 10).
@@ -407,7 +419,9 @@ error; the leg advances when the vehicle crosses the half plane through its targ
                    ", finished=" + (f.finished() ? "True" : "False") + ")";
           },
           "WaypointFollower(N waypoints, target_index=..., finished=...).");
+}
 
+void bind_orbit_controller(py::module_& m) {
   const OrbitParams orbit_defaults;
   py::class_<OrbitController>(
       m, "OrbitController",
@@ -481,7 +495,9 @@ direction +1 (clockwise) or -1. Uses the state's position, course and ground spe
                    ", epsilon=" + number(p.epsilon) + ", alpha=" + number(p.alpha) + ")";
           },
           "OrbitController(k=..., kappa=..., epsilon=..., alpha=...).");
+}
 
+void bind_avoidance_status(py::module_& m) {
   py::class_<AvoidanceStatus>(m, "AvoidanceStatus",
                               R"doc(What the AvoidanceManager is doing and why (a snapshot).
 
@@ -503,7 +519,9 @@ message        a human-readable account of the above)doc")
                     "Whether the vehicle may hit the obstacle.")
       .def_readonly("message", &AvoidanceStatus::message, "A human-readable account.")
       .def("__repr__", &status_repr, "AvoidanceStatus(avoiding=..., direction=..., ...).");
+}
 
+void bind_avoidance_manager(py::module_& m) {
   const AvoidanceParams avoidance_defaults;
   py::class_<AvoidanceManager>(
       m, "AvoidanceManager",
@@ -567,6 +585,20 @@ decided.)doc")
                    status_repr(a.status()) + ")";
           },
           "AvoidanceManager(target_index=..., finished=..., AvoidanceStatus(...)).");
+}
+
+}  // namespace
+
+void bind_guidance(py::module_& m) {
+  bind_guidance_functions(m);
+  bind_vehicle_state(m);
+  bind_vehicle_command(m);
+  bind_vehicle_model(m);
+  bind_waypoint(m);
+  bind_waypoint_follower(m);
+  bind_orbit_controller(m);
+  bind_avoidance_status(m);
+  bind_avoidance_manager(m);
 }
 
 }  // namespace sightline::python

@@ -283,7 +283,9 @@ py::object raycast_py(const Terrain& terrain, const py::object& origins,
 
 }  // namespace
 
-void bind_mapping(py::module_& m) {
+namespace {
+
+void bind_terrain(py::module_& m) {
   py::class_<Terrain>(m, "Terrain",
                       R"doc(The known ground: an Embree scene of triangles, for the floors of
 bounding cylinders and for casting rays.
@@ -373,7 +375,9 @@ zero-length directions. The GIL is released (packets of 16 rays over the library
             return "Terrain(triangle_count=" + std::to_string(t.triangle_count()) + ")";
           },
           "Terrain(triangle_count=...).");
+}
 
+void bind_clustering_functions(py::module_& m) {
   m.def("cluster", &cluster_py, py::arg("points"), py::arg("threshold"),
         py::arg("linkage") = "single", py::arg("min_size") = 1,
         R"doc(cluster(points, threshold, linkage="single", min_size=1) -> numpy.ndarray
@@ -397,7 +401,9 @@ linkage, NaN points or too many points for complete/average. The GIL is released
 The smallest circle enclosing (N, 2) points, N >= 1 (Welzl's algorithm; exact up to rounding):
 centre as a float64 (2,) array and the radius. One point gives radius 0. Raises ValueError for no
 points or NaN ones.)doc");
+}
 
+void bind_cylinder(py::module_& m) {
   py::class_<Cylinder> cylinder(m, "Cylinder",
                                 R"doc(A vertical cylinder around one obstacle cluster (NED).
 
@@ -458,7 +464,9 @@ bounding_cylinders() makes them; AvoidanceManager.update() flies around them.)do
            "range (top <= down <= floor; no lower bound when open).")
       .def("__repr__", &cylinder_repr,
            "Cylinder(label=..., count=..., centre=(n, e), radius=..., top=..., floor=...).");
+}
 
+void bind_cylinder_functions(py::module_& m) {
   m.def("bounding_cylinders", &bounding_cylinders_py, py::arg("points"), py::arg("labels"),
         py::arg("terrain") = py::none(),
         R"doc(bounding_cylinders(points, labels, terrain=None) -> list[Cylinder]
@@ -467,7 +475,9 @@ One vertical cylinder per label >= 0 (in label order) around the (N, 3) NED poin
 (e.g. cluster()'s labels): the disc is the minimum enclosing circle of their (north, east), the top
 the highest point, the floor the lowest ground of `terrain` under the disc, or None (open) without a
 terrain or where it has no ground. Labels -1 are ignored. The GIL is released.)doc");
+}
 
+void bind_path_crossing(py::module_& m) {
   py::class_<PathCrossing>(m, "PathCrossing",
                            R"doc(Where a path segment crosses a cylinder (path_crossing()).
 
@@ -484,7 +494,9 @@ distance     metres along the segment from its start to the entry)doc")
                    ", distance=" + number(x.distance) + ")";
           },
           "PathCrossing(entry=..., exit=..., distance=...).");
+}
 
+void bind_crossing_functions(py::module_& m) {
   m.def("path_crossing", &path_crossing_py, py::arg("cylinder"), py::arg("start"), py::arg("end"),
         py::arg("margin") = 0.0,
         R"doc(path_crossing(cylinder, start, end, margin=0) -> PathCrossing | None
@@ -499,7 +511,9 @@ Raises ValueError for non-finite points or a negative margin.)doc");
 
 The index in `cylinders` (a sequence of Cylinder) of the one whose crossing of the segment
 start -> end is nearest `start`, or None when none crosses.)doc");
+}
 
+void bind_map_point(py::module_& m) {
   py::class_<MapPoint> map_point(m, "MapPoint", R"doc(A located feature in a FeatureMap.
 
 MapPoint(id, position, covariance=None, last_seen=0.0)
@@ -527,7 +541,9 @@ last_seen   seconds)doc");
                       "When the feature was last seen, seconds.");
   map_point.def("__repr__", &map_point_repr,
                 "MapPoint(id=..., position=(n, e, d), last_seen=...).");
+}
 
+void bind_feature_map(py::module_& m) {
   py::class_<FeatureMap>(m, "FeatureMap", R"doc(A sparse map of located features keyed by track id.
 
 FeatureMap(max_age=10.0)
@@ -557,6 +573,19 @@ Points not seen for more than max_age seconds are dropped by age_out(now).)doc")
                    " points, max_age=" + number(f.max_age()) + ")";
           },
           "FeatureMap(N points, max_age=...).");
+}
+
+}  // namespace
+
+void bind_mapping(py::module_& m) {
+  bind_terrain(m);
+  bind_clustering_functions(m);
+  bind_cylinder(m);
+  bind_cylinder_functions(m);
+  bind_path_crossing(m);
+  bind_crossing_functions(m);
+  bind_map_point(m);
+  bind_feature_map(m);
 }
 
 }  // namespace sightline::python

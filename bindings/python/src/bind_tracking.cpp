@@ -339,7 +339,9 @@ const TrackerOptions kTracker{};
 const FeatureOptions kFeatures{};
 const HarrisOptions kHarris{};
 
-void bind_tracking(py::module_& m) {
+namespace {
+
+void bind_track_types(py::module_& m) {
   // The classes first, so that the functions' signatures name them.
 
   // An enum.IntEnum rather than a pybind11 enum: its members are ints, so that they compare equal
@@ -454,7 +456,9 @@ status_name  its name ("out_of_image", "low_score", ...))doc")
                    ", status=" + std::string(status_name(l.status)) + ")";
           },
           "LostTrack(Track(...), status=...).");
+}
 
+void bind_tracker(py::module_& m) {
   py::class_<PyTracker>(
       m, "Tracker",
       R"doc(Tracker(*, template_size=11, search_radius=8, target_count=150, max_history=64, min_score=0.8, max_residual=1e-3, max_ambiguity=0.4, max_forward_backward=1.0, subpixel="refined", backend="auto", min_distance=8, min_strength=0.0, min_relative_strength=0.01, margin=None, roi=None, epipole=None, epipole_weight=0.0, block_size=3, k=0.04, border="reflect101")
@@ -533,7 +537,9 @@ length.)doc")
                    " lost in the last update)";
           },
           "Tracker(N tracks, M lost in the last update).");
+}
 
+void bind_tracking_functions(py::module_& m) {
   m.def(
       "select_features", &select_features_py, py::arg("response"),
       py::arg("max_features") = kFeatures.max_features,
@@ -667,6 +673,14 @@ Raises TypeError for frames that are not 2-D uint8 arrays or points that are not
 ValueError (sightline.Error) for frames of different shapes, bad sizes, options out of range,
 points not of shape (N, 2), an unknown subpixel or backend name; sightline.BackendUnavailableError
 when the backend does not work here.)doc");
+}
+
+}  // namespace
+
+void bind_tracking(py::module_& m) {
+  bind_track_types(m);
+  bind_tracker(m);
+  bind_tracking_functions(m);
 }
 
 }  // namespace sightline::python
