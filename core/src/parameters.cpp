@@ -3,6 +3,7 @@
 
 #include <charconv>
 #include <cmath>
+#include <numbers>
 #include <optional>
 #include <string>
 
@@ -12,6 +13,8 @@ namespace sightline {
 namespace {
 
 std::string shortest(double v) {
+  if (std::isfinite(v) && v == std::round(v) && std::abs(v) < 1e15)
+    return std::to_string(static_cast<long long>(v));
   char buffer[32];
   const auto [end, ec] = std::to_chars(buffer, buffer + sizeof buffer, v);
   return ec == std::errc() ? std::string(buffer, end) : std::to_string(v);
@@ -29,6 +32,10 @@ std::string range_text(const ParameterRange& r) {
          (r.high_open ? ")" : "]");
 }
 
+// Degrees to radians as the scenario reader converts them, (d pi) / 180: a bound given in a file
+// is then in range to the bit.
+double radians(double degrees) { return degrees * std::numbers::pi / 180; }
+
 }  // namespace
 
 Parameter tracking_parameter(std::string_view name) {
@@ -42,9 +49,17 @@ Parameter tracking_parameter(std::string_view name) {
 }
 
 void check_parameter(const Parameter& p, double value, std::string_view who) {
-  if (std::isfinite(value) && p.range.contains(value)) return;
-  throw Error(std::string(who) + ": " + std::string(p.name) + " must be " + range_text(p.range) +
-              (p.unit.empty() ? "" : " " + std::string(p.unit)) + ", got " + shortest(value));
+  ParameterRange range = p.range;
+  if (p.angle()) {
+    if (std::isfinite(range.low)) range.low = radians(range.low);
+    if (std::isfinite(range.high)) range.high = radians(range.high);
+  }
+  const bool odd = !p.range.odd || std::fmod(value, 2) != 0;
+  if (std::isfinite(value) && range.contains(value) && odd) return;
+  const std::string shown = p.angle() ? shortest(value * 180 / std::numbers::pi) : shortest(value);
+  throw Error(std::string(who) + ": " + std::string(p.name) + " must be " +
+              (p.range.odd ? "an odd integer " : "") + range_text(p.range) + ", got " + shown +
+              (p.unit.empty() ? "" : " " + std::string(p.unit)));
 }
 
 }  // namespace sightline

@@ -805,7 +805,7 @@ TEST(Tracker, KeyCorrectionsStopTheDriftAndTheirLimitIsChecked) {
       Tracker t(o);
       ADD_FAILURE() << "max_key_correction " << bad << " was accepted";
     } catch (const Error& e) {
-      EXPECT_NE(std::string(e.what()).find("Tracker: max_key_correction must be in [0, 2] px"),
+      EXPECT_NE(std::string(e.what()).find("Tracker: max_key_correction must be in [0, 2], got "),
                 std::string::npos)
           << e.what();
     }

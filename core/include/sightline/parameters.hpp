@@ -4,8 +4,10 @@
 // localization.hpp, pipeline.hpp, guidance.hpp). The scenario reader and its JSON writer walk
 // these tables, so a field added here is read, range-checked, written back and known (an unknown
 // key is an error) without another line of code; scenarios/README.md's key tables are held to the
-// reader by tests/python/test_scenario_docs.py. (The core's classes check their options again,
-// in their constructors, with ranges of their own: moving those checks onto these tables is next.)
+// reader by tests/python/test_scenario_docs.py. The FeatureLocalizer and the AvoidanceManager check
+// their options against the same tables (check_parameters); the Tracker, track() and
+// select_features() still check theirs with ranges of their own, wider than the files' (counts up
+// to INT_MAX, min_score only finite), which their API users rely on.
 //
 // Angles are radians in the structs and degrees in files: a parameter whose unit is "deg" is read
 // from and written to the key "<name>_deg", and its range is in degrees.
@@ -224,9 +226,22 @@ void visit_path_parameters(Params& p, Visit&& visit) {
 // The declaration of `name` in the tracking table (an Error when there is none).
 Parameter tracking_parameter(std::string_view name);
 
-// Checks a value (in file units: degrees for an angle) against its declaration: an Error
-// "<who>: <name> must be <range>, got <value>" otherwise. For the core's classes, whose options
-// may come from code as well as from files.
+// Checks a value against its declaration: an Error "<who>: <name> must be <range>, got <value>"
+// otherwise. An angle's value is in radians, as in the structs (its range, in degrees, is
+// converted the way files are read, so a bound given in a file is in range). For the core's
+// classes, whose options come from code as well as from files.
 void check_parameter(const Parameter& parameter, double value, std::string_view who);
+
+// check_parameter on every number of a table (bools and enums have no range), e.g.
+// check_parameters([&](auto&& v) { visit_localization_parameters(options, v); },
+// "FeatureLocalizer").
+template <class Table>
+void check_parameters(Table&& table, std::string_view who) {
+  table([who](const Parameter& p, const auto& value) {
+    using T = std::remove_cvref_t<decltype(value)>;
+    if constexpr (std::is_same_v<T, double> || std::is_same_v<T, int>)
+      check_parameter(p, static_cast<double>(value), who);
+  });
+}
 
 }  // namespace sightline

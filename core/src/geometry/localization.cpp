@@ -9,6 +9,7 @@
 #include <Eigen/Eigenvalues>
 
 #include "geometry/rays.hpp"
+#include "sightline/parameters.hpp"
 #include "sightline/types.hpp"
 
 namespace sightline {
@@ -43,23 +44,10 @@ FeatureLocalizer::FeatureLocalizer(Camera camera, Gimbal gimbal, LocalizationOpt
   require(std::isfinite(gimbal_.azimuth) && std::isfinite(gimbal_.elevation) &&
               gimbal_.offset.allFinite(),
           "the gimbal has a NaN or infinite value");
-  require(o.min_parallax >= 0 && o.min_parallax < 3.14,
-          "min_parallax must be in [0, pi) radians, got " + std::to_string(o.min_parallax));
-  require(o.min_observations >= 2,
-          "min_observations must be >= 2, got " + std::to_string(o.min_observations));
-  require(o.max_rays >= 2, "max_rays must be >= 2, got " + std::to_string(o.max_rays));
-  require(o.pixel_sigma > 0 && std::isfinite(o.pixel_sigma),
-          "pixel_sigma must be positive, got " + std::to_string(o.pixel_sigma));
-  require(o.max_epipolar_error >= 0 && std::isfinite(o.max_epipolar_error),
-          "max_epipolar_error must be >= 0");
-  require(o.min_baseline >= 0 && std::isfinite(o.min_baseline), "min_baseline must be >= 0");
-  require(o.max_relative_sigma >= 0 && std::isfinite(o.max_relative_sigma),
-          "max_relative_sigma must be >= 0");
-  require(o.max_reprojection_error >= 0 && std::isfinite(o.max_reprojection_error),
-          "max_reprojection_error must be >= 0");
-  require(o.min_range >= 0 && o.max_range > o.min_range,
-          "the range limits must satisfy 0 <= min_range < max_range");
-  require(o.map_max_age > 0, "map_max_age must be positive, got " + std::to_string(o.map_max_age));
+  // Every option against its declaration (sightline/parameters.hpp), as the scenario reader does.
+  check_parameters([&o](auto&& visit) { visit_localization_parameters(o, visit); },
+                   "FeatureLocalizer");
+  require(o.max_range > o.min_range, "the range limits must satisfy 0 <= min_range < max_range");
 }
 
 void FeatureLocalizer::reset() {

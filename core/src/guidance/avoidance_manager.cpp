@@ -10,6 +10,7 @@
 #include <vector>
 
 #include "guidance/guidance_common.hpp"
+#include "sightline/parameters.hpp"
 
 namespace sightline {
 
@@ -35,13 +36,10 @@ AvoidanceManager::AvoidanceManager(std::vector<Waypoint> waypoints, VehicleModel
         o.alpha = model_.params().alpha_course;  // the law inverts the vehicle's own course model
         return o;
       }()) {
-  require(params.safety_margin >= 0 && std::isfinite(params.safety_margin),
-          "AvoidanceManager: safety_margin must be >= 0");
-  require(params.association_distance > 0 && std::isfinite(params.association_distance),
-          "AvoidanceManager: association_distance must be positive and finite, got " +
-              std::to_string(params.association_distance));
-  require(params.horizon >= 0 && std::isfinite(params.horizon),
-          "AvoidanceManager: horizon must be >= 0 and finite");
+  // The manager's own options against their declarations (sightline/parameters.hpp); the orbit's
+  // and the path's are checked by the controllers that take them.
+  check_parameters([&params](auto&& visit) { visit_avoidance_parameters(params, visit); },
+                   "AvoidanceManager");
 }
 
 namespace {
