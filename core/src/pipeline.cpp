@@ -10,11 +10,8 @@
 namespace sightline {
 namespace {
 
-bool finite_pose(const Pose& p) {
-  return p.position.allFinite() && std::isfinite(p.yaw) && std::isfinite(p.pitch) &&
-         std::isfinite(p.roll);
-}
-
+// Every field, not only those the AvoidanceManager checks (guidance_common.hpp's finite_state):
+// the orbit law reads the ground speed too, and a refused frame must be refused before any stage.
 bool finite_state(const VehicleState& s) {
   for (const double v : {s.north, s.east, s.altitude, s.course, s.heading, s.airspeed,
                          s.ground_speed, s.roll, s.pitch})
@@ -100,7 +97,11 @@ const FrameResult& FramePipeline::process(const cv::Mat& image, double time, con
           "process: the frame is " + std::to_string(image.cols) + "x" + std::to_string(image.rows) +
               ", the camera's images " + std::to_string(camera.width) + "x" +
               std::to_string(camera.height));
-  require(finite_pose(reported), "process: the pose has a NaN or infinite value");
+  try {
+    reported.validate();  // names the field ("Pose: yaw must be finite, got nan")
+  } catch (const Error& e) {
+    throw Error(std::string("FramePipeline: process: ") + e.what());
+  }
   require(std::isfinite(time), "process: time is not finite");
   require(result_.frame < 0 || time >= result_.time, "process: time " + std::to_string(time) +
                                                          " s is before the last frame's " +
