@@ -25,7 +25,7 @@ namespace {
 // A textured scene panning left at 3.3 px a frame (Lanczos-interpolated, so the motion is sub-pixel
 // and the refinement works), made before anything is counted.
 std::vector<cv::Mat> panning_frames(int count, std::uint32_t seed) {
-  const cv::Mat scene = test::make_image(640 + 4 * count + 16, 480, test::Texture::Smooth, seed);
+  const cv::Mat scene = test::make_mat(640 + 4 * count + 16, 480, test::Texture::Smooth, seed);
   std::vector<cv::Mat> frames;
   for (int i = 0; i < count; ++i) {
     const cv::Matx23d shift(1, 0, -3.3 * i, 0, 1, 0);

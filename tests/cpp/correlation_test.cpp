@@ -86,7 +86,7 @@ TEST_P(CorrelationBackend, EqualsReferenceOnRandomFramesWindowsAndRadii) {
     const int width = std::uniform_int_distribution<int>(2 * reach + 1, 2 * reach + 160)(rng);
     const int height = std::uniform_int_distribution<int>(2 * reach + 1, 2 * reach + 120)(rng);
     const Texture texture = textures[round % 5];
-    const cv::Mat a = test::make_image(width, height, texture, seed + round);
+    const cv::Mat a = test::make_mat(width, height, texture, seed + round);
     // Frame 2: frame 1 shifted, plus a little noise, so the surfaces have real peaks.
     cv::Mat b;
     const cv::Mat shift =
@@ -109,8 +109,8 @@ TEST_P(CorrelationBackend, EqualsReferenceOnRandomFramesWindowsAndRadii) {
 TEST_P(CorrelationBackend, StridedViewsEqualContiguousFrames) {
   const std::uint32_t seed = test::test_seed();
   std::mt19937 rng(seed);
-  const cv::Mat big_a = test::make_image(301, 207, Texture::Natural, seed);
-  const cv::Mat big_b = test::make_image(301, 207, Texture::Natural, seed + 1);
+  const cv::Mat big_a = test::make_mat(301, 207, Texture::Natural, seed);
+  const cv::Mat big_b = test::make_mat(301, 207, Texture::Natural, seed + 1);
   const cv::Rect view(13, 7, 250, 180);
   const cv::Mat a = big_a(view), b = big_b(view);
   std::vector<cv::Point> t, p;
@@ -124,7 +124,7 @@ TEST_P(CorrelationBackend, StridedViewsEqualContiguousFrames) {
 TEST_P(CorrelationBackend, ThreadCountDoesNotChangeBits) {
   const std::uint32_t seed = test::test_seed();
   std::mt19937 rng(seed);
-  const cv::Mat a = test::make_image(640, 480, Texture::Natural, seed);
+  const cv::Mat a = test::make_mat(640, 480, Texture::Natural, seed);
   cv::Mat b;
   cv::GaussianBlur(a, b, cv::Size(3, 3), 0.7);
   std::vector<cv::Point> t, p;
@@ -140,7 +140,7 @@ TEST_P(CorrelationBackend, ThreadCountDoesNotChangeBits) {
 }
 
 TEST_P(CorrelationBackend, EmptyBatchGivesEmptyResult) {
-  const cv::Mat a = test::make_image(64, 64, Texture::Noise, 1);
+  const cv::Mat a = test::make_mat(64, 64, Texture::Noise, 1);
   const cv::Mat out = run(a, a, {}, {}, {});
   EXPECT_EQ(out.rows, 0);
   EXPECT_TRUE(out.empty());
@@ -153,7 +153,7 @@ INSTANTIATE_TEST_SUITE_P(Backends, CorrelationBackend,
                          });
 
 TEST(CorrelationReference, ScoreIsMoravecsPseudoNormalisedCorrelation) {
-  const cv::Mat a = test::make_image(80, 60, Texture::Natural, 7);
+  const cv::Mat a = test::make_mat(80, 60, Texture::Natural, 7);
   const cv::Point at(40, 30);
   CorrelationOptions o;
   o.template_size = 7;
@@ -187,7 +187,7 @@ TEST(CorrelationReference, BlackWindowsScoreZero) {
 }
 
 TEST(CorrelationErrors, BadArgumentsNameTheProblem) {
-  const cv::Mat a = test::make_image(64, 48, Texture::Noise, 3);
+  const cv::Mat a = test::make_mat(64, 48, Texture::Noise, 3);
   const auto message = [](auto&& fn) {
     try {
       fn();
@@ -216,7 +216,7 @@ TEST(CorrelationErrors, BadArgumentsNameTheProblem) {
               correlation_surface(a, a, {30, 24}, {60, 24});
             }).find("does not fit in curr"),
             std::string::npos);
-  const cv::Mat other = test::make_image(65, 48, Texture::Noise, 3);
+  const cv::Mat other = test::make_mat(65, 48, Texture::Noise, 3);
   EXPECT_NE(message([&] {
               correlation_surface(a, other, {30, 24}, {30, 24});
             }).find("differ in size"),

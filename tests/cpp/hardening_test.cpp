@@ -386,7 +386,7 @@ TEST(Hardening, TrackerTopUpKeepsItsSpacingWithManyTracks) {
 // set_num_threads() from one thread while others run strips: the arena being replaced must outlive
 // the calls inside it (it was destroyed under them), and every result keeps its bits.
 TEST(Hardening, ChangingTheThreadCountWhileOthersRunIsSafe) {
-  const cv::Mat image = test::make_image(640, 480, test::Texture::Natural, 5);
+  const cv::Mat image = test::make_mat(640, 480, test::Texture::Natural, 5);
   HarrisOptions o;
   o.backend = Backend::Simd;
   set_num_threads(1);

@@ -18,7 +18,7 @@
 namespace sightline {
 namespace {
 
-using test::make_image;
+using test::make_mat;
 using test::same_bits;
 using test::Texture;
 
@@ -66,7 +66,7 @@ TEST_P(HarrisBackend, EqualsReferenceOnRandomImagesSizesAndParameters) {
     o.border = kBorders[rng() % 3];
     o.k = std::uniform_real_distribution<double>(-0.25, 0.25)(rng);
     const Texture texture = kTextures[rng() % 5];
-    const cv::Mat img = make_image(width, height, texture, rng());
+    const cv::Mat img = make_mat(width, height, texture, rng());
     SCOPED_TRACE(::testing::Message()
                  << "seed " << seed << " case " << i << ": " << width << "x" << height << " "
                  << test::texture_name(texture) << " block " << o.block_size << " border "
@@ -77,7 +77,7 @@ TEST_P(HarrisBackend, EqualsReferenceOnRandomImagesSizesAndParameters) {
 
 TEST_P(HarrisBackend, EqualsReferenceAtFullHdForEveryBlockSize) {
   const std::uint32_t seed = test::test_seed();
-  const cv::Mat img = make_image(1920, 1080, Texture::Natural, seed);
+  const cv::Mat img = make_mat(1920, 1080, Texture::Natural, seed);
   for (int block : {3, 9, 15}) {
     HarrisOptions o;
     o.block_size = block;
@@ -92,7 +92,7 @@ TEST_P(HarrisBackend, EqualsReferenceAtFullHdForEveryBlockSize) {
 TEST_P(HarrisBackend, TheTrackersCallEqualsHarris) {
   const std::uint32_t seed = test::test_seed();
   for (auto [w, h] : {std::pair{1280, 720}, std::pair{640, 480}, std::pair{320, 240}}) {
-    const cv::Mat img = make_image(w, h, Texture::Natural, seed + w);
+    const cv::Mat img = make_mat(w, h, Texture::Natural, seed + w);
     HarrisOptions o;
     o.backend = GetParam().backend;
     cv::Mat cached;
@@ -104,7 +104,7 @@ TEST_P(HarrisBackend, TheTrackersCallEqualsHarris) {
 
 TEST_P(HarrisBackend, EveryBorderAndBlockSizeOnExtremes) {
   const std::uint32_t seed = test::test_seed();
-  const cv::Mat img = make_image(37, 23, Texture::Extremes, seed);
+  const cv::Mat img = make_mat(37, 23, Texture::Extremes, seed);
   for (Border border : kBorders) {
     for (int block = 3; block <= 15; block += 2) {
       HarrisOptions o;
@@ -122,7 +122,7 @@ TEST_P(HarrisBackend, RoiEqualsFullResponseCropped) {
   std::mt19937 rng(seed);
   for (int i = 0; i < 20; ++i) {
     const int width = 1 + static_cast<int>(rng() % 300), height = 1 + static_cast<int>(rng() % 200);
-    const cv::Mat img = make_image(width, height, Texture::Natural, rng());
+    const cv::Mat img = make_mat(width, height, Texture::Natural, rng());
     HarrisOptions o;
     o.block_size = 3 + 2 * static_cast<int>(rng() % 7);
     o.border = kBorders[rng() % 3];
@@ -144,7 +144,7 @@ TEST_P(HarrisBackend, RoiEqualsFullResponseCropped) {
 
 TEST_P(HarrisBackend, StridedViewEqualsContiguousCopy) {
   const std::uint32_t seed = test::test_seed();
-  const cv::Mat big = make_image(301, 203, Texture::Noise, seed);
+  const cv::Mat big = make_mat(301, 203, Texture::Noise, seed);
   const cv::Mat view = big(cv::Rect(13, 7, 171, 97));  // row stride 301, offset into the buffer
   ASSERT_FALSE(view.isContinuous());
   HarrisOptions o;
@@ -155,7 +155,7 @@ TEST_P(HarrisBackend, StridedViewEqualsContiguousCopy) {
 
 TEST_P(HarrisBackend, ThreadCountDoesNotChangeBits) {
   const std::uint32_t seed = test::test_seed();
-  const cv::Mat img = make_image(640, 480, Texture::Natural, seed);
+  const cv::Mat img = make_mat(640, 480, Texture::Natural, seed);
   HarrisOptions o;
   o.block_size = 7;
   const cv::Mat expected = reference(img, o);
@@ -168,7 +168,7 @@ TEST_P(HarrisBackend, ThreadCountDoesNotChangeBits) {
 
 TEST_P(HarrisBackend, ExtremeValuesOfK) {
   const std::uint32_t seed = test::test_seed();
-  const cv::Mat img = make_image(67, 45, Texture::Noise, seed);
+  const cv::Mat img = make_mat(67, 45, Texture::Noise, seed);
   // Past 1e30 the response leaves float's range somewhere in the image: the reference rounds to
   // +-inf (IEEE), and no backend may clamp to +-FLT_MAX instead (Highway's scalar target once did).
   for (double k : {0.0, 1e-30, -1e-30, 1e-300, 1.0, -3.5, 1e10, 0.04, 1e33, 1e35, 1e38, 1e300,
@@ -244,7 +244,7 @@ TEST(HarrisAccuracy, AtLeastAsAccurateAsOpenCV) {
   const std::uint32_t seed = test::test_seed();
   for (Texture texture : {Texture::Noise, Texture::Smooth, Texture::Natural, Texture::Extremes}) {
     for (int block : {3, 5, 9, 15}) {
-      const cv::Mat img = make_image(320, 240, texture, seed + block);
+      const cv::Mat img = make_mat(320, 240, texture, seed + block);
       HarrisOptions o;
       o.block_size = block;
       const cv::Mat exact = exact_response(img, block, o.k, cv::BORDER_REFLECT_101);
@@ -271,7 +271,7 @@ TEST(HarrisDropIn, MatchesCvCornerHarrisWithinFloatRounding) {
   for (Texture texture : {Texture::Noise, Texture::Natural, Texture::Smooth}) {
     for (auto [cv_border, border] : borders) {
       for (int block : {3, 7, 15}) {
-        const cv::Mat img = make_image(203, 151, texture, seed + block);
+        const cv::Mat img = make_mat(203, 151, texture, seed + block);
         cv::Mat expected, ours;
         cv::cornerHarris(img, expected, block, 3, 0.04, cv_border);
         sightline::cornerHarris(img, ours, block, 3, 0.04, cv_border);
@@ -288,7 +288,7 @@ TEST(HarrisDropIn, MatchesCvCornerHarrisWithinFloatRounding) {
 }
 
 TEST(HarrisDropIn, DelegatesOutsideTheAcceleratedDomain) {
-  const cv::Mat img = make_image(64, 48, Texture::Natural, 7);
+  const cv::Mat img = make_mat(64, 48, Texture::Natural, 7);
   cv::Mat as_float;
   img.convertTo(as_float, CV_32F);
   struct Case {
@@ -309,7 +309,7 @@ TEST(HarrisDropIn, DelegatesOutsideTheAcceleratedDomain) {
 TEST(HarrisDropIn, UMatInAndOutStaysOnTheDevice) {
   if (!backend_available(Backend::OpenCL))
     GTEST_SKIP() << "no OpenCL device (BackendRegistry.OpenClAvailableWhenRequired guards CI)";
-  const cv::Mat img = make_image(160, 120, Texture::Natural, 11);
+  const cv::Mat img = make_mat(160, 120, Texture::Natural, 11);
   cv::UMat src = img.getUMat(cv::ACCESS_READ), dst;
   sightline::cornerHarris(src, dst, 3, 3, 0.04);
   ASSERT_FALSE(dst.empty());
@@ -330,7 +330,7 @@ void expect_error(const std::function<void()>& call, const std::string& needle) 
 }
 
 TEST(HarrisBadInput, ClearErrorsNamingTheArgument) {
-  const cv::Mat img = make_image(32, 24, Texture::Noise, 3);
+  const cv::Mat img = make_mat(32, 24, Texture::Noise, 3);
   auto with = [&](auto edit) {
     HarrisOptions o;
     edit(o);

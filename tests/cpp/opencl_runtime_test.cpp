@@ -87,7 +87,7 @@ TEST(OpenCLRuntime, FourThreadsCallingAtOnceNeverFail) {
   correlation.search_radius = 4;
   for (const auto& [w, h] : {std::pair{97, 61}, {64, 48}, {160, 120}, {41, 33}}) {
     Case c;
-    c.img = test::make_image(w, h, test::Texture::Natural, seed + static_cast<std::uint32_t>(w));
+    c.img = test::make_mat(w, h, test::Texture::Natural, seed + static_cast<std::uint32_t>(w));
     c.expected = scalar_response(c.img);
     correlation.backend = Backend::Scalar;
     correlation_surfaces(c.img, c.img, templates, templates, c.surfaces, correlation);
@@ -124,7 +124,7 @@ TEST(OpenCLRuntime, ThreadsGrowingTheGridWidthTogetherNeverAbort) {
   REQUIRE_OPENCL();
   constexpr int kThreads = 4, kWidths = 24;
   const cv::Mat widest =
-      test::make_image(64 * kThreads * kWidths + 64, 12, test::Texture::Natural, test::test_seed());
+      test::make_mat(64 * kThreads * kWidths + 64, 12, test::Texture::Natural, test::test_seed());
   expect_every_call_succeeds(kThreads, kWidths, [&](int t, int i) {
     const cv::Mat img = widest.colRange(0, 64 * (i * kThreads + t + 1) + 7).clone();
     cv::Mat out;
@@ -143,7 +143,7 @@ TEST(OpenCLRuntime, SaysWhichDeviceItRunsOn) {
 }
 
 TEST(OpenCLRuntime, UMatMadeBeforeTheBackendWasUsed) {
-  const cv::Mat img = test::make_image(97, 61, test::Texture::Natural, test::test_seed());
+  const cv::Mat img = test::make_mat(97, 61, test::Texture::Natural, test::test_seed());
   cv::UMat early = img.getUMat(cv::ACCESS_READ);  // may live in host memory: no context yet
   REQUIRE_OPENCL();
   cv::UMat out;
@@ -155,7 +155,7 @@ TEST(OpenCLRuntime, UMatMadeBeforeTheBackendWasUsed) {
 // so a UMat made then lives in host memory; the backend must move it to its device.
 TEST(OpenCLRuntime, UMatMadeBetweenCalls) {
   REQUIRE_OPENCL();
-  const cv::Mat img = test::make_image(83, 59, test::Texture::Noise, test::test_seed());
+  const cv::Mat img = test::make_mat(83, 59, test::Texture::Noise, test::test_seed());
   cv::Mat first;
   harris(img, first, on_opencl());
   cv::UMat between = img.getUMat(cv::ACCESS_READ);
@@ -180,7 +180,7 @@ TEST(OpenCLRuntime, MatOverForeignMemoryEndingAtAGuardPage) {
   auto* base = static_cast<std::uint8_t*>(map);
   ASSERT_EQ(::mprotect(base + pages * page, page, PROT_NONE), 0);
   std::uint8_t* data = base + pages * page - bytes;
-  const cv::Mat pixels = test::make_image(width, height, test::Texture::Noise, test::test_seed());
+  const cv::Mat pixels = test::make_mat(width, height, test::Texture::Noise, test::test_seed());
   cv::Mat view(height, width, CV_8UC1, data, step);
   pixels.copyTo(view);
   ASSERT_EQ(::mprotect(base, pages * page, PROT_READ), 0);  // and the input is read-only
@@ -192,7 +192,7 @@ TEST(OpenCLRuntime, MatOverForeignMemoryEndingAtAGuardPage) {
 
 TEST(OpenCLRuntime, LeavesOpenCVsUseOpenCLSettingAsItFoundIt) {
   REQUIRE_OPENCL();
-  const cv::Mat img = test::make_image(64, 48, test::Texture::Smooth, test::test_seed());
+  const cv::Mat img = test::make_mat(64, 48, test::Texture::Smooth, test::test_seed());
   cv::ocl::setUseOpenCL(false);
   cv::UMat out;
   harris(img.getUMat(cv::ACCESS_READ), out, on_opencl());

@@ -40,7 +40,7 @@ cv::Mat random_response(int width, int height, std::mt19937& rng) {
   cv::Mat r(height, width, CV_32FC1);
   const int kind = static_cast<int>(rng() % 4);
   if (kind == 3 && width >= 3 && height >= 3) {
-    return harris(test::make_image(width, height, test::Texture::Natural, rng()));
+    return harris(test::make_mat(width, height, test::Texture::Natural, rng()));
   }
   std::uniform_int_distribution<int> level(-2, kind == 0 ? 3 : 40);
   std::uniform_real_distribution<float> wide(-1e-3f, 1.0f);
@@ -184,7 +184,7 @@ TEST(Selection, AHintNeverChangesThePicks) {
     FeatureOptions o;
     o.max_features = 150;
     o.min_relative_strength = 1e-4;
-    cases.emplace_back(harris(test::make_image(w, h, test::Texture::Natural, rng())), o);
+    cases.emplace_back(harris(test::make_mat(w, h, test::Texture::Natural, rng())), o);
   }
   int completed = 0, complete_selections = 0;
   for (std::size_t i = 0; i < cases.size(); ++i) {
@@ -269,7 +269,7 @@ TEST_P(SelectionBackend, EqualsTheFormerAlgorithmAtEveryThreadCount) {
 TEST_P(SelectionBackend, EqualsTheReferenceOnHarrisResponsesOfFullFrames) {
   const std::uint32_t seed = test::test_seed();
   for (auto [w, h] : {std::pair{640, 480}, std::pair{1280, 720}, std::pair{1920, 1080}}) {
-    const cv::Mat r = harris(test::make_image(w, h, test::Texture::Natural, seed));
+    const cv::Mat r = harris(test::make_mat(w, h, test::Texture::Natural, seed));
     // 1e-4: the closed loop's threshold, where thousands of candidates pass (the partial sort then
     // runs through many chunks; it must pick what the full sort does).
     for (const auto& [max_features, relative] :
@@ -498,7 +498,7 @@ TEST_P(SelectionKernel, FusedWithHarrisEqualsTheSeparateCalls) {
     const int height = full        ? 480
                        : rng() % 2 ? special[rng() % 19]
                                    : 1 + static_cast<int>(rng() % 260);
-    const cv::Mat image = test::make_image(width, height, textures[full ? i : rng() % 5], rng());
+    const cv::Mat image = test::make_mat(width, height, textures[full ? i : rng() % 5], rng());
     HarrisOptions h;
     const int blocks[] = {3, 5, 7, 9};
     h.block_size = blocks[rng() % 4];
@@ -557,7 +557,7 @@ TEST_P(SelectionKernel, FusedWithHarrisEqualsTheSeparateCalls) {
 // With a non-finite response (an extreme k), the fused call is select_features()'s error, and the
 // response is still written whole.
 TEST_P(SelectionKernel, FusedWithHarrisReportsANonFiniteResponse) {
-  const cv::Mat image = test::make_image(200, 150, test::Texture::Natural, 5);
+  const cv::Mat image = test::make_mat(200, 150, test::Texture::Natural, 5);
   HarrisOptions h;
   h.k = -1e300;
   h.backend = Backend::Simd;
@@ -648,7 +648,7 @@ TEST(Selection, CandidateFloorIsTheDoubleThresholdInFloat) {
 }
 
 TEST(Selection, BadInputIsAClearErrorOnEveryBackend) {
-  const cv::Mat r = harris(test::make_image(64, 48, test::Texture::Noise, 1));
+  const cv::Mat r = harris(test::make_mat(64, 48, test::Texture::Noise, 1));
   const auto message = [&](const cv::Mat& response, FeatureOptions o) {
     try {
       select_features(response, o);

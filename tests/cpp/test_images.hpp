@@ -1,4 +1,4 @@
-// Seeded test images and bit-for-bit comparison shared by the kernel tests.
+// Seeded OpenCV test images and bit-for-bit comparison of cv::Mat, for the library tests.
 #pragma once
 
 #include <bit>
@@ -12,35 +12,20 @@
 #include <opencv2/core.hpp>
 #include <opencv2/imgproc.hpp>
 
+#include "../kernels/kernel_test_support.hpp"
+
 namespace sightline::test {
 
-enum class Texture { Noise, Smooth, Constant, Extremes, Natural };
+// One seed, one texture list and one bit comparison for every test: the kernel tests' (which use
+// no OpenCV) are the definitions, and this header adds the OpenCV images the library tests use.
+using kernel_test::kTextures;
+using kernel_test::test_seed;
+using kernel_test::Texture;
+using kernel_test::texture_name;
 
-// A fresh seed per run, or SIGHTLINE_TEST_SEED to replay one; tests print it on failure.
-inline std::uint32_t test_seed() {
-  if (const char* s = std::getenv("SIGHTLINE_TEST_SEED"))
-    return static_cast<std::uint32_t>(std::stoul(s));
-  return std::random_device{}();
-}
-
-inline const char* texture_name(Texture t) {
-  switch (t) {
-    case Texture::Noise:
-      return "noise";
-    case Texture::Smooth:
-      return "smooth";
-    case Texture::Constant:
-      return "constant";
-    case Texture::Extremes:
-      return "extremes";
-    case Texture::Natural:
-      return "natural";
-  }
-  return "?";
-}
-
-// An 8-bit image of the given texture; the same (seed, size, texture) always gives the same pixels.
-inline cv::Mat make_image(int width, int height, Texture texture, std::uint32_t seed) {
+// An 8-bit cv::Mat of the given texture (drawn with OpenCV, unlike the kernel tests' make_image);
+// the same (seed, size, texture) always gives the same pixels.
+inline cv::Mat make_mat(int width, int height, Texture texture, std::uint32_t seed) {
   std::mt19937 rng(seed);
   cv::Mat img(height, width, CV_8UC1);
   switch (texture) {
@@ -101,18 +86,11 @@ inline ::testing::AssertionResult same_bits(const cv::Mat& expected, const cv::M
            << "size/type differ: expected " << expected.cols << "x" << expected.rows << ", got "
            << actual.cols << "x" << actual.rows;
   }
+  CV_Assert(expected.type() == CV_32FC1);
   for (int y = 0; y < expected.rows; ++y) {
-    const float* e = expected.ptr<float>(y);
-    const float* a = actual.ptr<float>(y);
-    for (int x = 0; x < expected.cols; ++x) {
-      const auto eb = std::bit_cast<std::uint32_t>(e[x]), ab = std::bit_cast<std::uint32_t>(a[x]);
-      if (eb != ab) {
-        std::ostringstream os;
-        os << "first mismatch at (x=" << x << ", y=" << y << "): expected " << e[x] << " (0x"
-           << std::hex << eb << "), got " << a[x] << " (0x" << ab << ")";
-        return ::testing::AssertionFailure() << os.str();
-      }
-    }
+    auto row = kernel_test::same_bits(expected.ptr<float>(y), actual.ptr<float>(y),
+                                      static_cast<std::size_t>(expected.cols));
+    if (!row) return ::testing::AssertionFailure() << "row y=" << y << ": " << row.message();
   }
   return ::testing::AssertionSuccess();
 }

@@ -380,10 +380,10 @@ TEST(Track, FollowsAPredictionAndKeepsRejectedPointsInPlace) {
 }
 
 TEST(Track, BadInputIsAClearError) {
-  const cv::Mat a = test::make_image(64, 48, test::Texture::Noise, 1);
+  const cv::Mat a = test::make_mat(64, 48, test::Texture::Noise, 1);
   const std::vector<cv::Point2d> pts = {{30, 20}};
   const std::vector<cv::Point2d> two = {{30, 20}, {31, 21}};
-  EXPECT_THROW(track(a, test::make_image(65, 48, test::Texture::Noise, 1), pts), Error);
+  EXPECT_THROW(track(a, test::make_mat(65, 48, test::Texture::Noise, 1), pts), Error);
   EXPECT_THROW(track(a, a, pts, two), Error);
   TrackOptions even;
   even.template_size = 4;
@@ -563,9 +563,9 @@ TEST(SelectFeatures, EqualsThePapersGreedySuppression) {
   std::mt19937 rng(seed);
   for (int round = 0; round < 6; ++round) {
     const cv::Mat img =
-        test::make_image(std::uniform_int_distribution<int>(40, 300)(rng),
-                         std::uniform_int_distribution<int>(40, 200)(rng),
-                         round % 2 ? test::Texture::Natural : test::Texture::Noise, seed + round);
+        test::make_mat(std::uniform_int_distribution<int>(40, 300)(rng),
+                       std::uniform_int_distribution<int>(40, 200)(rng),
+                       round % 2 ? test::Texture::Natural : test::Texture::Noise, seed + round);
     FeatureOptions o;
     o.max_features = std::uniform_int_distribution<int>(1, 300)(rng);
     o.min_distance = std::uniform_int_distribution<int>(1, 12)(rng);
@@ -583,7 +583,7 @@ TEST(SelectFeatures, EqualsThePapersGreedySuppression) {
 }
 
 TEST(SelectFeatures, RespectsRoiMarginDistanceAndEpipoleWeighting) {
-  const cv::Mat img = test::make_image(320, 240, test::Texture::Natural, 5);
+  const cv::Mat img = test::make_mat(320, 240, test::Texture::Natural, 5);
   const cv::Mat r = harris(img);
   FeatureOptions o;
   o.roi = Rect{80, 60, 160, 120};
@@ -619,7 +619,7 @@ TEST(SelectFeatures, RespectsRoiMarginDistanceAndEpipoleWeighting) {
 }
 
 TEST(SelectFeatures, BadInputIsAClearError) {
-  const cv::Mat r = harris(test::make_image(64, 48, test::Texture::Noise, 1));
+  const cv::Mat r = harris(test::make_mat(64, 48, test::Texture::Noise, 1));
   EXPECT_THROW(select_features(cv::Mat()), Error);
   EXPECT_THROW(select_features(cv::Mat(10, 10, CV_8UC1, cv::Scalar(0))), Error);
   cv::Mat bad = r.clone();
@@ -834,9 +834,9 @@ TEST(Tracker, AHomographyKeepsTheSearchSmallForLargeMotion) {
 TEST(Tracker, BadInputIsAClearError) {
   Tracker tracker;
   EXPECT_THROW(tracker.update(cv::Mat()), Error);
-  const cv::Mat a = test::make_image(64, 48, test::Texture::Natural, 1);
+  const cv::Mat a = test::make_mat(64, 48, test::Texture::Natural, 1);
   tracker.update(a);
-  EXPECT_THROW(tracker.update(test::make_image(65, 48, test::Texture::Natural, 1)), Error);
+  EXPECT_THROW(tracker.update(test::make_mat(65, 48, test::Texture::Natural, 1)), Error);
   EXPECT_THROW(tracker.update(a, cv::Matx33d(NAN, 0, 0, 0, 1, 0, 0, 0, 1)), Error);
   const std::vector<cv::Point2d> none;
   if (!tracker.tracks().empty()) {
