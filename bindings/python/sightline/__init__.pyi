@@ -486,7 +486,7 @@ def wrap_angle(angle: float) -> float: ...
 def wrap_angle(angle: npt.ArrayLike) -> npt.NDArray[np.float64]:
     """The angle wrapped into (-pi, pi], element-wise."""
 
-def min_turn_radius(airspeed: float, max_bank: float = ...) -> float:
+def min_turn_radius(airspeed: float, max_bank: float = 0.5235987755982988) -> float:  # radians(30)
     """V^2 / (g tan max_bank); max_bank defaults to 30 degrees."""
 
 class VehicleState:
@@ -541,7 +541,7 @@ class VehicleModel:
         alpha_course: float = 1.5,
         alpha_altitude: float = 0.8,
         alpha_airspeed: float = 1.0,
-        max_bank: float = ...,
+        max_bank: float = 0.5235987755982988,  # radians(30)
         max_climb_rate: float = 3.0,
         min_airspeed: float = 8.0,
         max_airspeed: float = 25.0,
@@ -779,20 +779,20 @@ class FeatureLocalizer:
     def __init__(
         self,
         camera: Camera,
-        gimbal: Gimbal = ...,
+        gimbal: Gimbal = Gimbal(),
         *,
-        min_parallax: float = ...,
-        min_observations: int = ...,
-        max_rays: int = ...,
-        two_ray: bool = ...,
-        pixel_sigma: float = ...,
-        max_epipolar_error: float = ...,
-        min_baseline: float = ...,
-        max_reprojection_error: float = ...,
-        max_relative_sigma: float = ...,
-        min_range: float = ...,
-        max_range: float = ...,
-        map_max_age: float = ...,
+        min_parallax: float = 0.02,
+        min_observations: int = 3,
+        max_rays: int = 16,
+        two_ray: bool = False,
+        pixel_sigma: float = 0.5,
+        max_epipolar_error: float = 0.004,
+        min_baseline: float = 0.5,
+        max_reprojection_error: float = 1.5,
+        max_relative_sigma: float = 0.0,
+        min_range: float = 1.0,
+        max_range: float = 1000.0,
+        map_max_age: float = 60.0,
     ) -> None: ...
     def update(self, frame: int, time: float, pose: Pose, tracks: Sequence[Track]) -> list[LocatedFeature]: ...
     @property
