@@ -14,9 +14,9 @@ function(sightline_sim_part name)
 endfunction()
 
 sightline_sim_part(sightline_sim_world src/world.cpp)
-sightline_sim_part(sightline_sim_scenario src/scenario.cpp src/scenario_json.cpp src/yaml_fields.cpp)
+sightline_sim_part(sightline_sim_scenario src/scenario.cpp src/scenario_json.cpp src/yaml_fields.cpp src/json_text.cpp)
 sightline_sim_part(sightline_sim_renderer src/renderer.cpp src/scene.cpp src/texture.cpp)
-sightline_sim_part(sightline_sim_flight src/flight.cpp src/json_text.cpp src/run_files.cpp src/video_file.cpp src/overlay.cpp src/scoring.cpp src/run_writer.cpp src/recording.cpp
+sightline_sim_part(sightline_sim_flight src/flight.cpp src/run_files.cpp src/video_file.cpp src/overlay.cpp src/scoring.cpp src/run_writer.cpp src/recording.cpp
   src/csv_reader.cpp)
 # Recorded flights through the same pipeline (issue 12): telemetry, replay, the overhead map.
 sightline_sim_part(sightline_sim_replay src/telemetry.cpp src/replay.cpp src/overhead_map.cpp)

@@ -7,6 +7,7 @@
 #include <string>
 #include <vector>
 
+#include "json_text.hpp"
 #include "sightline/parameters.hpp"
 #include "sightline/sim/scenario.hpp"
 #include "yaml_fields.hpp"
@@ -15,6 +16,8 @@ namespace sightline::sim {
 namespace {
 
 // A small pretty-printing JSON writer: objects one key a line, lists of numbers on one line.
+// Strings are escaped as the run files' are (json_text.hpp); numbers are the scenario file's
+// shortest forms, so the JSON reads back as the same scenario.
 class JsonWriter {
  public:
   JsonWriter& key(std::string_view k) {
@@ -80,23 +83,7 @@ class JsonWriter {
     if (!top.one_line) newline();
     top.empty = false;
   }
-  void string_literal(std::string_view s) {
-    out_ += '"';
-    for (char c : s) {
-      if (c == '"' || c == '\\') {
-        out_ += '\\';
-        out_ += c;
-      } else if (static_cast<unsigned char>(c) < 0x20) {
-        char buffer[8];
-        std::snprintf(buffer, sizeof buffer, "\\u%04x",
-                      static_cast<unsigned>(static_cast<unsigned char>(c)));
-        out_ += buffer;
-      } else {
-        out_ += c;
-      }
-    }
-    out_ += '"';
-  }
+  void string_literal(std::string_view s) { out_ += detail::json_string(s); }
   std::vector<Level> stack_;
   std::string out_;
   bool after_key_ = false;
