@@ -1,6 +1,6 @@
 # libsightline: the public API, the backend registry and the pipeline, with the kernels linked in.
 set(SIGHTLINE_CORE_SOURCES src/backend.cpp src/parallel.cpp src/io.cpp src/parameters.cpp src/pipeline.cpp
-    src/geometry/geometry.cpp src/geometry/localization.cpp src/guidance/vehicle_model.cpp src/guidance/waypoint_follower.cpp src/guidance/orbit_controller.cpp src/guidance/avoidance_manager.cpp src/mapping/clustering.cpp src/mapping/cylinders.cpp src/mapping/mesh_io.cpp src/mapping/terrain.cpp src/embree/embree_scene.cpp
+    src/geometry/geometry.cpp src/geometry/localization.cpp src/guidance/vehicle_model.cpp src/guidance/waypoint_follower.cpp src/guidance/orbit_controller.cpp src/guidance/avoidance_manager.cpp src/guidance/terrain_guard.cpp src/mapping/clustering.cpp src/mapping/cylinders.cpp src/mapping/mesh_io.cpp src/mapping/terrain.cpp src/embree/embree_scene.cpp
     src/vision/harris.cpp src/vision/selection.cpp src/vision/correlation.cpp src/vision/subpixel.cpp src/vision/refine.cpp src/vision/track.cpp
     src/vision/tracker.cpp)
 if(SIGHTLINE_OPENCL)

@@ -75,12 +75,13 @@ const MapUpdate& Mapper::update(int frame, double time, const Pose& pose,
   return update_;
 }
 
-FramePipeline::FramePipeline(const PipelineConfig& config, const Terrain* floors)
+FramePipeline::FramePipeline(const PipelineConfig& config, const Terrain* terrain)
     : config_(resolved(config)),
       tracker_(tracker_options(config_)),
-      mapper_(config_.camera, config_.gimbal, config_.spec, floors) {
+      mapper_(config_.camera, config_.gimbal, config_.spec, terrain) {
   if (!config_.waypoints.empty())
-    manager_.emplace(config_.waypoints, VehicleModel(config_.vehicle), config_.spec.avoidance);
+    manager_.emplace(config_.waypoints, VehicleModel(config_.vehicle), config_.spec.avoidance,
+                     terrain);
 }
 
 const AvoidanceManager& FramePipeline::manager() const {

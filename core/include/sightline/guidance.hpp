@@ -7,5 +7,6 @@
 
 #include "sightline/guidance/avoidance_manager.hpp"
 #include "sightline/guidance/orbit_controller.hpp"
+#include "sightline/guidance/terrain_guard.hpp"
 #include "sightline/guidance/vehicle_model.hpp"
 #include "sightline/guidance/waypoint_follower.hpp"

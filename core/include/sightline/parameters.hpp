@@ -207,6 +207,23 @@ void visit_avoidance_parameters(Params& a, Visit&& visit) {
   visit(Parameter{"horizon", "m", ranges::non_negative,
                   "only a crossing this close ahead starts an avoidance; 0: any"},
         a.horizon);
+  visit(Parameter{"route_lookahead", "m", ranges::non_negative,
+                  "the route is checked this far past the waypoint flown to"},
+        a.route_lookahead);
+  visit(Parameter{"terrain_clearance",
+                  "m",
+                  {0, 1e4},
+                  "kept above the known terrain ahead (climbing); a track that cannot keep half of "
+                  "it turns away"},
+        a.terrain.clearance);
+  visit(Parameter{"max_altitude", "m", {-1e4, 1e5}, "the ceiling a climb over terrain may reach"},
+        a.terrain.max_altitude);
+  visit(Parameter{"terrain_lookahead",
+                  "s",
+                  {0, 600},
+                  "how far ahead commands are flown against the terrain; 0: a full turn's time "
+                  "and 5 s"},
+        a.terrain.lookahead);
 }
 template <class Params, class Visit>
 requires std::is_same_v<std::remove_const_t<Params>, OrbitParams>

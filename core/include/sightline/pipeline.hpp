@@ -119,8 +119,9 @@ struct FrameResult {
 
 class FramePipeline {
  public:
-  // floors: the known terrain the cylinders stand on (when spec.terrain_floors); must outlive this.
-  explicit FramePipeline(const PipelineConfig& config, const Terrain* floors = nullptr);
+  // terrain: the known terrain, which the cylinders stand on (when spec.terrain_floors) and the
+  // avoidance manager's commands are checked against (null: none is known); must outlive this.
+  explicit FramePipeline(const PipelineConfig& config, const Terrain* terrain = nullptr);
 
   // One frame: `image` (CV_8UC1, the size of the first) taken at `time` (seconds, never decreasing)
   // from the telemetry pose `reported`; `state` is what the navigation filter reports (position,

@@ -27,7 +27,7 @@ std::vector<Waypoint> checked_path(std::vector<Waypoint> waypoints, const PathPa
 }  // namespace
 
 AvoidanceManager::AvoidanceManager(std::vector<Waypoint> waypoints, VehicleModel model,
-                                   AvoidanceParams params)
+                                   AvoidanceParams params, const Terrain* terrain)
     : model_(std::move(model)),
       params_(params),
       follower_(checked_path(std::move(waypoints), params.path), params.path),
@@ -35,7 +35,8 @@ AvoidanceManager::AvoidanceManager(std::vector<Waypoint> waypoints, VehicleModel
         OrbitParams o = params.orbit;
         o.alpha = model_.params().alpha_course;  // the law inverts the vehicle's own course model
         return o;
-      }()) {
+      }()),
+      guard_(terrain, model_, params.terrain) {
   // The manager's own options against their declarations (sightline/parameters.hpp); the orbit's
   // and the path's are checked by the controllers that take them.
   check_parameters([&params](auto&& visit) { visit_avoidance_parameters(params, visit); },
@@ -58,6 +59,25 @@ bool blocks_path(const Cylinder& c, const Eigen::Vector3d& here, const Eigen::Ve
   return !(leaving && c.spans(here.z()));
 }
 
+// The distance along the route (vehicle, waypoint flown to, the legs after it) to where a cylinder
+// first blocks it; none when it does not. The first leg starts at the vehicle, so it takes the
+// leaving rule above; the others are plain crossings.
+std::optional<double> route_blocked(const Cylinder& c, std::span<const Eigen::Vector3d> route,
+                                    double margin) {
+  if (blocks_path(c, route[0], route[1], margin))
+    return path_crossing(c, route[0], route[1], margin)->distance;
+  double along = (route[1] - route[0]).head<2>().norm();
+  for (std::size_t i = 1; i + 1 < route.size(); ++i) {
+    if (const auto x = path_crossing(c, route[i], route[i + 1], margin)) return along + x->distance;
+    along += (route[i + 1] - route[i]).head<2>().norm();
+  }
+  return std::nullopt;
+}
+
+// Legs shorter than this are merged into the next when the route is checked (a path of a million
+// centimetre legs is checked as the line they draw).
+constexpr double kRouteResolution = 1.0;
+
 }  // namespace
 
 VehicleCommand AvoidanceManager::update(const VehicleState& s, std::span<const Cylinder> cylinders,
@@ -66,10 +86,26 @@ VehicleCommand AvoidanceManager::update(const VehicleState& s, std::span<const C
   require(airspeed > 0 && std::isfinite(airspeed),
           "AvoidanceManager.update: airspeed must be positive");
   const Eigen::Vector3d here = s.position();
+  // Waypoints passed during a detour are passed here, so the route starts at the next one ahead.
+  follower_.advance({s.north, s.east});
   const Waypoint& target = follower_.target();
   const Eigen::Vector3d goal(target.north, target.east,
                              -s.altitude);  // the path at the vehicle's altitude
   const double margin = params_.safety_margin;
+  // The route ahead: here, the target, and the legs after it to route_lookahead past it.
+  route_.assign({here, goal});
+  {
+    const std::vector<Waypoint>& w = follower_.waypoints();
+    double beyond = 0;
+    for (std::size_t i = follower_.target_index() + 1;
+         i < w.size() && beyond < params_.route_lookahead; ++i) {
+      const Eigen::Vector3d next(w[i].north, w[i].east, -s.altitude);
+      const double leg = (next - route_.back()).head<2>().norm();
+      if (leg < kRouteResolution && i + 1 < w.size()) continue;
+      beyond += leg;
+      route_.push_back(next);
+    }
+  }
 
   if (status_.avoiding) {
     // Follow the avoided obstacle's updated cylinder: the nearest one within the association
@@ -81,7 +117,7 @@ VehicleCommand AvoidanceManager::update(const VehicleState& s, std::span<const C
       if (d <= best) best = d, same = i;
     }
     if (same) status_.obstacle = cylinders[*same];
-    if (!blocks_path(*status_.obstacle, here, goal, margin)) {
+    if (!route_blocked(*status_.obstacle, route_, margin)) {
       status_ = AvoidanceStatus{};
       status_.message = "path to waypoint clear: resuming waypoint following";
       follower_.restart_from({s.north, s.east});
@@ -91,12 +127,10 @@ VehicleCommand AvoidanceManager::update(const VehicleState& s, std::span<const C
     std::optional<std::size_t> nearest;
     double nearest_distance = std::numeric_limits<double>::infinity();
     for (std::size_t i = 0; i < cylinders.size(); ++i) {
-      if (!blocks_path(cylinders[i], here, goal, margin)) continue;
-      const double d = path_crossing(cylinders[i], here, goal, margin)->distance;
-      if (d < nearest_distance) nearest_distance = d, nearest = i;
+      const std::optional<double> d = route_blocked(cylinders[i], route_, margin);
+      if (d && *d < nearest_distance) nearest_distance = *d, nearest = i;
     }
-    if (nearest && params_.horizon > 0 &&
-        path_crossing(cylinders[*nearest], here, goal, margin)->distance > params_.horizon)
+    if (nearest && params_.horizon > 0 && nearest_distance > params_.horizon)
       nearest.reset();  // beyond the horizon: keep mapping
     if (nearest) {
       const Cylinder& c = cylinders[*nearest];
@@ -119,29 +153,50 @@ VehicleCommand AvoidanceManager::update(const VehicleState& s, std::span<const C
       status_.cannot_avoid = std::hypot(forward, side) < rho + c.radius;
     }
   }
+  VehicleCommand nominal;
+  TerrainGuard::Law law;
   if (!status_.avoiding) {
-    VehicleCommand cmd = follower_.command(s, airspeed);
-    return cmd;
+    nominal = follower_.command(s, airspeed);
+    if (guard_.active())
+      law = [follower = follower_, airspeed](const VehicleState& x) mutable {
+        return follower.command(x, airspeed);
+      };
+  } else {
+    const Cylinder& c = *status_.obstacle;
+    const double wanted = c.radius + margin;
+    const double min_radius = model_.min_turn_radius(s.airspeed + model_.params().wind.norm());
+    status_.radius_raised = wanted < min_radius;
+    status_.orbit_radius = std::max(wanted, min_radius);
+    const double distance = (Eigen::Vector2d(s.north, s.east) - c.centre).norm();
+    if (distance < c.radius) status_.cannot_avoid = true;  // inside the obstacle
+    std::ostringstream m;
+    m << "avoiding the cylinder at (" << c.centre.x() << ", " << c.centre.y() << "), radius "
+      << c.radius << " m, " << (status_.direction > 0 ? "clockwise" : "counter-clockwise") << " at "
+      << status_.orbit_radius << " m";
+    if (status_.radius_raised) m << " (raised from " << wanted << " m to the minimum turn radius)";
+    if (status_.cannot_avoid) m << "; too close to turn away in time: the vehicle may hit it";
+    status_.message = m.str();
+    nominal.course = orbit_.command(s, c.centre, status_.orbit_radius, status_.direction);
+    nominal.altitude = target.altitude;
+    nominal.airspeed = airspeed;
+    if (guard_.active())
+      law = [this, centre = c.centre, radius = status_.orbit_radius,
+             direction = status_.direction](const VehicleState& x) {
+        VehicleCommand c;
+        c.course = orbit_.command(x, centre, radius, direction);
+        return c;
+      };
   }
-  const Cylinder& c = *status_.obstacle;
-  const double wanted = c.radius + margin;
-  const double min_radius = model_.min_turn_radius(s.airspeed + model_.params().wind.norm());
-  status_.radius_raised = wanted < min_radius;
-  status_.orbit_radius = std::max(wanted, min_radius);
-  const double distance = (Eigen::Vector2d(s.north, s.east) - c.centre).norm();
-  if (distance < c.radius) status_.cannot_avoid = true;  // inside the obstacle
-  std::ostringstream m;
-  m << "avoiding the cylinder at (" << c.centre.x() << ", " << c.centre.y() << "), radius "
-    << c.radius << " m, " << (status_.direction > 0 ? "clockwise" : "counter-clockwise") << " at "
-    << status_.orbit_radius << " m";
-  if (status_.radius_raised) m << " (raised from " << wanted << " m to the minimum turn radius)";
-  if (status_.cannot_avoid) m << "; too close to turn away in time: the vehicle may hit it";
-  status_.message = m.str();
-  VehicleCommand cmd;
-  cmd.course = orbit_.command(s, c.centre, status_.orbit_radius, status_.direction);
-  cmd.altitude = target.altitude;
-  cmd.airspeed = airspeed;
-  return cmd;
+  status_.climbing = false;
+  status_.terrain_escape = false;
+  status_.terrain.clear();
+  if (!guard_.active()) return nominal;
+  const TerrainDecision decision = guard_.guard(s, nominal, law);
+  status_.climbing = decision.climbing;
+  status_.terrain_escape = decision.turning;
+  status_.terrain = decision.reason;
+  if (decision.turning && !decision.clears) status_.cannot_avoid = true;
+  return decision.command;
 }
 
 }  // namespace sightline

@@ -40,9 +40,10 @@ void guidance_detail::check_path(const std::vector<Waypoint>& waypoints, const P
 }
 
 WaypointFollower::WaypointFollower(std::vector<Waypoint> waypoints, PathParams params)
-    : waypoints_(std::move(waypoints)), params_(params) {
-  guidance_detail::check_path(waypoints_, params, "WaypointFollower");
-  start_ = {waypoints_[0].north, waypoints_[0].east};
+    : params_(params) {
+  guidance_detail::check_path(waypoints, params, "WaypointFollower");
+  start_ = {waypoints[0].north, waypoints[0].east};
+  waypoints_ = std::make_shared<const std::vector<Waypoint>>(std::move(waypoints));
 }
 
 void WaypointFollower::restart_from(const Eigen::Vector2d& ne) {
@@ -50,20 +51,25 @@ void WaypointFollower::restart_from(const Eigen::Vector2d& ne) {
   start_ = ne;
 }
 
-VehicleCommand WaypointFollower::command(const VehicleState& s, double airspeed) {
-  require(finite_state(s), "WaypointFollower.command: the state has a NaN or infinite value");
-  const Eigen::Vector2d p(s.north, s.east);
+void WaypointFollower::advance(const Eigen::Vector2d& p) {
+  require(p.allFinite(), "WaypointFollower.advance: position is not finite");
   while (!finished_) {
     const Eigen::Vector2d w(target().north, target().east);
     const Eigen::Vector2d q = (w - start_).normalized();
     if ((p - w).dot(q) < 0) break;  // not yet across the half plane through the target
-    if (target_ + 1 >= waypoints_.size()) {
+    if (target_ + 1 >= waypoints_->size()) {
       finished_ = true;
       break;
     }
     start_ = w;
     ++target_;
   }
+}
+
+VehicleCommand WaypointFollower::command(const VehicleState& s, double airspeed) {
+  require(finite_state(s), "WaypointFollower.command: the state has a NaN or infinite value");
+  const Eigen::Vector2d p(s.north, s.east);
+  advance(p);
   const Eigen::Vector2d w(target().north, target().east);
   Eigen::Vector2d q = w - start_;
   if (q.norm() < 1e-9) q = w - p;  // restarted on top of the waypoint: head for it

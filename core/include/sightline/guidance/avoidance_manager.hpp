@@ -1,5 +1,6 @@
 // Avoidance (reference paper, IV): the cylinder nearest the vehicle that crosses the path is flown
-// around with the orbit law until the path to the waypoint is clear.
+// around with the orbit law until the path to the waypoint is clear; every command is then checked
+// against the known terrain ahead (terrain_guard.hpp).
 #pragma once
 
 #include <optional>
@@ -8,6 +9,7 @@
 #include <vector>
 
 #include "sightline/guidance/orbit_controller.hpp"
+#include "sightline/guidance/terrain_guard.hpp"
 #include "sightline/guidance/vehicle_model.hpp"
 #include "sightline/guidance/waypoint_follower.hpp"
 #include "sightline/mapping/cylinders.hpp"
@@ -21,8 +23,13 @@ struct AvoidanceStatus {
   int direction = 0;                 // +1 clockwise, -1 counter-clockwise (0 when not avoiding)
   double orbit_radius = 0;           // cylinder radius + margin, raised to the minimum turn radius
   bool radius_raised = false;        // the orbit was tighter than the vehicle can fly
-  bool cannot_avoid = false;  // the crossing is too close to turn away in time, or we are inside
+  bool cannot_avoid = false;  // the crossing is too close to turn away in time, or we are inside,
+                              // or no turn or climb clears the known terrain ahead
   std::string message;        // a human-readable account of the above
+  // The terrain guard's part, refreshed every update (both false and empty without terrain):
+  bool climbing = false;        // the altitude was raised over the known terrain ahead
+  bool terrain_escape = false;  // the course was replaced by a turn away from the terrain
+  std::string terrain;          // what the guard did and why, empty when it changed nothing
 };
 
 struct AvoidanceParams {
@@ -32,22 +39,33 @@ struct AvoidanceParams {
   // obstacle straight ahead lies at the epipole, where motion gives no parallax: its middle is
   // localised last, and a horizon lets the map take the whole face before the turn is chosen.
   double horizon = 0.0;
+  // The route is checked this far (metres along it) past the waypoint flown to: a path of many
+  // short legs is checked as the single leg it draws would be.
+  double route_lookahead = 400.0;
+  TerrainGuardParams terrain;  // the known terrain's clearance, the ceiling, the look ahead
   OrbitParams orbit;
   PathParams path;
 };
 
-// Each cycle: checks the cylinders against the path from the vehicle to its next waypoint; the
-// crossing nearest the vehicle is flown around with the orbit law (direction chosen once per
-// obstacle: clockwise if it lies on the right of the path or on it) until the path to the waypoint
-// is clear, then waypoint following resumes toward that waypoint.
+// Each cycle: checks the cylinders against the route ahead (from the vehicle to its next waypoint
+// and on along the following legs, route_lookahead metres past it); the crossing nearest the
+// vehicle is flown around with the orbit law (direction chosen once per obstacle: clockwise if it
+// lies on the right of the path or on it) until the route is clear, then waypoint following
+// resumes toward the next waypoint ahead. Waypoints are passed by the follower's half-plane rule
+// during a detour too, so one overtaken while flying around an obstacle is skipped. With known
+// terrain, the command of either mode is checked against it (TerrainGuard): a climb when one
+// clears in time, else a turn away.
 class AvoidanceManager {
  public:
-  AvoidanceManager(std::vector<Waypoint> waypoints, VehicleModel model,
-                   AvoidanceParams params = {});
+  // terrain: the known terrain the commands are checked against (must outlive the manager); null:
+  // none is known.
+  AvoidanceManager(std::vector<Waypoint> waypoints, VehicleModel model, AvoidanceParams params = {},
+                   const Terrain* terrain = nullptr);
   VehicleCommand update(const VehicleState& state, std::span<const Cylinder> cylinders,
                         double airspeed);
   const AvoidanceStatus& status() const noexcept { return status_; }
   const WaypointFollower& follower() const noexcept { return follower_; }
+  const TerrainGuard& terrain_guard() const noexcept { return guard_; }
   bool finished() const noexcept { return follower_.finished(); }
 
  private:
@@ -55,7 +73,9 @@ class AvoidanceManager {
   AvoidanceParams params_;
   WaypointFollower follower_;
   OrbitController orbit_;
+  TerrainGuard guard_;
   AvoidanceStatus status_;
+  std::vector<Eigen::Vector3d> route_;  // this cycle's route ahead, NED at the vehicle's altitude
 };
 
 }  // namespace sightline

@@ -1,6 +1,7 @@
 // Straight-line waypoint following (Beard & McLain ch. 10).
 #pragma once
 
+#include <memory>
 #include <vector>
 
 #include <Eigen/Core>
@@ -29,16 +30,21 @@ class WaypointFollower {
   // The command for a state; advances to the next segment when the vehicle crosses the half plane
   // through the target waypoint.
   VehicleCommand command(const VehicleState& state, double airspeed);
+  // The half-plane switching alone (what command() does first): every waypoint whose half plane
+  // (through it, normal to its leg) the vehicle has crossed is passed, also while another law flies
+  // (an avoidance), so a waypoint overtaken during a detour is skipped.
+  void advance(const Eigen::Vector2d& north_east);
   // Restarts the current leg from `position` (after an avoidance manoeuvre).
   void restart_from(const Eigen::Vector2d& north_east);
-  const Waypoint& target() const { return waypoints_[target_]; }
+  const Waypoint& target() const { return (*waypoints_)[target_]; }
   std::size_t target_index() const noexcept { return target_; }
   bool finished() const noexcept { return finished_; }
   Eigen::Vector2d leg_start() const noexcept { return start_; }
-  const std::vector<Waypoint>& waypoints() const noexcept { return waypoints_; }
+  const std::vector<Waypoint>& waypoints() const noexcept { return *waypoints_; }
 
  private:
-  std::vector<Waypoint> waypoints_;
+  // Shared, never changed: a copy of the follower (a predicted flight's) does not copy the path.
+  std::shared_ptr<const std::vector<Waypoint>> waypoints_;
   PathParams params_;
   std::size_t target_ = 1;
   Eigen::Vector2d start_;
