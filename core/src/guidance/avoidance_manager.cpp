@@ -89,23 +89,30 @@ VehicleCommand AvoidanceManager::update(const VehicleState& s, std::span<const C
   // Waypoints passed during a detour are passed here, so the route starts at the next one ahead.
   follower_.advance({s.north, s.east});
   const Waypoint& target = follower_.target();
-  const Eigen::Vector3d goal(target.north, target.east,
-                             -s.altitude);  // the path at the vehicle's altitude
   const double margin = params_.safety_margin;
-  // The route ahead: here, the target, and the legs after it to route_lookahead past it.
-  route_.assign({here, goal});
-  {
-    const std::vector<Waypoint>& w = follower_.waypoints();
+  // The route ahead: here, the waypoint `from`, and the legs after it to route_lookahead past it.
+  const std::vector<Waypoint>& w = follower_.waypoints();
+  const auto route_from = [&](std::size_t from, std::vector<Eigen::Vector3d>& route) {
+    route.assign({here, Eigen::Vector3d(w[from].north, w[from].east, -s.altitude)});
     double beyond = 0;
-    for (std::size_t i = follower_.target_index() + 1;
-         i < w.size() && beyond < params_.route_lookahead; ++i) {
+    for (std::size_t i = from + 1; i < w.size() && beyond < params_.route_lookahead; ++i) {
       const Eigen::Vector3d next(w[i].north, w[i].east, -s.altitude);
-      const double leg = (next - route_.back()).head<2>().norm();
+      const double leg = (next - route.back()).head<2>().norm();
       if (leg < kRouteResolution && i + 1 < w.size()) continue;
       beyond += leg;
-      route_.push_back(next);
+      route.push_back(next);
     }
-  }
+  };
+  // A detour rejoins the route at the first waypoint at least route_lookahead metres from the
+  // vehicle (the last one if none is): the waypoints before it are skipped, so a path of short legs
+  // is left and rejoined as the single leg it draws would be.
+  std::size_t rejoin = follower_.target_index();
+  while (rejoin + 1 < w.size() &&
+         std::hypot(w[rejoin].north - s.north, w[rejoin].east - s.east) < params_.route_lookahead)
+    ++rejoin;
+  route_from(follower_.target_index(), route_);
+  route_from(rejoin, rejoin_route_);
+  const Eigen::Vector3d rejoin_goal = rejoin_route_[1];
 
   if (status_.avoiding) {
     // Follow the avoided obstacle's updated cylinder: the nearest one within the association
@@ -117,10 +124,10 @@ VehicleCommand AvoidanceManager::update(const VehicleState& s, std::span<const C
       if (d <= best) best = d, same = i;
     }
     if (same) status_.obstacle = cylinders[*same];
-    if (!route_blocked(*status_.obstacle, route_, margin)) {
+    if (!route_blocked(*status_.obstacle, rejoin_route_, margin)) {
       status_ = AvoidanceStatus{};
       status_.message = "path to waypoint clear: resuming waypoint following";
-      follower_.restart_from({s.north, s.east});
+      follower_.rejoin(rejoin, {s.north, s.east});
     }
   }
   if (!status_.avoiding) {
@@ -137,8 +144,10 @@ VehicleCommand AvoidanceManager::update(const VehicleState& s, std::span<const C
       status_ = AvoidanceStatus{};
       status_.avoiding = true;
       status_.obstacle = c;
-      // Clockwise when the obstacle lies on the right of the path (or on it).
-      const Eigen::Vector2d path = Eigen::Vector2d(goal.x() - here.x(), goal.y() - here.y());
+      // Clockwise when the obstacle lies on the right of the path to the rejoining waypoint (or on
+      // it).
+      const Eigen::Vector2d path =
+          Eigen::Vector2d(rejoin_goal.x() - here.x(), rejoin_goal.y() - here.y());
       const Eigen::Vector2d to_obstacle = c.centre - Eigen::Vector2d(here.x(), here.y());
       status_.direction = path.x() * to_obstacle.y() - path.y() * to_obstacle.x() >= 0 ? 1 : -1;
       // Can it still turn away? At full bank the vehicle turns about a centre one minimum turn

@@ -111,6 +111,14 @@ TerrainDecision TerrainGuard::guard(const VehicleState& s, const VehicleCommand&
     }
     return false;
   };
+  // Terrain wholly below both the vehicle and its command by the clearance cannot be reached
+  // within the look ahead (the prediction is level): nothing to check.
+  const double above =
+      std::min(s.altitude, nominal.altitude) - params_.clearance - terrain_->highest_altitude();
+  if (above >= 0 && !escape_course_) {
+    d.margin = above + params_.clearance / 2;
+    return d;
+  }
   const TerrainCheck planned = check(s, law);
   // The nominal track is taken back once it clears with a quarter of the clearance to spare, so an
   // escape does not flicker on and off at the margin.

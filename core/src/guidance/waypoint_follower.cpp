@@ -51,6 +51,14 @@ void WaypointFollower::restart_from(const Eigen::Vector2d& ne) {
   start_ = ne;
 }
 
+void WaypointFollower::rejoin(std::size_t index, const Eigen::Vector2d& ne) {
+  require(index >= target_ && index < waypoints_->size(),
+          "WaypointFollower.rejoin: waypoint " + std::to_string(index) + " is not in [" +
+              std::to_string(target_) + ", " + std::to_string(waypoints_->size()) + ")");
+  restart_from(ne);
+  target_ = index;
+}
+
 void WaypointFollower::advance(const Eigen::Vector2d& p) {
   require(p.allFinite(), "WaypointFollower.advance: position is not finite");
   while (!finished_) {

@@ -248,6 +248,8 @@ std::optional<double> Terrain::lowest_ground(const Eigen::Vector2d& centre, doub
 }
 
 std::size_t Terrain::triangle_count() const noexcept { return impl_->triangles; }
+
+double Terrain::highest_altitude() const noexcept { return -static_cast<double>(impl_->top_down); }
 std::span<const float> Terrain::mesh_vertices() const noexcept { return impl_->vertices; }
 std::span<const unsigned> Terrain::mesh_indices() const noexcept { return impl_->indices; }
 

@@ -51,8 +51,10 @@ struct AvoidanceParams {
 // and on along the following legs, route_lookahead metres past it); the crossing nearest the
 // vehicle is flown around with the orbit law (direction chosen once per obstacle: clockwise if it
 // lies on the right of the path or on it) until the route is clear, then waypoint following
-// resumes toward the next waypoint ahead. Waypoints are passed by the follower's half-plane rule
-// during a detour too, so one overtaken while flying around an obstacle is skipped. With known
+// resumes. A detour rejoins the route at the first waypoint at least route_lookahead metres from
+// the vehicle (the last one if none is), skipping the ones before it, and waypoints are passed by
+// the follower's half-plane rule during a detour too: a path of many short legs is left and
+// rejoined as the single leg it draws would be. With known
 // terrain, the command of either mode is checked against it (TerrainGuard): a climb when one
 // clears in time, else a turn away.
 class AvoidanceManager {
@@ -75,7 +77,9 @@ class AvoidanceManager {
   OrbitController orbit_;
   TerrainGuard guard_;
   AvoidanceStatus status_;
-  std::vector<Eigen::Vector3d> route_;  // this cycle's route ahead, NED at the vehicle's altitude
+  // This cycle's route ahead (NED at the vehicle's altitude) from the waypoint flown to, and from
+  // the one a detour rejoins.
+  std::vector<Eigen::Vector3d> route_, rejoin_route_;
 };
 
 }  // namespace sightline

@@ -36,6 +36,8 @@ class WaypointFollower {
   void advance(const Eigen::Vector2d& north_east);
   // Restarts the current leg from `position` (after an avoidance manoeuvre).
   void restart_from(const Eigen::Vector2d& north_east);
+  // Flies from `position` to waypoint `index` (not behind the target), skipping those before it.
+  void rejoin(std::size_t index, const Eigen::Vector2d& north_east);
   const Waypoint& target() const { return (*waypoints_)[target_]; }
   std::size_t target_index() const noexcept { return target_; }
   bool finished() const noexcept { return finished_; }

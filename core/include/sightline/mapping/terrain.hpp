@@ -57,6 +57,8 @@ class Terrain {
   // none when no sample finds ground.
   std::optional<double> lowest_ground(const Eigen::Vector2d& centre, double radius) const;
   std::size_t triangle_count() const noexcept;
+  // The altitude of the highest vertex, as built (float32: within its rounding of the true top).
+  double highest_altitude() const noexcept;
   // The triangles as built: vertices as (north, east, down) float triples, three indices a triangle
   // (for a renderer that puts the same ground into its own scene).
   std::span<const float> mesh_vertices() const noexcept;
