@@ -55,14 +55,30 @@ void draw_figures(const fs::path& out, bool quiet) {
 std::string paragraph(const sim::FlightSummary& s, const std::string& backend) {
   char buffer[1024];
   std::string text;
+  std::string outcome = "no collision";
+  if (s.collision) {
+    std::snprintf(buffer, sizeof buffer, "COLLIDED with %s at t = %.1f s",
+                  s.collision->terrain
+                      ? "the terrain"
+                      : ("obstacle " + std::to_string(s.collision->obstacle)).c_str(),
+                  s.collision->time);
+    outcome = buffer;
+  }
   std::snprintf(
-      buffer, sizeof buffer,
-      "Flew %d frames (%.1f s simulated) at %.1f frames/s on %s: %s, %s; "
-      "closest approach to an obstacle %.1f m. ",
-      s.frames, s.duration, s.fps, backend.c_str(),
-      s.collided ? "COLLIDED with an obstacle" : "no collision",
-      s.reached_final_waypoint ? "reached the final waypoint" : "did NOT reach the final waypoint",
-      s.min_clearance);
+      buffer, sizeof buffer, "Flew %d frames (%.1f s simulated) at %.1f frames/s on %s: %s, %s; ",
+      s.frames, s.duration, s.fps, backend.c_str(), outcome.c_str(),
+      s.reached_final_waypoint ? "reached the final waypoint" : "did NOT reach the final waypoint");
+  text += buffer;
+  if (std::isfinite(s.min_clearance))
+    std::snprintf(buffer, sizeof buffer, "closest approach to an obstacle %.1f m", s.min_clearance);
+  else
+    std::snprintf(buffer, sizeof buffer, "never below an obstacle's top");
+  text += buffer;
+  if (std::isfinite(s.min_terrain_clearance))
+    std::snprintf(buffer, sizeof buffer, ", lowest %.1f m above the terrain (%.1f m slant). ",
+                  s.min_terrain_clearance, s.min_terrain_slant);
+  else
+    std::snprintf(buffer, sizeof buffer, ", no known terrain below. ");
   text += buffer;
   std::snprintf(buffer, sizeof buffer,
                 "Localised %d features: %.1f%% outliers, median error %.2f m. ", s.localized,
@@ -76,22 +92,32 @@ std::string paragraph(const sim::FlightSummary& s, const std::string& backend) {
       std::snprintf(buffer, sizeof buffer, ", resumed the path at t = %.1f s", a.resumed);
       text += buffer;
     }
+    if (a.cylinder) {
+      std::snprintf(
+          buffer, sizeof buffer,
+          ". Its cylinder: centre (%.1f, %.1f) radius %.1f m (truth of the same features: ",
+          a.cylinder->center_n, a.cylinder->center_e, a.cylinder->radius);
+      text += buffer;
+      if (a.cylinder_truth) {
+        std::snprintf(buffer, sizeof buffer, "(%.1f, %.1f) radius %.1f m)",
+                      a.cylinder_truth->center_n, a.cylinder_truth->center_e,
+                      a.cylinder_truth->radius);
+        text += buffer;
+      } else {
+        text += "none)";
+      }
+    }
     text += ". ";
   }
-  if (s.cylinder) {
+  if (s.terrain_climb_s > 0 || s.terrain_turn_s > 0) {
     std::snprintf(buffer, sizeof buffer,
-                  "Its cylinder: centre (%.1f, %.1f) radius %.1f m (truth of the same features: ",
-                  s.cylinder->center_n, s.cylinder->center_e, s.cylinder->radius);
+                  "Over the known terrain: climbed for %.1f s, turned away for %.1f s (%d escape%s "
+                  "with no clear way). ",
+                  s.terrain_climb_s, s.terrain_turn_s, s.terrain_escapes,
+                  s.terrain_escapes == 1 ? "" : "s");
     text += buffer;
-    if (s.cylinder_truth) {
-      std::snprintf(buffer, sizeof buffer, "(%.1f, %.1f) radius %.1f m).",
-                    s.cylinder_truth->center_n, s.cylinder_truth->center_e,
-                    s.cylinder_truth->radius);
-      text += buffer;
-    } else {
-      text += "none).";
-    }
   }
+  while (!text.empty() && text.back() == ' ') text.pop_back();
   return text;
 }
 

@@ -17,7 +17,7 @@ import sightline
 REPO = pathlib.Path(__file__).resolve().parents[2]
 PAPER_SHORT = REPO / "scenarios" / "paper_short.yaml"
 PNG_SIGNATURE = b"\x89PNG\r\n\x1a\n"
-FIGURES = ("overhead.png", "features_face.png", "error_range.png")
+FIGURES = ("overhead.png", "profile.png", "features_face.png", "error_range.png")
 
 # Short flights on small frames: seconds of CPU time, not minutes.
 SHORT = {"duration_s": 2, "camera__width": 160, "camera__height": 120, "camera__frame_rate": 10}

@@ -4,9 +4,14 @@
 trajectory.csv, features.csv, cylinders.csv, obstacles.csv; columns in sightline/sim/flight.hpp)
 and draws into ``<run_dir>/figures/``:
 
-- ``overhead.png`` (figs. 6 and 8): north up, east right; the obstacles' true footprints, the path
-  flown coloured by mode, the waypoints, the avoided cylinder (the last estimate bold, a few earlier
-  ones faint), the orbit circle and the located features;
+- ``overhead.png`` (figs. 6 and 8): north up, east right; the known terrain (shaded, with contours)
+  when it is not flat, the obstacles' true footprints, the path flown coloured by mode, the
+  waypoints, each avoidance's own cylinder (bold: its mean estimate; faint: a few estimates along
+  it) and orbit, the located features, and the collision (a cross with its time) if there was one.
+  The view holds the path, the waypoints and the obstacles; features beyond it are not drawn;
+- ``profile.png``: the vehicle's altitude and its command along the distance flown, against the
+  terrain straight below (filled), the terrain guard's climbs and turns shaded, the lowest
+  clearance and any collision marked;
 - ``features_face.png`` (fig. 4): the located features near the obstacle they hit, estimate against
   truth, seen from above with the true footprint;
 - ``error_range.png`` (fig. 5): localisation error against range, every feature and the median per
@@ -32,7 +37,7 @@ __all__ = ["figures", "main"]
 
 # true_object in features.csv: -1 sky, 0 terrain, i + 1 obstacle i (sightline/sim/renderer.hpp).
 _TERRAIN = 0
-_MODE_COLOURS = {"following": "tab:blue", "avoiding": "tab:red"}
+_MODE_COLOURS = {"following": "tab:blue", "avoiding": "tab:red", "climbing": "tab:cyan", "turning": "tab:olive"}
 
 
 def _matplotlib():
@@ -132,54 +137,161 @@ def _draw_path(ax, run):
         start = i
 
 
+def _avoidance_spans(run):
+    """Each avoidance's (first, last) time, from the summary's began/resumed times."""
+    times = _column(run.trajectory, "time")
+    end = float(times[-1]) if times.size else math.inf
+    spans = []
+    for a in run.summary.get("avoidance") or []:
+        resumed = a.get("resumed_s")
+        spans.append((a.get("began_s", 0.0), resumed if resumed is not None else end))
+    return spans
+
+
 def _draw_avoidance(ax, run):
     avoided = run.avoided_cylinders()
-    centre = run.summary.get("cylinder")
-    if avoided:
-        # A few estimates along the avoidance, the last included, faint: how the cylinder changed as
-        # the view did (near the end only the near corner is in view). Bold: the summary's cylinder,
-        # their mean over the frames avoided, which the summary compares with the truth.
-        picks = avoided[:: max(1, len(avoided) // 4)][:4] + [avoided[-1]]
-        for k, row in enumerate(picks):
-            _circle(ax, float(row["center_n"]), float(row["center_e"]), float(row["radius"]),
-                    color="tab:orange", linewidth=0.8, alpha=0.4, label="estimates while avoiding" if k == 0 else None)
-        if centre:
-            _circle(ax, centre["center_n"], centre["center_e"], centre["radius"], color="tab:orange", linewidth=2.4,
-                    label=f"avoided cylinder (mean of {centre.get('frames', len(avoided))} estimates)")
-    if centre:
-        centre_n, centre_e = centre["center_n"], centre["center_e"]
-    elif avoided:
-        centre_n = float(np.mean(_column(avoided, "center_n")))
-        centre_e = float(np.mean(_column(avoided, "center_e")))
-    else:
-        return
-    for i, a in enumerate(run.summary.get("avoidance") or []):
+    avoidances = run.summary.get("avoidance") or []
+    spans = _avoidance_spans(run)
+    times = _column(avoided, "time")
+    for i, a in enumerate(avoidances):
+        # Each avoidance's own estimates: a few along it, faint (how the cylinder changed as the
+        # view did), and bold its mean over the frames avoided, which the summary compares with the
+        # truth; its orbit around that mean.
+        began, ended = spans[i]
+        own = [row for row, t in zip(avoided, times) if began - 1e-9 <= t <= ended + 1e-9]
+        if own:
+            picks = own[:: max(1, len(own) // 4)][:4] + [own[-1]]
+            for row in picks:
+                _circle(ax, float(row["center_n"]), float(row["center_e"]), float(row["radius"]),
+                        color="tab:orange", linewidth=0.8, alpha=0.4,
+                        label="estimates while avoiding" if i == 0 and row is picks[0] else None)
+        model = a.get("cylinder")
+        if model:
+            _circle(ax, model["center_n"], model["center_e"], model["radius"], color="tab:orange", linewidth=2.4,
+                    label="avoided cylinder (mean of its estimates)" if i == 0 else None)
+            ax.annotate(f"{i + 1}", (model["center_e"], model["center_n"]), color="tab:orange", fontsize=9,
+                        ha="center", va="center", fontweight="bold")
+        elif own:
+            model = {"center_n": float(np.mean(_column(own, "center_n"))),
+                     "center_e": float(np.mean(_column(own, "center_e")))}
         radius = a.get("orbit_radius_m", a.get("orbit_radius"))
-        if radius:
-            _circle(ax, centre_n, centre_e, radius, color="tab:purple", linestyle="--", linewidth=1.2,
-                    label="orbit" if i == 0 else None)
+        if model and radius:
+            _circle(ax, model["center_n"], model["center_e"], radius, color="tab:purple", linestyle="--",
+                    linewidth=1.2, label="orbit" if i == 0 else None)
+
+
+def _scenario_terrain(run):
+    """The run's known terrain as a sightline.Terrain, or None when flat or its file is not found."""
+    spec = (run.summary.get("scenario") or {}).get("terrain") or {}
+    kind, path = spec.get("kind"), spec.get("path")
+    if kind not in ("heightmap", "mesh") or not path:
+        return None
+    candidates = [pathlib.Path(path), pathlib.Path.cwd() / path, run.dir / path]
+    found = next((c for c in candidates if c.is_file()), None)
+    if found is None:
+        return None
+    from . import _sightline
+
+    try:
+        if kind == "mesh":
+            return _sightline.Terrain.from_mesh(str(found))
+        return _sightline.Terrain.from_heightmap(
+            str(found), origin=(spec.get("origin_north", 0.0), spec.get("origin_east", 0.0)),
+            cell_size=spec.get("cell_size", 1.0), height_scale=spec.get("height_scale", 1.0),
+            height_offset=spec.get("height_offset", 0.0))
+    except (ValueError, RuntimeError):
+        return None
+
+
+def _extent(run):
+    """(east_min, east_max, north_min, north_max) holding the path, the waypoints and the obstacles,
+    with a margin of a tenth of the larger side (at least 20 m)."""
+    east = [_column(run.trajectory, "east"), run.waypoints()[:, 1]]
+    north = [_column(run.trajectory, "north"), run.waypoints()[:, 0]]
+    for row in run.obstacles:
+        n, e = _footprint(row)
+        north.append(n)
+        east.append(e)
+    e, n = np.concatenate(east), np.concatenate(north)
+    e, n = e[np.isfinite(e)], n[np.isfinite(n)]
+    if not e.size:
+        return None
+    pad = max(20.0, 0.1 * max(np.ptp(e), np.ptp(n)))
+    e0, e1, n0, n1 = e.min() - pad, e.max() + pad, n.min() - pad, n.max() + pad
+    # Neither side under 40% of the other: a long straight path still leaves room to see a detour.
+    width, height = max(e1 - e0, 0.4 * (n1 - n0)), max(n1 - n0, 0.4 * (e1 - e0))
+    ce, cn = (e0 + e1) / 2, (n0 + n1) / 2
+    return ce - width / 2, ce + width / 2, cn - height / 2, cn + height / 2
+
+
+def _draw_terrain(ax, run, extent):
+    terrain = _scenario_terrain(run)
+    if terrain is None or extent is None:
+        return
+    e0, e1, n0, n1 = extent
+    east, north = np.meshgrid(np.linspace(e0, e1, 240), np.linspace(n0, n1, 240))
+    heights = terrain.heights_at(np.column_stack([north.ravel(), east.ravel()])).reshape(north.shape)
+    if not np.isfinite(heights).any() or np.nanmax(heights) - np.nanmin(heights) < 0.5:
+        return
+    # A hill shade (light from the north-west) under contours every "nice" step.
+    dn, de = np.gradient(np.nan_to_num(heights, nan=np.nanmin(heights)), north[:, 0], east[0, :])
+    slope = np.arctan(np.hypot(dn, de))
+    aspect = np.arctan2(-de, dn)
+    shade = np.cos(slope) * math.cos(math.radians(45)) + np.sin(slope) * math.sin(math.radians(45)) * np.cos(
+        aspect - math.radians(315 - 180))
+    ax.imshow(shade, extent=(e0, e1, n0, n1), origin="lower", cmap="gray", vmin=-1, vmax=1.3, alpha=0.55,
+              zorder=0)
+    span = np.nanmax(heights) - np.nanmin(heights)
+    step = next(s for s in (1, 2, 5, 10, 20, 25, 50, 100, 200, 500, 1000) if span / s <= 12)
+    # From the first level above the lowest ground: a contour on a plain traces its quantisation.
+    levels = np.arange(math.floor(np.nanmin(heights) / step) * step + step, np.nanmax(heights) + step, step)
+    lines = ax.contour(east, north, heights, levels=levels, colors="tab:brown", linewidths=0.6, alpha=0.8,
+                       zorder=1)
+    ax.clabel(lines, fontsize=6, fmt="%g m")
+    ax.plot([], [], color="tab:brown", linewidth=0.6, label=f"terrain contours ({step:g} m)")
+
+
+def _draw_collision(ax, run):
+    collision = run.summary.get("collision")
+    if not collision:
+        return
+    what = "terrain" if collision.get("with") == "terrain" else f"obstacle {collision.get('obstacle')}"
+    ax.plot([collision["east"]], [collision["north"]], marker="X", markersize=13, color="crimson",
+            markeredgecolor="black", linestyle="none", zorder=6,
+            label=f"collision with {what} at t = {collision['time_s']:.1f} s")
 
 
 def _overhead(Figure, run):
-    fig = Figure(figsize=(8, 7), dpi=120)
+    extent = _extent(run)
+    # The axes take the scene's shape, and the legend goes under them, off the drawing.
+    aspect = (extent[3] - extent[2]) / (extent[1] - extent[0]) if extent is not None else 0.8
+    fig = Figure(figsize=(9, min(10.0, max(4.0, 7.6 * aspect + 1.7))), dpi=120, layout="constrained")
     ax = fig.add_subplot()
+    _draw_terrain(ax, run, extent)
     _draw_obstacles(ax, run)
     north, east = _column(run.features, "north"), _column(run.features, "east")
+    if extent is not None:
+        inside = (east >= extent[0]) & (east <= extent[1]) & (north >= extent[2]) & (north <= extent[3])
+        north, east = north[inside], east[inside]
     if north.size:
         ax.plot(east, north, linestyle="none", marker=".", markersize=2, color="0.35", label="located features")
     _draw_avoidance(ax, run)
     _draw_path(ax, run)
+    _draw_collision(ax, run)
     waypoints = run.waypoints()
     if waypoints.size:
         ax.plot(waypoints[:, 1], waypoints[:, 0], linestyle=":", color="0.5", marker="s", markersize=6,
                 markerfacecolor="white", markeredgecolor="black", label="waypoints")
-    ax.set_aspect("equal", adjustable="datalim")
+    if extent is not None:
+        ax.set_xlim(extent[0], extent[1])
+        ax.set_ylim(extent[2], extent[3])
+    ax.set_aspect("equal", adjustable="box" if extent is not None else "datalim")
     ax.set_xlabel("east (m)")
     ax.set_ylabel("north (m)")
     ax.set_title(f"{run.name}: overhead view")
     ax.grid(True, linewidth=0.3)
     if ax.get_legend_handles_labels()[0]:
-        ax.legend(loc="best", fontsize=8)
+        ax.legend(loc="upper center", bbox_to_anchor=(0.5, -0.1), ncol=3, fontsize=8, frameon=False)
     return fig
 
 
@@ -278,10 +390,55 @@ def _error_range(Figure, run):
     return fig
 
 
+def _profile(Figure, run):
+    fig = Figure(figsize=(9, 4.2), dpi=120)
+    ax = fig.add_subplot()
+    north, east = _column(run.trajectory, "north"), _column(run.trajectory, "east")
+    altitude, command = _column(run.trajectory, "altitude"), _column(run.trajectory, "command_altitude")
+    ground, slant = _column(run.trajectory, "ground_altitude"), _column(run.trajectory, "terrain_clearance")
+    modes = [row.get("mode", "following") for row in run.trajectory]
+    if not north.size:
+        ax.text(0.5, 0.5, "no trajectory", ha="center", va="center", transform=ax.transAxes)
+        return fig
+    distance = np.concatenate([[0.0], np.cumsum(np.hypot(np.diff(north), np.diff(east)))])
+    finite = np.isfinite(ground)
+    if finite.any():
+        floor = np.nanmin(ground) - 5
+        ax.fill_between(distance, floor, np.where(finite, ground, np.nan), color="tab:brown", alpha=0.35,
+                        label="terrain below")
+    for mode, colour in (("climbing", "tab:cyan"), ("turning", "tab:olive"), ("avoiding", "tab:red")):
+        on = np.array([m == mode for m in modes])
+        if on.any():
+            ax.fill_between(distance, 0, 1, where=on, transform=ax.get_xaxis_transform(), color=colour,
+                            alpha=0.12, linewidth=0, label=f"{mode}")
+    ax.plot(distance, command, color="0.4", linestyle="--", linewidth=1.0, label="commanded altitude")
+    ax.plot(distance, altitude, color="tab:blue", linewidth=1.6, label="vehicle altitude")
+    if np.isfinite(slant).any():
+        i = int(np.nanargmin(slant))
+        ax.annotate(f"lowest clearance {slant[i]:.1f} m", (distance[i], altitude[i]), xytext=(0, -28),
+                    textcoords="offset points", ha="center", fontsize=8,
+                    arrowprops={"arrowstyle": "->", "color": "0.3"})
+    collision = run.summary.get("collision")
+    if collision:
+        times = _column(run.trajectory, "time")
+        i = int(np.argmin(np.abs(times - collision["time_s"])))
+        what = "terrain" if collision.get("with") == "terrain" else f"obstacle {collision.get('obstacle')}"
+        ax.plot([distance[i]], [altitude[i]], marker="X", markersize=12, color="crimson", markeredgecolor="black",
+                linestyle="none", label=f"collision with {what} at t = {collision['time_s']:.1f} s")
+    top = np.nanmax(np.concatenate([altitude, command, ground[np.isfinite(ground)]]))
+    ax.set_ylim(top=top + 0.15 * max(top - ax.get_ylim()[0], 10))
+    ax.set_xlabel("distance flown (m)")
+    ax.set_ylabel("altitude (m)")
+    ax.set_title(f"{run.name}: altitude profile over the terrain")
+    ax.grid(True, linewidth=0.3)
+    ax.legend(loc="best", fontsize=8)
+    return fig
+
+
 def figures(run_dir):
     """figures(run_dir) -> list[pathlib.Path]
 
-    Draws overhead.png, features_face.png and error_range.png into ``<run_dir>/figures/`` from the
+    Draws overhead.png, profile.png, features_face.png and error_range.png into ``<run_dir>/figures/`` from the
     run's files and returns their paths. Raises FileNotFoundError when run_dir is not a folder and
     ImportError when matplotlib is missing (install python3-matplotlib).
     """
@@ -293,7 +450,8 @@ def figures(run_dir):
     out = run_dir / "figures"
     out.mkdir(exist_ok=True)
     written = []
-    for name, draw in (("overhead", _overhead), ("features_face", _features_face), ("error_range", _error_range)):
+    for name, draw in (("overhead", _overhead), ("profile", _profile), ("features_face", _features_face),
+                       ("error_range", _error_range)):
         path = out / f"{name}.png"
         save_figure_atomically(draw(Figure, run), path)
         written.append(path)

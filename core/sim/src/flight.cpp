@@ -43,7 +43,7 @@ class Flight {
   VehicleState reported_state(const VehicleState& truth) const;
   void score(const FrameResult& result, const Pose& truth, const detail::RunEvent& event);
   void record_trajectory(int frame, const VehicleState& truth, const VehicleCommand& command,
-                         double clearance);
+                         const detail::Scorer::Clearance& clearance);
 
   const Scenario& scenario_;
   const FlightOptions& options_;
@@ -110,7 +110,9 @@ Flight::Flight(const Scenario& s, const FlightOptions& o)
                    "command_altitude",
                    "command_airspeed",
                    "mode",
-                   "clearance"}) {
+                   "clearance",
+                   "ground_altitude",
+                   "terrain_clearance"}) {
   VehicleCommand hold{s.vehicle.start.course, s.vehicle.start.altitude, s.vehicle.airspeed};
   state_ = model_.derive(s.vehicle.start, hold);
   if (!o.record_dir.empty()) recorder_ = std::make_unique<detail::FlightRecorder>(o.record_dir, s);
@@ -157,8 +159,9 @@ void Flight::score(const FrameResult& r, const Pose& truth, const detail::RunEve
 }
 
 void Flight::record_trajectory(int frame, const VehicleState& s, const VehicleCommand& c,
-                               double clearance) {
+                               const detail::Scorer::Clearance& clearance) {
   using detail::number;
+  const auto cell = [](double v) { return std::isfinite(v) ? number(v) : std::string(); };
   trajectory_.row({std::to_string(frame),
                    number(frame / scenario_.camera.frame_rate),
                    number(s.north),
@@ -179,8 +182,10 @@ void Flight::record_trajectory(int frame, const VehicleState& s, const VehicleCo
                    number(c.course * kDeg),
                    number(c.altitude),
                    number(c.airspeed),
-                   pipeline_.manager().status().avoiding ? "avoiding" : "following",
-                   std::isfinite(clearance) ? number(clearance) : ""});
+                   pipeline_.manager().status().mode(),
+                   cell(clearance.obstacle),
+                   clearance.ground ? number(*clearance.ground) : "",
+                   cell(clearance.slant)});
 }
 
 // One frame of the loop; returns false when the flight is over (final waypoint, collision).
@@ -198,8 +203,9 @@ bool Flight::step(int frame) {
   pipeline_ms_ += result.times;
   const detail::RunEvent event = writer_.frame(pipeline_, rendered_.image);
   score(result, truth, event);
+  scorer_.terrain_guard(*result.avoidance, 1.0 / scenario_.camera.frame_rate);
   const VehicleCommand command = *result.command;
-  record_trajectory(frame, state_, command, scorer_.clearance(state_));
+  record_trajectory(frame, state_, command, scorer_.clearance(state_, time));
   if (scorer_.collided() || pipeline_.manager().finished()) return false;
   state_ = model_.step(state_, command, 1.0 / scenario_.camera.frame_rate);
   return true;

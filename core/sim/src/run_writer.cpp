@@ -61,10 +61,11 @@ RunEvent RunWriter::frame(const FramePipeline& pipeline, const cv::Mat& image) {
     p.time = r.time;
     p.avoiding = event.avoiding;
     p.event = event.changed;
-    p.message = !pipeline.guided()             ? "no waypoints: mapping only"
-                : event.avoiding               ? r.avoidance->message
-                : r.frame > 0 && event.changed ? options_.resumed_message
-                                               : "following the waypoint path";
+    p.message = !pipeline.guided()              ? "no waypoints: mapping only"
+                : !r.avoidance->terrain.empty() ? r.avoidance->terrain
+                : event.avoiding                ? r.avoidance->message
+                : r.frame > 0 && event.changed  ? options_.resumed_message
+                                                : "following the waypoint path";
     options_.progress(p);
   }
   return event;
@@ -87,8 +88,8 @@ void RunWriter::decision_row(const FramePipeline& pipeline) {
   const AvoidanceStatus& s = *r.avoidance;
   const VehicleCommand& c = *r.command;
   const bool obstacle = s.avoiding && s.obstacle;
-  decisions_.row({std::to_string(r.frame), number(r.time), s.avoiding ? "avoiding" : "following",
-                  number(c.course * kDeg), number(c.altitude), number(c.airspeed),
+  decisions_.row({std::to_string(r.frame), number(r.time), s.mode(), number(c.course * kDeg),
+                  number(c.altitude), number(c.airspeed),
                   std::to_string(pipeline.manager().follower().target_index()),
                   obstacle ? std::to_string(s.obstacle->label) : "",
                   obstacle ? number(s.obstacle->centre.x()) : "",

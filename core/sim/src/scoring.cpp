@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <numbers>
 
 #include "json_text.hpp"
 #include "run_files.hpp"
@@ -61,7 +62,8 @@ void Scorer::located(const LocatedFeature& f, int frame, const Eigen::Vector3d& 
 }
 
 void Scorer::avoidance_began(double time, const AvoidanceStatus& s) {
-  avoidances_.push_back({time, -1, s.direction, s.orbit_radius, s.cannot_avoid});
+  avoidances_.push_back({time, -1, s.direction, s.orbit_radius, s.cannot_avoid, {}, {}});
+  avoided_.emplace_back();
 }
 
 void Scorer::avoidance_ended(double time) {
@@ -83,41 +85,86 @@ void Scorer::avoided_cylinder(const Cylinder& c, std::span<const MapPoint> point
     truth_ne.emplace_back(t->second.point.x(), t->second.point.y());
     truth_top = std::max(truth_top, -t->second.point.z());
   }
+  if (avoided_.empty()) return;
+  auto& [estimate, truth_circle] = avoided_.back();
   const double bottom = c.floor ? -*c.floor : std::numeric_limits<double>::quiet_NaN();
-  estimate_.n += c.centre.x();
-  estimate_.e += c.centre.y();
-  estimate_.radius += c.radius;
-  estimate_.top += -c.top;
-  estimate_.bottom += bottom;
-  ++estimate_.frames;
+  estimate.n += c.centre.x();
+  estimate.e += c.centre.y();
+  estimate.radius += c.radius;
+  estimate.top += -c.top;
+  estimate.bottom += bottom;
+  ++estimate.frames;
   if (truth_ne.empty()) return;
   const Circle circle = minimum_enclosing_circle(truth_ne);
-  truth_circle_.n += circle.centre.x();
-  truth_circle_.e += circle.centre.y();
-  truth_circle_.radius += circle.radius;
-  truth_circle_.top += truth_top;
-  truth_circle_.bottom += bottom;
-  ++truth_circle_.frames;
+  truth_circle.n += circle.centre.x();
+  truth_circle.e += circle.centre.y();
+  truth_circle.radius += circle.radius;
+  truth_circle.top += truth_top;
+  truth_circle.bottom += bottom;
+  ++truth_circle.frames;
 }
 
-double Scorer::clearance(const VehicleState& s) {
-  double nearest = std::numeric_limits<double>::infinity();
+void Scorer::terrain_guard(const AvoidanceStatus& s, double dt) {
+  if (s.terrain_escape)
+    turn_s_ += dt;
+  else if (s.climbing)
+    climb_s_ += dt;
+  const bool escaping = s.terrain_escape && s.cannot_avoid;
+  if (escaping && !escaping_) ++escapes_;
+  escaping_ = escaping;
+}
+
+Scorer::Clearance Scorer::clearance(const VehicleState& s, double time) {
+  Clearance out;
+  out.obstacle = std::numeric_limits<double>::infinity();
+  int nearest = -1;
   for (std::size_t i = 0; i < scenario_.obstacles.size(); ++i) {
     if (s.altitude > tops_[i] || s.altitude < bases_[i]) continue;
     const double d = footprint_distance(scenario_.obstacles[i], {s.north, s.east});
-    nearest = std::min(nearest, d);
+    if (d < out.obstacle) out.obstacle = d, nearest = static_cast<int>(i);
   }
-  const std::optional<double> ground = terrain_.height_at(s.north, s.east);
-  if (nearest <= 0 || (ground && s.altitude <= *ground)) collided_ = true;
-  min_clearance_ = std::min(min_clearance_, nearest);
-  return nearest;
+  out.ground = terrain_.height_at(s.north, s.east);
+  // The slant distance: the nearest hit of rays straight down and at 0, 30 and 60 degrees below
+  // the horizon on 12 azimuths (a sampled bound on the true nearest distance; exact over flat
+  // ground, where the nearest point is straight below).
+  std::vector<Ray> rays = {{s.position(), Eigen::Vector3d(0, 0, 1)}};
+  for (int a = 0; a < 12; ++a)
+    for (const double e_deg : {0.0, 30.0, 60.0}) {
+      const double az = a * std::numbers::pi / 6, el = e_deg * std::numbers::pi / 180;
+      rays.push_back({s.position(), Eigen::Vector3d(std::cos(el) * std::cos(az),
+                                                    std::cos(el) * std::sin(az), std::sin(el))});
+    }
+  out.slant = std::numeric_limits<double>::infinity();
+  for (const double t : terrain_.raycast(rays)) out.slant = std::min(out.slant, t);
+  if (out.ground) out.slant = std::min(out.slant, std::max(0.0, s.altitude - *out.ground));
+  const bool hit_ground = out.ground && s.altitude <= *out.ground;
+  if (!collision_ && (out.obstacle <= 0 || hit_ground)) {
+    FlightSummary::Collision c;
+    c.time = time;
+    c.terrain = !(out.obstacle <= 0);
+    c.obstacle = c.terrain ? -1 : nearest;
+    c.north = s.north;
+    c.east = s.east;
+    c.altitude = s.altitude;
+    collision_ = c;
+  }
+  min_clearance_ = std::min(min_clearance_, out.obstacle);
+  if (out.ground) min_ground_ = std::min(min_ground_, s.altitude - *out.ground);
+  min_slant_ = std::min(min_slant_, out.slant);
+  return out;
 }
 
 FlightSummary Scorer::summary(int frames, double duration, bool reached) const {
   FlightSummary out;
-  out.collided = collided_;
+  out.collided = collision_.has_value();
+  out.collision = collision_;
   out.reached_final_waypoint = reached;
   out.min_clearance = min_clearance_;
+  out.min_terrain_clearance = min_ground_;
+  out.min_terrain_slant = min_slant_;
+  out.terrain_climb_s = climb_s_;
+  out.terrain_turn_s = turn_s_;
+  out.terrain_escapes = escapes_;
   out.frames = frames;
   out.duration = duration;
   out.rejections = rejections_;
@@ -152,8 +199,15 @@ FlightSummary Scorer::summary(int frames, double duration, bool reached) const {
     c.frames = s.frames;
     return c;
   };
-  if (estimate_.frames > 0) out.cylinder = mean(estimate_);
-  if (truth_circle_.frames > 0) out.cylinder_truth = mean(truth_circle_);
+  for (std::size_t i = 0; i < avoided_.size(); ++i) {
+    const auto& [estimate, truth_circle] = avoided_[i];
+    if (estimate.frames > 0) out.avoidances[i].cylinder = mean(estimate);
+    if (truth_circle.frames > 0) out.avoidances[i].cylinder_truth = mean(truth_circle);
+  }
+  if (!out.avoidances.empty()) {
+    out.cylinder = out.avoidances.front().cylinder;
+    out.cylinder_truth = out.avoidances.front().cylinder_truth;
+  }
   return out;
 }
 
@@ -193,7 +247,7 @@ std::string Scorer::obstacles_csv() const {
 
 namespace {
 
-std::string cylinder_json(const std::optional<FlightSummary::CylinderEstimate>& c) {
+std::string cylinder_json(const std::optional<FlightSummary::CylinderEstimate>& c, int indent = 2) {
   if (!c) return "null";
   JsonObject o;
   o.add("center_n", c->center_n)
@@ -201,7 +255,7 @@ std::string cylinder_json(const std::optional<FlightSummary::CylinderEstimate>& 
       .add("radius", c->radius)
       .add("top", c->top);
   o.add("bottom", c->bottom).add("frames", c->frames);
-  return o.str(2);
+  return o.str(indent);
 }
 
 }  // namespace
@@ -210,7 +264,27 @@ std::string summary_json(const FlightSummary& s, const Scenario& scenario, const
                          const std::string& version) {
   JsonObject root;
   root.add("collided", s.collided).add("reached_final_waypoint", s.reached_final_waypoint);
+  if (s.collision) {
+    JsonObject c;
+    c.add("time_s", s.collision->time)
+        .add_string("with", s.collision->terrain ? "terrain" : "obstacle");
+    if (!s.collision->terrain) c.add("obstacle", s.collision->obstacle);
+    c.add("north", s.collision->north)
+        .add("east", s.collision->east)
+        .add("altitude", s.collision->altitude);
+    root.add("collision", c.str(2));
+  } else {
+    root.add("collision", std::string_view("null"));
+  }
+  JsonObject terrain;
+  terrain.add("vertical", s.min_terrain_clearance).add("slant", s.min_terrain_slant);
+  JsonObject guard;
+  guard.add("climbing_s", s.terrain_climb_s)
+      .add("turning_s", s.terrain_turn_s)
+      .add("escapes", s.terrain_escapes);
   root.add("min_clearance_m", s.min_clearance)
+      .add("min_terrain_clearance_m", terrain.str(2))
+      .add("terrain_guard", guard.str(2))
       .add("frames", s.frames)
       .add("duration_s", s.duration);
   root.add("fps", s.fps);
@@ -240,7 +314,10 @@ std::string summary_json(const FlightSummary& s, const Scenario& scenario, const
     o.add("began_s", a.began)
         .add("resumed_s", a.resumed >= 0 ? number(a.resumed) : std::string("null"));
     o.add_string("direction", a.direction > 0 ? "clockwise" : "counter-clockwise")
-        .add("orbit_radius_m", a.orbit_radius);
+        .add("orbit_radius_m", a.orbit_radius)
+        .add("cannot_avoid", a.cannot_avoid);
+    o.add("cylinder", cylinder_json(a.cylinder, 6))
+        .add("cylinder_truth", cylinder_json(a.cylinder_truth, 6));
     avoidances.push_back(o.str(4));
   }
   root.add("avoidance", array(avoidances, true, 2));

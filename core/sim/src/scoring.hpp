@@ -33,10 +33,19 @@ class Scorer {
   // Accumulates the avoided cylinder of this frame and the enclosing circle of its features' truth.
   void avoided_cylinder(const Cylinder& cylinder, std::span<const MapPoint> points,
                         std::span<const int> labels, double orbit_radius);
-  // Horizontal clearance to the nearest obstacle the vehicle is below the top of (+inf when none);
-  // records the minimum and any collision (inside a footprint below its top, or under the ground).
-  double clearance(const VehicleState& truth);
-  bool collided() const noexcept { return collided_; }
+  // The vehicle's clearances at one instant.
+  struct Clearance {
+    double obstacle = 0;           // horizontal, to the nearest obstacle it is below the top of
+                                   // (+inf when none)
+    std::optional<double> ground;  // the terrain's altitude straight below, if any
+    double slant = 0;              // the distance to the terrain (see FlightSummary), +inf: none
+  };
+  // Records the minima and the first collision (inside a footprint below its top, or at or under
+  // the ground).
+  Clearance clearance(const VehicleState& truth, double time);
+  bool collided() const noexcept { return collision_.has_value(); }
+  // Counts the terrain guard's interventions of one frame of dt seconds.
+  void terrain_guard(const AvoidanceStatus& status, double dt);
 
   FlightSummary summary(int frames, double duration, bool reached_final_waypoint) const;
   std::string features_csv() const;
@@ -59,9 +68,14 @@ class Scorer {
   std::map<int, Located> latest_;
   FlightSummary::Rejections rejections_;
   std::vector<FlightSummary::Avoidance> avoidances_;
-  CylinderSums estimate_, truth_circle_;
+  std::vector<std::pair<CylinderSums, CylinderSums>> avoided_;  // each avoidance's: estimate, truth
   double min_clearance_ = std::numeric_limits<double>::infinity();
-  bool collided_ = false;
+  double min_ground_ = std::numeric_limits<double>::infinity();
+  double min_slant_ = std::numeric_limits<double>::infinity();
+  std::optional<FlightSummary::Collision> collision_;
+  double climb_s_ = 0, turn_s_ = 0;
+  int escapes_ = 0;
+  bool escaping_ = false;
 };
 
 // summary.json's text: the summary's fields, `run` (backend, threads, video), the scenario as run,

@@ -27,7 +27,8 @@ def _cell(value):
 _FIGURE_COLUMNS = [
     "collided", "reached_final_waypoint", "min_clearance_m", "safety_margin_m", "frames", "duration_s",
     "localized", "outlier_fraction", "median_error_m", "avoidances", "avoidance_began_s", "avoidance_direction",
-    "orbit_radius_m", "cannot_avoid", "cylinder_centre_error_m", "cylinder_radius_error_m", "first_sight_s",
+    "orbit_radius_m", "cannot_avoid", "collided_with", "collision_s", "min_terrain_clearance_m",
+    "min_terrain_slant_m", "terrain_climb_s", "terrain_turn_s", "cylinder_centre_error_m", "cylinder_radius_error_m", "first_sight_s",
     "first_sight_range_m", "rejected_ambiguous", "rejected_forward_backward", "rejected_epipolar",
     "rejected_reprojection", "rejected_low_score", "rejected_other_lost",
 ]
@@ -105,6 +106,8 @@ def totals(records, elapsed_s, engine, workers, ran):
         "completed": len(ok),
         "errors": len(done) - len(ok),
         "collisions": sum(bool(f["collided"]) for f in figs),
+        "collisions_with_terrain": sum(f.get("collided_with") == "terrain" for f in figs),
+        "terrain_clearance_m": _percentiles([f.get("min_terrain_slant_m") for f in figs], (1, 5, 50)),
         "reached_final_waypoint": sum(bool(f["reached_final_waypoint"]) for f in figs),
         "avoided": sum(f["avoidances"] > 0 for f in figs),
         "cannot_avoid": sum(bool(f["cannot_avoid"]) for f in figs),

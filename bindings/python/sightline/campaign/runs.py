@@ -43,7 +43,14 @@ def _figures_of_run(summary, run_dir):
         "avoidance_began_s": avoidances[0]["began_s"] if avoidances else None,
         "avoidance_direction": avoidances[0]["direction"] if avoidances else "",
         "orbit_radius_m": avoidances[0]["orbit_radius_m"] if avoidances else None,
-        "cannot_avoid": any(a.get("cannot_avoid", False) for a in avoidances),
+        "cannot_avoid": any(a.get("cannot_avoid", False) for a in avoidances)
+        or (summary.get("terrain_guard") or {}).get("escapes", 0) > 0,
+        "collided_with": ((summary.get("collision") or {}).get("with") or ""),
+        "collision_s": (summary.get("collision") or {}).get("time_s"),
+        "min_terrain_clearance_m": (summary.get("min_terrain_clearance_m") or {}).get("vertical"),
+        "min_terrain_slant_m": (summary.get("min_terrain_clearance_m") or {}).get("slant"),
+        "terrain_climb_s": (summary.get("terrain_guard") or {}).get("climbing_s"),
+        "terrain_turn_s": (summary.get("terrain_guard") or {}).get("turning_s"),
     }
     c, t = summary.get("cylinder"), summary.get("cylinder_truth")
     row["cylinder_centre_error_m"] = math.hypot(c["center_n"] - t["center_n"], c["center_e"] - t["center_e"]) if c and t else None

@@ -30,6 +30,12 @@ struct AvoidanceStatus {
   bool climbing = false;        // the altitude was raised over the known terrain ahead
   bool terrain_escape = false;  // the course was replaced by a turn away from the terrain
   std::string terrain;          // what the guard did and why, empty when it changed nothing
+
+  // One word for the command's mode: "turning" (away from the terrain), "avoiding" (an obstacle),
+  // "climbing" (over the terrain ahead) or "following" (the waypoint path).
+  const char* mode() const noexcept {
+    return terrain_escape ? "turning" : avoiding ? "avoiding" : climbing ? "climbing" : "following";
+  }
 };
 
 struct AvoidanceParams {

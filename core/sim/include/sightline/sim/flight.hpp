@@ -12,9 +12,12 @@
 //   summary.json     the results (see FlightSummary), the scenario as run, the seed and the version
 //   trajectory.csv frame,time,north,east,altitude,course,heading,roll,pitch,airspeed,ground_speed,
 //                    reported_north,reported_east,reported_altitude,reported_yaw,reported_pitch,
-//                    reported_roll,command_course,command_altitude,command_airspeed,mode,clearance
-//                    (angles in degrees; mode is "following" or "avoiding"; clearance in metres,
-//                    empty when above every obstacle)
+//                    reported_roll,command_course,command_altitude,command_airspeed,mode,clearance,
+//                    ground_altitude,terrain_clearance (angles in degrees; mode is "following",
+//                    "avoiding", "climbing" over the terrain ahead or "turning" away from it;
+//                    clearance in metres, empty when above every obstacle; ground_altitude the
+//                    terrain straight below and terrain_clearance the slant distance to it, empty
+//                    where there is none)
 //   features.csv     id,north,east,down,true_north,true_east,true_down,true_object,error,range,
 //                    track_length,observations,frame: each localised track's latest estimate
 //   cylinders.csv    frame,time,label,count,center_n,center_e,radius,top,bottom,avoided
@@ -65,6 +68,17 @@ struct FlightSummary {
   bool reached_final_waypoint = false;
   double min_clearance =
       0;  // metres, smallest horizontal distance to a footprint while below its top
+  // Metres above the known terrain: the least height over the ground straight below, and the least
+  // distance to the ground in any direction (the nearest hit of 37 rays: straight down, and 12
+  // azimuths at 0, 30 and 60 degrees below the horizon). +inf where no ground was ever found.
+  double min_terrain_clearance = 0, min_terrain_slant = 0;
+  struct Collision {
+    double time = 0;       // seconds
+    bool terrain = false;  // with the ground (else with obstacle `obstacle`)
+    int obstacle = -1;     // index into the scenario's obstacles
+    double north = 0, east = 0, altitude = 0;
+  };
+  std::optional<Collision> collision;  // the first contact (the flight ends there)
   int frames = 0;
   double duration = 0;  // simulated seconds flown
   double fps = 0;       // frames per wall-clock second of the whole loop
@@ -77,15 +91,22 @@ struct FlightSummary {
     double center_n = 0, center_e = 0, radius = 0, top = 0, bottom = 0;  // altitudes up positive
     int frames = 0;
   };
-  std::optional<CylinderEstimate> cylinder;  // the avoided one, averaged over the frames avoided
-  std::optional<CylinderEstimate>
-      cylinder_truth;  // the same features' true points' enclosing circle
+  // The first avoidance's cylinder, averaged over its frames, and its features' true points'
+  // enclosing circle (each avoidance carries its own below).
+  std::optional<CylinderEstimate> cylinder;
+  std::optional<CylinderEstimate> cylinder_truth;
   struct Avoidance {
     double began = 0, resumed = -1;  // seconds (resumed -1: never)
     int direction = 0;               // +1 clockwise, -1 counter-clockwise
     double orbit_radius = 0;
     bool cannot_avoid = false;  // when it began: too close to turn away in time (AvoidanceStatus)
+    std::optional<CylinderEstimate> cylinder;        // this avoidance's, averaged over its frames
+    std::optional<CylinderEstimate> cylinder_truth;  // its features' true points' circle
   };
+  // The terrain guard's interventions: seconds climbing over the terrain ahead, seconds turned away
+  // from it, and the escapes flown because nothing cleared (cannot_avoid over terrain).
+  double terrain_climb_s = 0, terrain_turn_s = 0;
+  int terrain_escapes = 0;
   std::vector<Avoidance> avoidances;
   struct Rejections {
     int ambiguous = 0, forward_backward = 0, epipolar = 0, reprojection = 0, low_score = 0,
