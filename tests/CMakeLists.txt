@@ -24,6 +24,7 @@ add_executable(sightline_tests
   cpp/geometry_test.cpp
   cpp/mapping_test.cpp
   cpp/guidance_test.cpp
+  cpp/terrain_guard_test.cpp
   cpp/localization_test.cpp)
 # The edges of every public entry point's input domain (issue 10).
 target_sources(sightline_tests PRIVATE cpp/hardening_test.cpp)
