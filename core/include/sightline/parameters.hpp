@@ -70,6 +70,7 @@ inline constexpr std::array<std::string_view, 2> kSubpixelNames = {"biquadratic"
 inline constexpr std::array<std::string_view, 3> kBorderNames = {"reflect101", "replicate",
                                                                  "reflect"};
 inline constexpr std::array<std::string_view, 3> kLinkageNames = {"single", "complete", "average"};
+inline constexpr std::array<std::string_view, 2> kObstacleModelNames = {"cylinder", "grown"};
 
 // The tables: visit(parameter, field) for every field, in file order. Options may be const.
 // `tracking` (TrackOptions and the Tracker's own two).
@@ -204,6 +205,12 @@ void visit_avoidance_parameters(Params& a, Visit&& visit) {
   visit(Parameter{"association_distance", "m", ranges::positive,
                   "an updated cylinder this close to the avoided one is the same obstacle"},
         a.association_distance);
+  visit(Parameter{"model",
+                  "",
+                  {},
+                  "cylinder: the paper's, the map's latest; grown: all of it seen so far",
+                  kObstacleModelNames},
+        a.model);
   visit(Parameter{"horizon", "m", ranges::non_negative,
                   "only a crossing this close ahead starts an avoidance; 0: any"},
         a.horizon);

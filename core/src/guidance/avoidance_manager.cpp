@@ -74,6 +74,45 @@ std::optional<double> route_blocked(const Cylinder& c, std::span<const Eigen::Ve
   return std::nullopt;
 }
 
+// The avoided obstacle's grown model: the circle enclosing it and every cylinder of this cycle that
+// is the same obstacle seen more fully, or one too close to it to fly between, its top the highest
+// of theirs and its floor the lowest. It never shrinks: what was seen of the obstacle stays inside.
+void grow(Cylinder& model, std::span<const Cylinder> cylinders, double association, double margin) {
+  constexpr int kRim = 32;  // points each circle is sampled at, for the enclosing circle's centre
+  std::vector<Cylinder> parts = {model};
+  for (const Cylinder& c : cylinders) {
+    // The same obstacle: its centre within the model (inflated by the association distance), or
+    // so close that no orbit passes between them (their discs inflated by the margin overlap);
+    // and not a cluster that would more than double it in one step (a chain of stray points).
+    const double d = (c.centre - model.centre).norm();
+    if (d > model.radius + association && d >= model.radius + c.radius + 2 * margin) continue;
+    if (c.radius > 2 * model.radius + association) continue;
+    parts.push_back(c);
+  }
+  if (parts.size() == 1) return;
+  std::vector<Eigen::Vector2d> rim;
+  for (const Cylinder& c : parts)
+    for (int k = 0; k < kRim; ++k) {
+      const double a = 2 * kPi * k / kRim;
+      rim.push_back(c.centre + c.radius * Eigen::Vector2d(std::cos(a), std::sin(a)));
+    }
+  const Eigen::Vector2d centre = minimum_enclosing_circle(rim).centre;
+  // The radius that covers every part exactly (the sampled rims lie inside their circles), so the
+  // model holds the old one: it never shrinks.
+  double radius = 0;
+  for (const Cylinder& c : parts) radius = std::max(radius, (c.centre - centre).norm() + c.radius);
+  for (std::size_t i = 1; i < parts.size(); ++i) {
+    const Cylinder& c = parts[i];
+    model.top = std::min(model.top, c.top);
+    model.floor =
+        model.floor && c.floor ? std::optional(std::max(*model.floor, *c.floor)) : std::nullopt;
+    model.count = std::max(model.count, c.count);
+    model.label = c.label;
+  }
+  model.centre = centre;
+  model.radius = radius;
+}
+
 // Legs shorter than this are merged into the next when the route is checked (a path of a million
 // centimetre legs is checked as the line they draw).
 constexpr double kRouteResolution = 1.0;
@@ -115,15 +154,19 @@ VehicleCommand AvoidanceManager::update(const VehicleState& s, std::span<const C
   const Eigen::Vector3d rejoin_goal = rejoin_route_[1];
 
   if (status_.avoiding) {
-    // Follow the avoided obstacle's updated cylinder: the nearest one within the association
-    // distance.
-    std::optional<std::size_t> same;
-    double best = params_.association_distance;
-    for (std::size_t i = 0; i < cylinders.size(); ++i) {
-      const double d = (cylinders[i].centre - status_.obstacle->centre).norm();
-      if (d <= best) best = d, same = i;
+    if (params_.model == ObstacleModel::Cylinder) {
+      // The paper's: follow the avoided obstacle's updated cylinder, the nearest one within the
+      // association distance.
+      std::optional<std::size_t> same;
+      double best = params_.association_distance;
+      for (std::size_t i = 0; i < cylinders.size(); ++i) {
+        const double d = (cylinders[i].centre - status_.obstacle->centre).norm();
+        if (d <= best) best = d, same = i;
+      }
+      if (same) status_.obstacle = cylinders[*same];
+    } else {
+      grow(*status_.obstacle, cylinders, params_.association_distance, margin);
     }
-    if (same) status_.obstacle = cylinders[*same];
     if (!route_blocked(*status_.obstacle, rejoin_route_, margin)) {
       status_ = AvoidanceStatus{};
       status_.message = "path to waypoint clear: resuming waypoint following";

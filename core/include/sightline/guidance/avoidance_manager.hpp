@@ -38,9 +38,16 @@ struct AvoidanceStatus {
   }
 };
 
+// What the avoided obstacle's model is, frame to frame.
+enum class ObstacleModel {
+  Cylinder,  // the paper's: the map's updated cylinder nearest the avoided one (it may shrink)
+  Grown,     // the circle enclosing every cylinder of the obstacle seen so far (never shrinks)
+};
+
 struct AvoidanceParams {
   double safety_margin = 15.0;         // metres added to the cylinder's radius, >= 0
   double association_distance = 30.0;  // an updated cylinder within this of the avoided one is it
+  ObstacleModel model = ObstacleModel::Grown;
   // Only a crossing at most this far ahead along the path (metres) starts an avoidance; 0: any. An
   // obstacle straight ahead lies at the epipole, where motion gives no parallax: its middle is
   // localised last, and a horizon lets the map take the whole face before the turn is chosen.
