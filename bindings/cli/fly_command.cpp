@@ -117,6 +117,12 @@ std::string paragraph(const sim::FlightSummary& s, const std::string& backend) {
                   s.terrain_escapes == 1 ? "" : "s");
     text += buffer;
   }
+  if (s.track_outside_view_s > 0) {
+    std::snprintf(buffer, sizeof buffer,
+                  "The ground track lay outside the camera's view for %.1f s (crabbing in wind). ",
+                  s.track_outside_view_s);
+    text += buffer;
+  }
   while (!text.empty() && text.back() == ' ') text.pop_back();
   return text;
 }

@@ -204,6 +204,7 @@ bool Flight::step(int frame) {
   const detail::RunEvent event = writer_.frame(pipeline_, rendered_.image);
   score(result, truth, event);
   scorer_.terrain_guard(*result.avoidance, 1.0 / scenario_.camera.frame_rate);
+  scorer_.view(state_, 1.0 / scenario_.camera.frame_rate);
   const VehicleCommand command = *result.command;
   record_trajectory(frame, state_, command, scorer_.clearance(state_, time));
   if (scorer_.collided() || pipeline_.manager().finished()) return false;

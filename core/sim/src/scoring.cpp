@@ -6,6 +6,7 @@
 
 #include "json_text.hpp"
 #include "run_files.hpp"
+#include "sightline/guidance/vehicle_model.hpp"
 
 namespace sightline::sim::detail {
 namespace {
@@ -104,6 +105,13 @@ void Scorer::avoided_cylinder(const Cylinder& c, std::span<const MapPoint> point
   ++truth_circle.frames;
 }
 
+void Scorer::view(const VehicleState& s, double dt) {
+  const Camera& c = scenario_.camera.camera;
+  const double half_fov = std::atan(0.5 * c.width / c.fx);
+  const double looking = s.heading + scenario_.camera.gimbal.azimuth;
+  if (std::abs(wrap_angle(s.course - looking)) > half_fov) outside_view_s_ += dt;
+}
+
 void Scorer::terrain_guard(const AvoidanceStatus& s, double dt) {
   if (s.terrain_escape)
     turn_s_ += dt;
@@ -165,6 +173,7 @@ FlightSummary Scorer::summary(int frames, double duration, bool reached) const {
   out.terrain_climb_s = climb_s_;
   out.terrain_turn_s = turn_s_;
   out.terrain_escapes = escapes_;
+  out.track_outside_view_s = outside_view_s_;
   out.frames = frames;
   out.duration = duration;
   out.rejections = rejections_;
@@ -285,6 +294,7 @@ std::string summary_json(const FlightSummary& s, const Scenario& scenario, const
   root.add("min_clearance_m", s.min_clearance)
       .add("min_terrain_clearance_m", terrain.str(2))
       .add("terrain_guard", guard.str(2))
+      .add("track_outside_view_s", s.track_outside_view_s)
       .add("frames", s.frames)
       .add("duration_s", s.duration);
   root.add("fps", s.fps);

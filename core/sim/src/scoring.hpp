@@ -44,6 +44,9 @@ class Scorer {
   // the ground).
   Clearance clearance(const VehicleState& truth, double time);
   bool collided() const noexcept { return collision_.has_value(); }
+  // Counts a frame of dt seconds whose ground track (the course) lies outside the camera's
+  // horizontal field of view (a crab angle in wind beyond the half field of view).
+  void view(const VehicleState& truth, double dt);
   // Counts the terrain guard's interventions of one frame of dt seconds.
   void terrain_guard(const AvoidanceStatus& status, double dt);
 
@@ -73,7 +76,7 @@ class Scorer {
   double min_ground_ = std::numeric_limits<double>::infinity();
   double min_slant_ = std::numeric_limits<double>::infinity();
   std::optional<FlightSummary::Collision> collision_;
-  double climb_s_ = 0, turn_s_ = 0;
+  double climb_s_ = 0, turn_s_ = 0, outside_view_s_ = 0;
   int escapes_ = 0;
   bool escaping_ = false;
 };

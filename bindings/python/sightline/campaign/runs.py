@@ -51,6 +51,7 @@ def _figures_of_run(summary, run_dir):
         "min_terrain_slant_m": (summary.get("min_terrain_clearance_m") or {}).get("slant"),
         "terrain_climb_s": (summary.get("terrain_guard") or {}).get("climbing_s"),
         "terrain_turn_s": (summary.get("terrain_guard") or {}).get("turning_s"),
+        "track_outside_view_s": summary.get("track_outside_view_s"),
     }
     c, t = summary.get("cylinder"), summary.get("cylinder_truth")
     row["cylinder_centre_error_m"] = math.hypot(c["center_n"] - t["center_n"], c["center_e"] - t["center_e"]) if c and t else None

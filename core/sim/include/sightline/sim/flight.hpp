@@ -107,6 +107,10 @@ struct FlightSummary {
   // from it, and the escapes flown because nothing cleared (cannot_avoid over terrain).
   double terrain_climb_s = 0, terrain_turn_s = 0;
   int terrain_escapes = 0;
+  // Seconds the ground track (the course) lay outside the camera's horizontal field of view: in a
+  // crosswind the vehicle crabs, and beyond the half field of view the camera does not see where
+  // the vehicle goes.
+  double track_outside_view_s = 0;
   std::vector<Avoidance> avoidances;
   struct Rejections {
     int ambiguous = 0, forward_backward = 0, epipolar = 0, reprojection = 0, low_score = 0,
