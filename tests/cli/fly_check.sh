@@ -28,11 +28,16 @@ for f in trajectory.csv features.csv cylinders.csv obstacles.csv overlay.mp4; do
   cmp "$scratch/simd/$f" "$scratch/rerun/$f" || { echo "a rerun changed $f"; exit 1; }
 done
 
-"$python" - "$scratch/simd" "$scratch/rerun" <<'PY'
+# The cylinder's accuracy is the paper's model's (the map's latest cylinder): the default grown model
+# encloses every cylinder seen, which no one cluster's truth matches.
+fly "$scratch/paper_model" --backend simd --no-video --set avoidance.model=cylinder
+
+"$python" - "$scratch/simd" "$scratch/rerun" "$scratch/paper_model" <<'PY'
 import csv, json, math, sys
-run, rerun = sys.argv[1], sys.argv[2]
+run, rerun, paper_model = sys.argv[1], sys.argv[2], sys.argv[3]
 s = json.load(open(f"{run}/summary.json"))
 r = json.load(open(f"{rerun}/summary.json"))
+p = json.load(open(f"{paper_model}/summary.json"))
 timing = {"fps", "stages_ms"}
 assert {k: v for k, v in s.items() if k not in timing} == {k: v for k, v in r.items() if k not in timing}, "summary differs"
 assert not s["collided"], "collided"
@@ -44,7 +49,9 @@ assert f["localized"] > 100, f
 # The target is 2%; the short flight measures 4.3% (README): hold it at 5% so a regression fails.
 assert f["outlier_fraction"] <= 0.05, f"outlier fraction {f['outlier_fraction']}"
 assert len(s["avoidance"]) >= 1, "no avoidance"
-c, t = s["cylinder"], s["cylinder_truth"]
+assert not p["collided"] and p["reached_final_waypoint"], "the paper's model: collided or did not arrive"
+assert p["scenario"]["avoidance"]["model"] == "cylinder"
+c, t = p["cylinder"], p["cylinder_truth"]
 assert c and t, "no avoided cylinder"
 centre = math.hypot(c["center_n"] - t["center_n"], c["center_e"] - t["center_e"])
 # The default flight holds the centre within 1.5 m of its features' truth (README). The short one,

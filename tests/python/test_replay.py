@@ -93,7 +93,9 @@ def test_px4_ulog2csv_folder_gives_the_same_result(flight):
     # Microsecond timestamps put a frame up to 0.5 us off its sample, so interpolation and slerp (and
     # the Euler -> quaternion -> Euler round trip) move the poses slightly; triangulation magnifies
     # that. Measured: features 0.09 mm, cylinders 0.03 mm, commanded course 2e-4 degrees apart, with
-    # the same tracks, cylinders and modes. Held to 1 mm and 1e-3 degrees.
+    # the same tracks, cylinders and modes; since the avoided model grows (it keeps the largest
+    # circle seen, so a difference persists instead of averaging out) the course is 1.3e-3 degrees
+    # apart. Held to 1 mm and 5e-3 degrees.
     a, b = native["features"], px4["features"]
     assert a["id"].tolist() == b["id"].tolist()
     for k in ("north", "east", "down"):
@@ -105,7 +107,7 @@ def test_px4_ulog2csv_folder_gives_the_same_result(flight):
         np.testing.assert_allclose(b[k], a[k], atol=1e-3, rtol=0)
     a, b = native["decisions"], px4["decisions"]
     assert a["avoiding"].tolist() == b["avoiding"].tolist()
-    np.testing.assert_allclose(b["command_course"], a["command_course"], atol=1e-3, rtol=0)
+    np.testing.assert_allclose(b["command_course"], a["command_course"], atol=5e-3, rtol=0)
 
 
 def test_image_sequence_needs_fps_and_replays_like_the_video(flight):
