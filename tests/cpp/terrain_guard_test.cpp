@@ -75,6 +75,16 @@ TerrainFlight fly_over(const Terrain& terrain, std::vector<Waypoint> path,
 
 const std::vector<Waypoint> kNorthbound = {{0, 0, 40}, {1200, 0, 40}};
 
+// A 100 m tall tower standing on the ground at altitude 0.
+Cylinder tower(double north, double east, double radius) {
+  Cylinder c;
+  c.centre = {north, east};
+  c.radius = radius;
+  c.top = -100;
+  c.floor = 0.0;
+  return c;
+}
+
 TEST(TerrainGuard, ClimbsOverARidgeItCanOutClimbAndComesBackDown) {
   // 60 m high, 600 m ahead: 46 s away at 13 m/s, where a climb at 80% of 3 m/s makes 110 m.
   const Terrain terrain = ridge(600, 60);
@@ -114,14 +124,9 @@ TEST(TerrainGuard, WhenNothingClearsItEscapesAndSaysSo) {
 
 TEST(TerrainGuard, GroundWellBelowChangesNoCommand) {
   // Flat ground 20 m below the path: the commands are bit for bit those without terrain, over a
-  // whole flight around two towers.
+  // whole flight around a tower.
   const Terrain terrain = Terrain::flat(20);
-  Cylinder tower;
-  tower.centre = {400, 5};
-  tower.radius = 25;
-  tower.top = -100;
-  tower.floor = 0.0;
-  const std::vector<Cylinder> towers = {tower};
+  const std::vector<Cylinder> towers = {tower(400, 5, 25)};
   const VehicleModel model;
   AvoidanceManager with(kNorthbound, model, {}, &terrain), without(kNorthbound, model, {});
   VehicleState s;
@@ -185,11 +190,7 @@ std::vector<Waypoint> legs(int count) {
 
 TEST(Route, ManyShortLegsAvoidAsTheSingleLegDoes) {
   const Terrain ground = Terrain::flat(0);
-  Cylinder tower;
-  tower.centre = {500, 4};
-  tower.radius = 30;
-  tower.top = -100;
-  tower.floor = 0.0;
+  const Cylinder obstacle = tower(500, 4, 30);
   AvoidanceParams params;
   params.safety_margin = 20;
   std::vector<double> clearances;
@@ -203,10 +204,10 @@ TEST(Route, ManyShortLegsAvoidAsTheSingleLegDoes) {
     int avoidances = 0;
     bool was = false;
     for (int i = 0; i < 4000 && !manager.finished(); ++i) {
-      const std::vector<Cylinder> seen = {tower};
+      const std::vector<Cylinder> seen = {obstacle};
       s = model.step(s, manager.update(s, seen, 13), 0.1);
-      clearance = std::min(clearance,
-                           (Eigen::Vector2d(s.north, s.east) - tower.centre).norm() - tower.radius);
+      clearance = std::min(
+          clearance, (Eigen::Vector2d(s.north, s.east) - obstacle.centre).norm() - obstacle.radius);
       avoidances += manager.status().avoiding && !was;
       was = manager.status().avoiding;
     }
@@ -222,11 +223,7 @@ TEST(Route, ManyShortLegsAvoidAsTheSingleLegDoes) {
 TEST(Route, AWaypointOvertakenDuringADetourIsSkipped) {
   // The second waypoint lies inside the tower's inflated circle: flying round, the vehicle passes
   // its half plane, and following resumes toward the waypoint after it.
-  Cylinder tower;
-  tower.centre = {500, 0};
-  tower.radius = 30;
-  tower.top = -100;
-  tower.floor = 0.0;
+  const Cylinder obstacle = tower(500, 0, 30);
   const std::vector<Waypoint> path = {{0, 0, 40}, {505, 10, 40}, {1200, 0, 40}};
   const VehicleModel model;
   AvoidanceManager manager(path, model, {});
@@ -234,10 +231,10 @@ TEST(Route, AWaypointOvertakenDuringADetourIsSkipped) {
   s.altitude = 40;
   double clearance = 1e9;
   for (int i = 0; i < 4000 && !manager.finished(); ++i) {
-    const std::vector<Cylinder> seen = {tower};
+    const std::vector<Cylinder> seen = {obstacle};
     s = model.step(s, manager.update(s, seen, 13), 0.1);
-    clearance = std::min(clearance,
-                         (Eigen::Vector2d(s.north, s.east) - tower.centre).norm() - tower.radius);
+    clearance = std::min(
+        clearance, (Eigen::Vector2d(s.north, s.east) - obstacle.centre).norm() - obstacle.radius);
   }
   EXPECT_TRUE(manager.finished());
   EXPECT_GE(clearance, AvoidanceParams{}.safety_margin - 3);
