@@ -324,3 +324,20 @@ def test_module_is_the_program_itself(tmp_path):
                             text=True, timeout=60)
     assert module.returncode == direct.returncode == 2
     assert module.stderr == direct.stderr and "no_such.yaml" in module.stderr
+
+
+def test_the_overhead_view_fits_the_scene_not_obstacles_parked_far_away(tmp_path):
+    # A campaign parks unused obstacles 100 km off: the view holds the path, the waypoints and the
+    # obstacles near them, and features beyond it are left out.
+    from sightline.figures import _extent, _Run
+
+    folder = write_run(tmp_path / "run")
+    near = _extent(_Run(folder))
+    with open(folder / "obstacles.csv", "a", encoding="utf-8") as f:
+        f.write("2,box,100000,150,20,20,,0,0,60\n")
+    parked = _extent(_Run(folder))
+    assert parked == near
+    east0, east1, north0, north1 = near
+    assert east0 <= -200 and east1 >= 250  # the path and waypoints
+    assert north0 <= -40 and north1 >= 135  # the box and the cylinder (120 + 15)
+    assert north1 - north0 < 1000

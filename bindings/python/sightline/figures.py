@@ -208,8 +208,15 @@ def _extent(run):
     with a margin of a tenth of the larger side (at least 20 m)."""
     east = [_column(run.trajectory, "east"), run.waypoints()[:, 1]]
     north = [_column(run.trajectory, "north"), run.waypoints()[:, 0]]
+    flown_e, flown_n = np.concatenate(east), np.concatenate(north)
+    flown_e, flown_n = flown_e[np.isfinite(flown_e)], flown_n[np.isfinite(flown_n)]
+    # Obstacles far from everything flown (a campaign parks unused ones kilometres away) stay out.
+    reach = max(300.0, np.ptp(flown_e) if flown_e.size else 0.0, np.ptp(flown_n) if flown_n.size else 0.0)
     for row in run.obstacles:
         n, e = _footprint(row)
+        if flown_e.size and (np.min(e) > flown_e.max() + reach or np.max(e) < flown_e.min() - reach
+                             or np.min(n) > flown_n.max() + reach or np.max(n) < flown_n.min() - reach):
+            continue
         north.append(n)
         east.append(e)
     e, n = np.concatenate(east), np.concatenate(north)
