@@ -1,5 +1,6 @@
 #include "run_writer.hpp"
 
+#include <cctype>
 #include <cstdio>
 #include <numbers>
 
@@ -109,9 +110,14 @@ cv::Mat RunWriter::overlay(const FramePipeline& pipeline, const cv::Mat& image) 
   content.tracks = &pipeline.tracker().tracks();
   content.located_ids = &located_ids;
   if (avoiding) content.cylinder = r.avoidance->obstacle;
+  // The mode in capitals when the command is not plain following ("AVOIDING", "CLIMBING",
+  // "TURNING" away from the terrain), so a frame says what the vehicle is doing.
+  std::string mode = r.avoidance ? r.avoidance->mode() : "following";
+  if (mode != "following")
+    for (char& c : mode) c = static_cast<char>(std::toupper(static_cast<unsigned char>(c)));
   char caption[160];
-  std::snprintf(caption, sizeof caption, "t %.2f s  %s  tracks %zu  map %zu", r.time,
-                avoiding ? "AVOIDING" : "following", r.tracks.size(), r.map.points.size());
+  std::snprintf(caption, sizeof caption, "t %.2f s  %s  tracks %zu  map %zu", r.time, mode.c_str(),
+                r.tracks.size(), r.map.points.size());
   content.caption = caption;
   const PipelineConfig& config = pipeline.config();
   return draw_overlay(image, content, config.camera, pipeline.reported(), config.gimbal);
