@@ -15,6 +15,7 @@
 
 #include <gtest/gtest.h>
 #include <unistd.h>
+#include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 
 #include "sightline/features.hpp"
@@ -413,4 +414,47 @@ TEST(Hardening, ChangingTheThreadCountWhileOthersRunIsSafe) {
 }
 
 }  // namespace
+
+// A heightmap file is bounded by what its header declares, before any decoding: a few hundred bytes
+// claiming a huge image are an Error naming the size, not gigabytes allocated (heightmap_fuzz).
+TEST(Hardening, AHeightmapHeaderClaimingAHugeImageIsRefusedBeforeDecoding) {
+  const std::filesystem::path dir =
+      std::filesystem::temp_directory_path() / ("sightline-bomb-" + std::to_string(::getpid()));
+  std::filesystem::create_directories(dir);
+  const auto write = [&](const std::string& name, const std::vector<unsigned char>& bytes) {
+    std::ofstream(dir / name, std::ios::binary)
+        .write(reinterpret_cast<const char*>(bytes.data()),
+               static_cast<std::streamsize>(bytes.size()));
+    return (dir / name).string();
+  };
+  // A little-endian TIFF whose first IFD says 16388 x 4098 (SHORT values), and nothing else.
+  const std::string tiff =
+      write("bomb.tiff", {'I',  'I',  42, 0, 8, 0, 0, 0, 2,    0,           //
+                          0x00, 0x01, 3,  0, 1, 0, 0, 0, 0x04, 0x40, 0, 0,  // ImageWidth 16388
+                          0x01, 0x01, 3,  0, 1, 0, 0, 0, 0x02, 0x10, 0, 0,  // ImageLength 4098
+                          0,    0,    0,  0});
+  // A PNG whose IHDR says 100000 x 100000.
+  const std::string png =
+      write("bomb.png",
+            {0x89, 'P',  'N',  'G',  '\r', '\n', 0x1a, '\n', 0,  0, 0, 13, 'I', 'H', 'D', 'R',  //
+             0x00, 0x01, 0x86, 0xa0, 0x00, 0x01, 0x86, 0xa0, 16, 0, 0, 0,  0});
+  for (const auto& [path, size] :
+       {std::pair{tiff, "16388 x 4098"}, std::pair{png, "100000 x 100000"}}) {
+    try {
+      Terrain::from_heightmap_file(path, HeightmapGeometry{});
+      ADD_FAILURE() << path << " was accepted";
+    } catch (const Error& e) {
+      EXPECT_NE(std::string(e.what()).find(std::string("declares ") + size), std::string::npos)
+          << e.what();
+    }
+  }
+  // The bound is the caller's to lower: a real 16-bit heightmap under it loads, over it does not.
+  cv::Mat values(40, 30, CV_16UC1, cv::Scalar(1000));
+  const std::string small = (dir / "small.png").string();
+  ASSERT_TRUE(cv::imwrite(small, values));
+  EXPECT_NO_THROW(Terrain::from_heightmap_file(small, HeightmapGeometry{}, 1200));
+  EXPECT_THROW(Terrain::from_heightmap_file(small, HeightmapGeometry{}, 1199), Error);
+  std::filesystem::remove_all(dir);
+}
+
 }  // namespace sightline

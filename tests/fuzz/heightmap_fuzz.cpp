@@ -17,7 +17,9 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
   g.height_offset = in.number(-1e3, 1e3);
   const std::string path = sightline::fuzz::scratch_file(extension, in.rest(), in.remaining());
   try {
-    const sightline::Terrain terrain = sightline::Terrain::from_heightmap_file(path, g);
+    // A megapixel at most: a valid image that large builds a mesh slower than the fuzzer's unit
+    // timeout under the sanitizers; the library's own bound is tested in hardening_test.cpp.
+    const sightline::Terrain terrain = sightline::Terrain::from_heightmap_file(path, g, 1u << 20);
     (void)terrain.height_at(g.origin_north, g.origin_east);
   } catch (const sightline::Error&) {
   }

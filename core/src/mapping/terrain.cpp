@@ -4,11 +4,13 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdint>
 #include <cstring>
 #include <filesystem>
 #include <fstream>
 #include <limits>
 #include <mutex>
+#include <optional>
 #include <sstream>
 #include <string>
 
@@ -108,7 +110,58 @@ Terrain Terrain::from_heightmap(const cv::Mat& values, const HeightmapGeometry& 
   return Terrain(build(m, "the heightmap"));
 }
 
-Terrain Terrain::from_heightmap_file(const std::string& path, const HeightmapGeometry& g) {
+namespace {
+
+// The width and height a PNG (IHDR) or TIFF (first IFD: ImageWidth 256, ImageLength 257) header
+// declares, read before any decoder sees the file; none when the header does not say.
+std::optional<std::pair<std::uint64_t, std::uint64_t>> declared_size(const std::string& path,
+                                                                     bool png) {
+  std::ifstream in(path, std::ios::binary);
+  const auto read = [&in](std::streamoff at, std::size_t n, unsigned char* out) {
+    in.seekg(at);
+    return static_cast<bool>(
+        in.read(reinterpret_cast<char*>(out), static_cast<std::streamsize>(n)));
+  };
+  unsigned char b[24];
+  if (png) {
+    if (!read(0, 24, b) || std::memcmp(b + 12, "IHDR", 4) != 0) return std::nullopt;
+    const auto be32 = [&b](int i) {
+      return std::uint64_t{b[i]} << 24 | std::uint64_t{b[i + 1]} << 16 |
+             std::uint64_t{b[i + 2]} << 8 | b[i + 3];
+    };
+    return std::pair{be32(16), be32(20)};
+  }
+  if (!read(0, 8, b)) return std::nullopt;
+  const bool little = b[0] == 'I';
+  const auto u16 = [little](const unsigned char* p) -> std::uint32_t {
+    return little ? p[0] | p[1] << 8 : p[0] << 8 | p[1];
+  };
+  const auto u32 = [little](const unsigned char* p) -> std::uint64_t {
+    return little ? std::uint64_t{p[0]} | std::uint64_t{p[1]} << 8 | std::uint64_t{p[2]} << 16 |
+                        std::uint64_t{p[3]} << 24
+                  : std::uint64_t{p[0]} << 24 | std::uint64_t{p[1]} << 16 |
+                        std::uint64_t{p[2]} << 8 | p[3];
+  };
+  const std::uint64_t ifd = u32(b + 4);
+  if (!read(static_cast<std::streamoff>(ifd), 2, b)) return std::nullopt;
+  const std::uint32_t entries = u16(b);
+  std::uint64_t width = 0, height = 0;
+  for (std::uint32_t i = 0; i < entries && i < 4096; ++i) {
+    if (!read(static_cast<std::streamoff>(ifd + 2 + 12 * i), 12, b)) break;
+    const std::uint32_t tag = u16(b), type = u16(b + 2);
+    if (type != 3 && type != 4) continue;  // only SHORT or LONG sizes count, as for libtiff
+    const std::uint64_t value = type == 3 ? u16(b + 8) : u32(b + 8);
+    if (tag == 256 && width == 0) width = value;  // the first of each, as libtiff reads them
+    if (tag == 257 && height == 0) height = value;
+  }
+  if (width == 0 || height == 0) return std::nullopt;
+  return std::pair{width, height};
+}
+
+}  // namespace
+
+Terrain Terrain::from_heightmap_file(const std::string& path, const HeightmapGeometry& g,
+                                     std::uint64_t max_pixels) {
   if (!std::filesystem::exists(path))
     throw Error("Terrain.from_heightmap: " + path + " does not exist");
   // PNG or TIFF by their signatures, before OpenCV sees the bytes: imread picks a decoder by
@@ -119,6 +172,19 @@ Terrain Terrain::from_heightmap_file(const std::string& path, const HeightmapGeo
   const bool png = std::memcmp(head, "\x89PNG\r\n\x1a\n", 8) == 0;
   const bool tiff = std::memcmp(head, "II*\0", 4) == 0 || std::memcmp(head, "MM\0*", 4) == 0;
   if (!png && !tiff) throw Error("Terrain.from_heightmap: " + path + " is not a PNG or TIFF file");
+  // Bounded before decoding: a 216-byte TIFF declaring 16388 x 4098 pixels made the decoder and the
+  // mesh allocate gigabytes (heightmap_fuzz).
+  const auto size = declared_size(path, png);
+  if (!size)
+    throw Error("Terrain.from_heightmap: " + path + " has no image size in its " +
+                (png ? "PNG" : "TIFF") + " header");
+  {
+    const auto [width, height] = *size;
+    if (width > 0xFFFFFFFFull / std::max<std::uint64_t>(height, 1) || width * height > max_pixels)
+      throw Error("Terrain.from_heightmap: " + path + " declares " + std::to_string(width) + " x " +
+                  std::to_string(height) + " pixels, more than the " + std::to_string(max_pixels) +
+                  " a heightmap may have (max_pixels)");
+  }
   cv::Mat img;
   try {
     img = cv::imread(path, cv::IMREAD_ANYDEPTH | cv::IMREAD_GRAYSCALE);

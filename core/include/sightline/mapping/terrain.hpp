@@ -2,6 +2,7 @@
 // the floors of bounding cylinders and the simulator's rays. Thread-safe once built.
 #pragma once
 
+#include <cstdint>
 #include <memory>
 #include <optional>
 #include <span>
@@ -30,6 +31,10 @@ struct HeightmapGeometry {
 // 1e9 m; beyond, a finite double rounds to an infinite float. Anything outside is an Error.
 inline constexpr double kMaxTerrainCoordinate = 1e9;
 
+// The pixels a heightmap file may declare by default: 4096 x 4096 (a 1 m grid 4 km square; an SRTM
+// tile of 3601 x 3601 fits), about 1.2 GB of mesh and scene once built.
+inline constexpr std::uint64_t kMaxHeightmapPixels = 4096ull * 4096;
+
 class Terrain {
  public:
   // A horizontal plane at `altitude` (up positive), half_extent metres around the origin each way.
@@ -38,7 +43,10 @@ class Terrain {
   // 2; NaN or infinite values are an Error).
   static Terrain from_heightmap(const cv::Mat& values, const HeightmapGeometry& geometry);
   // The same from a 16-bit (or 8-bit) one-channel PNG or TIFF.
-  static Terrain from_heightmap_file(const std::string& path, const HeightmapGeometry& geometry);
+  // A file whose header declares more than max_pixels pixels is an Error before anything is
+  // decoded (a small file can claim a huge image).
+  static Terrain from_heightmap_file(const std::string& path, const HeightmapGeometry& geometry,
+                                     std::uint64_t max_pixels = kMaxHeightmapPixels);
   // A triangle mesh from an OBJ or PLY (ASCII or binary little-endian) file whose vertices are
   // (north, east, altitude). Polygons are fanned into triangles.
   static Terrain from_mesh(const std::string& path);
