@@ -6,6 +6,8 @@
 
 #include <gtest/gtest.h>
 
+#include "guidance_test_support.hpp"
+
 #include "sightline/guidance.hpp"
 #include "sightline/types.hpp"
 #include "test_images.hpp"
@@ -205,14 +207,7 @@ Flight fly(const std::vector<Cylinder>& obstacles, std::vector<Waypoint> waypoin
   return f;
 }
 
-Cylinder tower(double north, double east, double radius) {
-  Cylinder c;
-  c.centre = {north, east};
-  c.radius = radius;
-  c.top = -100;
-  c.floor = 0.0;
-  return c;
-}
+using test::tower;
 
 TEST(Avoidance, KnownObstaclesOnLeftAndRightOfThePath) {
   const std::vector<Waypoint> path = {{0, 0, 50}, {1000, 0, 50}};

@@ -8,6 +8,8 @@
 
 #include <gtest/gtest.h>
 
+#include "guidance_test_support.hpp"
+
 #include "sightline/guidance.hpp"
 #include "sightline/mapping/terrain.hpp"
 #include "sightline/types.hpp"
@@ -75,15 +77,7 @@ TerrainFlight fly_over(const Terrain& terrain, std::vector<Waypoint> path,
 
 const std::vector<Waypoint> kNorthbound = {{0, 0, 40}, {1200, 0, 40}};
 
-// A 100 m tall tower standing on the ground at altitude 0.
-Cylinder tower(double north, double east, double radius) {
-  Cylinder c;
-  c.centre = {north, east};
-  c.radius = radius;
-  c.top = -100;
-  c.floor = 0.0;
-  return c;
-}
+using test::tower;
 
 TEST(TerrainGuard, ClimbsOverARidgeItCanOutClimbAndComesBackDown) {
   // 60 m high, 600 m ahead: 46 s away at 13 m/s, where a climb at 80% of 3 m/s makes 110 m.
