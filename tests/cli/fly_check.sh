@@ -29,8 +29,11 @@ for f in trajectory.csv features.csv cylinders.csv obstacles.csv overlay.mp4; do
 done
 
 # The cylinder's accuracy is the paper's model's (the map's latest cylinder): the default grown model
-# encloses every cylinder seen, which no one cluster's truth matches.
-fly "$scratch/paper_model" --backend simd --no-video --set avoidance.model=cylinder
+# encloses every cylinder seen, which no one cluster's truth matches. The paper's model keeps its
+# first direction, so it flies with the clusters of 40 points it was tuned with (the turn waits for
+# the face; the default 12 lets the grown model take a plain face, scenarios/README.md).
+fly "$scratch/paper_model" --backend simd --no-video --set avoidance.model=cylinder \
+  --set mapping.min_cluster_size=40
 
 "$python" - "$scratch/simd" "$scratch/rerun" "$scratch/paper_model" <<'PY'
 import csv, json, math, sys

@@ -1,4 +1,5 @@
 // The vehicle model, waypoint following, the sliding-mode orbit law and avoidance, in closed loop.
+#include <algorithm>
 #include <cmath>
 #include <numbers>
 #include <random>
@@ -244,6 +245,35 @@ TEST(Avoidance, AnObstacleTooCloseToTurnAwayFromIsReported) {
   EXPECT_TRUE(f.reported_unavoidable);
 }
 
+TEST(Avoidance, AnObstacleTooCloseToTurnAwayFromIsEscapedByClimbingTowardItsTop) {
+  AvoidanceParams params;
+  params.safety_margin = 15;
+  const VehicleModel model;
+  VehicleState s;
+  s.north = 10;
+  s.altitude = 50;
+  Cylinder low = tower(60, 0, 30);
+  low.top = -58;  // 8 m above the flight
+  {
+    AvoidanceManager manager({{0, 0, 50}, {500, 0, 50}}, model, params);
+    const VehicleCommand c = manager.update(s, std::vector<Cylinder>{low}, 13);
+    ASSERT_TRUE(manager.status().cannot_avoid);
+    EXPECT_DOUBLE_EQ(c.altitude, 58 + params.safety_margin);
+    EXPECT_NE(manager.status().message.find("climbing to 73 m"), std::string::npos);
+  }
+  // Under the ceiling.
+  params.terrain.max_altitude = 60;
+  AvoidanceManager capped({{0, 0, 50}, {500, 0, 50}}, model, params);
+  EXPECT_DOUBLE_EQ(capped.update(s, std::vector<Cylinder>{low}, 13).altitude, 60);
+  // With room to turn away, the altitude stays the waypoint's.
+  s.north = -300;
+  AvoidanceManager far({{-300, 0, 50}, {500, 0, 50}}, model, params);
+  const VehicleCommand c = far.update(s, std::vector<Cylinder>{low}, 13);
+  ASSERT_TRUE(far.status().avoiding);
+  EXPECT_FALSE(far.status().cannot_avoid);
+  EXPECT_DOUBLE_EQ(c.altitude, 50);
+}
+
 TEST(Avoidance, TightOrbitsAreRaisedToTheMinimumTurnRadius) {
   const VehicleModel model;
   AvoidanceParams params;
@@ -257,6 +287,116 @@ TEST(Avoidance, TightOrbitsAreRaisedToTheMinimumTurnRadius) {
   EXPECT_TRUE(manager.status().radius_raised);
   EXPECT_NEAR(manager.status().orbit_radius, model.min_turn_radius(13), 1e-9);
   EXPECT_NE(manager.status().message.find("minimum turn radius"), std::string::npos);
+}
+
+// The obstacle as the map sees it while the vehicle flies north from the origin: only `first` until
+// the vehicle passes `north`, then `then` as well.
+struct Seen {
+  Cylinder first, then;
+  double north = 0;
+  std::vector<Cylinder> at(const VehicleState& s) const {
+    return s.north < north ? std::vector<Cylinder>{first} : std::vector<Cylinder>{first, then};
+  }
+};
+
+// Flies the seen obstacle from the origin to 1000 m north, recording the model and the direction.
+struct GrownFlight {
+  bool reached = false;
+  double min_clearance = 1e9;  // to the surface of either part
+  std::vector<double> radii;   // the model's radius, every cycle it is avoided
+  std::vector<int> directions;
+  int direction_changes = 0;
+  bool held_everything = true;  // the model enclosed every part seen so far, every cycle
+};
+
+GrownFlight fly_seen(const Seen& seen, AvoidanceParams params) {
+  const VehicleModel model;
+  AvoidanceManager manager({{0, 0, 50}, {1000, 0, 50}}, model, params);
+  VehicleState s;
+  s.altitude = 50;
+  GrownFlight f;
+  for (int i = 0; i < 6000 && !manager.finished(); ++i) {
+    const std::vector<Cylinder> map = seen.at(s);
+    s = model.step(s, manager.update(s, map, 13), 0.1);
+    const AvoidanceStatus& st = manager.status();
+    if (st.avoiding) {
+      f.radii.push_back(st.obstacle->radius);
+      f.directions.push_back(st.direction);
+      f.direction_changes = std::max(f.direction_changes, st.direction_changes);
+      for (const Cylinder& part : map)
+        if ((part.centre - st.obstacle->centre).norm() + part.radius > st.obstacle->radius + 1e-6)
+          f.held_everything = false;
+    }
+    for (const Cylinder& part : {seen.first, seen.then})
+      f.min_clearance = std::min(
+          f.min_clearance, (Eigen::Vector2d(s.north, s.east) - part.centre).norm() - part.radius);
+  }
+  f.reached = manager.finished();
+  return f;
+}
+
+TEST(Avoidance, TheGrownModelHoldsAllThatIsSeenOfTheObstacleAndNeverShrinks) {
+  // A wall's near end is seen first, right of the path; from 60 m north the map holds the rest of
+  // it too, reaching 70 m to the left.
+  const Seen wall{tower(300, 8, 10), tower(300, -30, 40), 60};
+  AvoidanceParams params;
+  params.safety_margin = 15;
+  const GrownFlight f = fly_seen(wall, params);
+  EXPECT_TRUE(f.reached);
+  EXPECT_TRUE(f.held_everything);
+  ASSERT_FALSE(f.radii.empty());
+  EXPECT_NEAR(f.radii.front(), 10, 1e-9);
+  EXPECT_GT(f.radii.back(), 40);  // grown to the whole wall
+  EXPECT_TRUE(std::is_sorted(f.radii.begin(), f.radii.end()));
+  EXPECT_GE(f.min_clearance, params.safety_margin - 3.0);
+}
+
+TEST(Avoidance, TheDirectionTurnsOnceToTheShorterWayAsTheModelGrowsAcrossThePath) {
+  // First seen right of the path, the wall turns out to lie mostly left of it: clockwise (round
+  // its left end) at first, then counter-clockwise round the right end, the shorter way, once.
+  const Seen wall{tower(300, 8, 10), tower(300, -30, 40), 60};
+  AvoidanceParams params;
+  params.safety_margin = 15;
+  const GrownFlight f = fly_seen(wall, params);
+  ASSERT_FALSE(f.directions.empty());
+  EXPECT_EQ(f.directions.front(), 1);
+  EXPECT_EQ(f.directions.back(), -1);
+  EXPECT_EQ(f.direction_changes, 1);
+  EXPECT_TRUE(f.reached);
+  EXPECT_GE(f.min_clearance, params.safety_margin - 3.0);
+
+  // The paper's model keeps the direction it began with (it avoids the near end, then the rest as
+  // another obstacle).
+  params.model = ObstacleModel::Cylinder;
+  const GrownFlight paper = fly_seen(wall, params);
+  ASSERT_FALSE(paper.directions.empty());
+  EXPECT_EQ(paper.direction_changes, 0);
+}
+
+TEST(Avoidance, AnOrbitThatWouldEnterAnotherObstacleGoesTheOtherWay) {
+  // A tower just right of the path is flown round clockwise, by its left; but a second one stands
+  // ahead on the left, in the way of that detour and too far from the first to be the same
+  // obstacle. The right is clear: the vehicle goes that way, and clears both.
+  const std::vector<Cylinder> towers = {tower(400, 3, 20), tower(330, -45, 12)};
+  AvoidanceParams params;
+  params.safety_margin = 15;
+  const VehicleModel model;
+  AvoidanceManager manager({{0, 0, 50}, {1000, 0, 50}}, model, params);
+  VehicleState s;
+  s.altitude = 50;
+  double clearance = 1e9;
+  std::vector<int> directions;
+  for (int i = 0; i < 6000 && !manager.finished(); ++i) {
+    s = model.step(s, manager.update(s, towers, 13), 0.1);
+    if (manager.status().avoiding) directions.push_back(manager.status().direction);
+    for (const Cylinder& t : towers)
+      clearance =
+          std::min(clearance, (Eigen::Vector2d(s.north, s.east) - t.centre).norm() - t.radius);
+  }
+  EXPECT_TRUE(manager.finished());
+  ASSERT_FALSE(directions.empty());
+  EXPECT_EQ(directions.front(), -1);
+  EXPECT_GE(clearance, params.safety_margin - 3.0);
 }
 
 }  // namespace

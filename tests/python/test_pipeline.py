@@ -14,8 +14,11 @@ import pytest
 import sightline
 
 SHORT = pathlib.Path(__file__).resolve().parents[2] / "scenarios" / "paper_short.yaml"
-# 12 s of the short flight with telemetry noise, so that the poses are the noisy ones the pipeline saw.
-OVERRIDES = {"duration_s": 12, "telemetry_noise.position_m": 0.05, "telemetry_noise.attitude_deg": 0.02}
+# 12 s of the short flight with telemetry noise, so that the poses are the noisy ones the pipeline saw;
+# clusters of 40 points, so the approach stays straight at the building for those 12 s (with the
+# default 12 the turn begins inside them and brings the ground into view).
+OVERRIDES = {"duration_s": 12, "telemetry_noise.position_m": 0.05, "telemetry_noise.attitude_deg": 0.02,
+             "mapping.min_cluster_size": 40}
 
 
 def _rows(path):

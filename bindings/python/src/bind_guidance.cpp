@@ -507,6 +507,10 @@ direction      +1 clockwise, -1 counter-clockwise, 0 when not avoiding
 orbit_radius   the cylinder's radius plus the margin, raised to the minimum turn radius
 radius_raised  whether that orbit was tighter than the vehicle can fly
 cannot_avoid   the crossing is too close to turn away in time, or the vehicle is inside
+direction_changes  times this avoidance's direction changed: the grown model's centre moved over
+               the path, or the orbit would have entered another obstacle
+episode        the avoidances begun so far (a new one when the orbit hands over to another
+               obstacle in its way)
 message        a human-readable account of the above)doc")
       .def_readonly("avoiding", &AvoidanceStatus::avoiding, "Whether an obstacle is being avoided.")
       .def_readonly("obstacle", &AvoidanceStatus::obstacle, "The Cylinder avoided, or None.")
@@ -517,6 +521,9 @@ message        a human-readable account of the above)doc")
                     "Whether the orbit was raised to the minimum turn radius.")
       .def_readonly("cannot_avoid", &AvoidanceStatus::cannot_avoid,
                     "Whether the vehicle may hit the obstacle.")
+      .def_readonly("direction_changes", &AvoidanceStatus::direction_changes,
+                    "Times this avoidance's direction changed.")
+      .def_readonly("episode", &AvoidanceStatus::episode, "The avoidances begun so far.")
       .def_readonly("message", &AvoidanceStatus::message, "A human-readable account.")
       .def("__repr__", &status_repr, "AvoidanceStatus(avoiding=..., direction=..., ...).");
 }
@@ -540,8 +547,10 @@ chi_inf, k_path       the path follower's gains (WaypointFollower)
 
 Each update() checks the cylinders against the path from the vehicle to its next waypoint; the
 crossing nearest the vehicle is flown around by the orbit law (clockwise when the obstacle lies on
-the right of the path or on it) until the path to the waypoint is clear, then waypoint following
-resumes toward that waypoint.)doc")
+the right of the path or on it; the other way when the grown model's centre moves over the path, or
+when the orbit would enter another obstacle and the other way is clear, else that obstacle is
+avoided instead) until the path to the waypoint is clear, then waypoint following resumes toward
+that waypoint.)doc")
       .def(py::init(&make_manager), py::arg("waypoints"), py::arg("model") = py::none(),
            py::kw_only(), py::arg("safety_margin") = avoidance_defaults.safety_margin,
            py::arg("association_distance") = avoidance_defaults.association_distance,

@@ -155,7 +155,8 @@ void Flight::score(const FrameResult& r, const Pose& truth, const detail::RunEve
   if (event.changed && status.avoiding) scorer_.avoidance_began(r.time, status);
   if (event.changed && !status.avoiding) scorer_.avoidance_ended(r.time);
   if (status.avoiding && status.obstacle)
-    scorer_.avoided_cylinder(*status.obstacle, r.map.points, r.map.labels, status.orbit_radius);
+    scorer_.avoided_cylinder(*status.obstacle, r.map.points, r.map.labels, status.orbit_radius,
+                             status.direction_changes);
 }
 
 void Flight::record_trajectory(int frame, const VehicleState& s, const VehicleCommand& c,

@@ -52,8 +52,11 @@ RunEvent RunWriter::frame(const FramePipeline& pipeline, const cv::Mat& image) {
     guided_ = true;
     decision_row(pipeline);
     event.avoiding = r.avoidance->avoiding;
-    event.changed = event.avoiding != was_avoiding_;
+    // A change of mode, or a new avoidance handed over from the one before (another obstacle).
+    event.changed =
+        event.avoiding != was_avoiding_ || (event.avoiding && r.avoidance->episode != episode_);
     was_avoiding_ = event.avoiding;
+    episode_ = r.avoidance->episode;
   }
   if (video_ && video_->available()) video_->write(overlay(pipeline, image));
   if (options_.progress) {

@@ -63,6 +63,7 @@ class RunWriter {
   CsvTable cylinders_, decisions_;
   bool guided_ = false;
   bool was_avoiding_ = false;
+  int episode_ = 0;  // the avoidance episode of the last frame (AvoidanceStatus::episode)
   std::unique_ptr<OverlayVideo> video_;
 };
 

@@ -63,7 +63,15 @@ void Scorer::located(const LocatedFeature& f, int frame, const Eigen::Vector3d& 
 }
 
 void Scorer::avoidance_began(double time, const AvoidanceStatus& s) {
-  avoidances_.push_back({time, -1, s.direction, s.orbit_radius, s.cannot_avoid, {}, {}});
+  // A new avoidance while one is open hands over from it (to another obstacle in its way).
+  if (!avoidances_.empty() && avoidances_.back().resumed < 0 && avoidances_.back().handed_over < 0)
+    avoidances_.back().handed_over = time;
+  FlightSummary::Avoidance a;
+  a.began = time;
+  a.direction = s.direction;
+  a.orbit_radius = s.orbit_radius;
+  a.cannot_avoid = s.cannot_avoid;
+  avoidances_.push_back(a);
   avoided_.emplace_back();
 }
 
@@ -72,8 +80,12 @@ void Scorer::avoidance_ended(double time) {
 }
 
 void Scorer::avoided_cylinder(const Cylinder& c, std::span<const MapPoint> points,
-                              std::span<const int> labels, double orbit_radius) {
-  if (!avoidances_.empty()) avoidances_.back().orbit_radius = orbit_radius;
+                              std::span<const int> labels, double orbit_radius,
+                              int direction_changes) {
+  if (!avoidances_.empty()) {
+    avoidances_.back().orbit_radius = orbit_radius;
+    avoidances_.back().direction_changes = direction_changes;
+  }
   // The features of this frame's cylinder with the same label, and their true points.
   std::vector<Eigen::Vector2d> truth_ne;
   double truth_top = -std::numeric_limits<double>::infinity();
@@ -323,7 +335,9 @@ std::string summary_json(const FlightSummary& s, const Scenario& scenario, const
     JsonObject o;
     o.add("began_s", a.began)
         .add("resumed_s", a.resumed >= 0 ? number(a.resumed) : std::string("null"));
+    o.add("handed_over_s", a.handed_over >= 0 ? number(a.handed_over) : std::string("null"));
     o.add_string("direction", a.direction > 0 ? "clockwise" : "counter-clockwise")
+        .add("direction_changes", a.direction_changes)
         .add("orbit_radius_m", a.orbit_radius)
         .add("cannot_avoid", a.cannot_avoid);
     o.add("cylinder", cylinder_json(a.cylinder, 6))

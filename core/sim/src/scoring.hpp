@@ -32,7 +32,7 @@ class Scorer {
   void avoidance_ended(double time);
   // Accumulates the avoided cylinder of this frame and the enclosing circle of its features' truth.
   void avoided_cylinder(const Cylinder& cylinder, std::span<const MapPoint> points,
-                        std::span<const int> labels, double orbit_radius);
+                        std::span<const int> labels, double orbit_radius, int direction_changes);
   // The vehicle's clearances at one instant.
   struct Clearance {
     double obstacle = 0;           // horizontal, to the nearest obstacle it is below the top of

@@ -75,15 +75,21 @@ std::optional<double> route_blocked(const Cylinder& c, std::span<const Eigen::Ve
 }
 
 // The avoided obstacle's grown model: the circle enclosing it and every cylinder of this cycle that
-// is the same obstacle seen more fully, or one too close to it to fly between, its top the highest
-// of theirs and its floor the lowest. It never shrinks: what was seen of the obstacle stays inside.
-void grow(Cylinder& model, std::span<const Cylinder> cylinders, double association, double margin) {
+// is the same obstacle seen more fully, or one too close to it to fly between, at the height flown
+// (NED `down`), its top the highest of theirs and its floor the lowest. It never shrinks: what was
+// seen of the obstacle stays inside.
+void grow(Cylinder& model, std::span<const Cylinder> cylinders, double down, double association,
+          double margin) {
   constexpr int kRim = 32;  // points each circle is sampled at, for the enclosing circle's centre
   std::vector<Cylinder> parts = {model};
   for (const Cylinder& c : cylinders) {
+    // Clutter on the ground below the flight (or anything above it) is not in the way: merged, a
+    // chain of it grew a wall's model by 400 m (scenarios/encounters.yaml).
+    if (!c.spans(down)) continue;
     // The same obstacle: its centre within the model (inflated by the association distance), or
-    // so close that no orbit passes between them (their discs inflated by the margin overlap);
-    // and not a cluster that would more than double it in one step (a chain of stray points).
+    // so close that no orbit passes between them (their discs inflated by the margin overlap;
+    // farther neighbours are the orbit's corridor check's, orbit_conflict); and not a cluster that
+    // would more than double it in one step (a chain of stray points).
     const double d = (c.centre - model.centre).norm();
     if (d > model.radius + association && d >= model.radius + c.radius + 2 * margin) continue;
     if (c.radius > 2 * model.radius + association) continue;
@@ -117,7 +123,50 @@ void grow(Cylinder& model, std::span<const Cylinder> cylinders, double associati
 // centimetre legs is checked as the line they draw).
 constexpr double kRouteResolution = 1.0;
 
+// The share of the avoided model's radius its centre must move past the path, to the other side,
+// before the direction of the orbit is changed (so a model that grows about the path does not make
+// the vehicle weave).
+constexpr double kDirectionHysteresis = 0.25;
+
+// The cycles in a row the route must be clear of the avoided obstacle before following resumes.
+constexpr int kResumeCycles = 3;
+
 }  // namespace
+
+std::optional<std::size_t> AvoidanceManager::orbit_conflict(
+    const VehicleState& state, const Cylinder& model, double radius, int direction,
+    const Eigen::Vector3d& goal, std::span<const Cylinder> cylinders) const {
+  constexpr double kStep = 0.5;  // seconds between predicted positions
+  const double margin = params_.safety_margin;
+  const double speed = std::max(state.airspeed - model_.params().wind.norm(), 1.0);
+  // To the orbit, half round it, and 5 s more; a minute at most.
+  const double to_orbit =
+      std::max((state.position().head<2>() - model.centre).norm() - radius, 0.0);
+  const double horizon = std::min((to_orbit + kPi * radius) / speed + 5.0, 60.0);
+  VehicleState x = state;
+  for (double t = kStep; t <= horizon + 1e-9; t += kStep) {
+    VehicleCommand c;
+    c.course = orbit_.command(x, model.centre, radius, direction);
+    c.altitude = x.altitude;
+    c.airspeed = x.airspeed;
+    const Eigen::Vector3d from = x.position();
+    x = model_.step(x, c, kStep);
+    const Eigen::Vector3d to = x.position();
+    std::optional<std::size_t> first;
+    double first_distance = std::numeric_limits<double>::infinity();
+    for (std::size_t i = 0; i < cylinders.size(); ++i) {
+      const Cylinder& other = cylinders[i];
+      if ((other.centre - model.centre).norm() <= model.radius + params_.association_distance)
+        continue;  // the model itself, seen again
+      const auto crossing = path_crossing(other, from, to, margin);
+      if (crossing && crossing->distance < first_distance && blocks_path(other, from, to, margin))
+        first_distance = crossing->distance, first = i;
+    }
+    if (first) return first;
+    if (!blocks_path(model, to, goal, margin)) return std::nullopt;  // round to the way on
+  }
+  return std::nullopt;
+}
 
 VehicleCommand AvoidanceManager::update(const VehicleState& s, std::span<const Cylinder> cylinders,
                                         double airspeed) {
@@ -129,13 +178,19 @@ VehicleCommand AvoidanceManager::update(const VehicleState& s, std::span<const C
   follower_.advance({s.north, s.east});
   const Waypoint& target = follower_.target();
   const double margin = params_.safety_margin;
-  // The route ahead: here, the waypoint `from`, and the legs after it to route_lookahead past it.
+  // The route ahead: here, the waypoint `from`, and the legs after it to route_lookahead past it,
+  // each waypoint at the vehicle's altitude or its own, the lower: a vehicle that climbed (over an
+  // obstacle's top, or the terrain) comes back down to it, so the route above an obstacle is not
+  // clear of it.
   const std::vector<Waypoint>& w = follower_.waypoints();
+  const auto at = [&](const Waypoint& p) {
+    return Eigen::Vector3d(p.north, p.east, -std::min(s.altitude, p.altitude));
+  };
   const auto route_from = [&](std::size_t from, std::vector<Eigen::Vector3d>& route) {
-    route.assign({here, Eigen::Vector3d(w[from].north, w[from].east, -s.altitude)});
+    route.assign({here, at(w[from])});
     double beyond = 0;
     for (std::size_t i = from + 1; i < w.size() && beyond < params_.route_lookahead; ++i) {
-      const Eigen::Vector3d next(w[i].north, w[i].east, -s.altitude);
+      const Eigen::Vector3d next = at(w[i]);
       const double leg = (next - route.back()).head<2>().norm();
       if (leg < kRouteResolution && i + 1 < w.size()) continue;
       beyond += leg;
@@ -153,6 +208,44 @@ VehicleCommand AvoidanceManager::update(const VehicleState& s, std::span<const C
   route_from(rejoin, rejoin_route_);
   const Eigen::Vector3d rejoin_goal = rejoin_route_[1];
 
+  // Where an obstacle lies across the path to the rejoining waypoint: the signed distance of its
+  // centre from the line to it, positive on the right.
+  const Eigen::Vector2d to_goal = (rejoin_goal - here).head<2>();
+  const auto lateral = [&](const Cylinder& c) {
+    const Eigen::Vector2d to_c = c.centre - here.head<2>();
+    const double n = to_goal.norm();
+    return n > 0 ? (to_goal.x() * to_c.y() - to_goal.y() * to_c.x()) / n : 0.0;
+  };
+  // Can the vehicle still turn away that way? At full bank it turns about a centre one minimum
+  // turn radius to the side it turns to (left for a clockwise orbit); that circle must pass the
+  // cylinder.
+  const double rho = model_.min_turn_radius(s.airspeed + model_.params().wind.norm());
+  const auto can_turn_away = [&](int direction, const Cylinder& c) {
+    const Eigen::Vector2d to_c = c.centre - here.head<2>();
+    const double forward = to_c.x() * std::cos(s.course) + to_c.y() * std::sin(s.course);
+    const double right = -to_c.x() * std::sin(s.course) + to_c.y() * std::cos(s.course);
+    const double side = direction > 0 ? right + rho : right - rho;
+    return std::hypot(forward, side) >= rho + c.radius;
+  };
+  // The orbit flown around a model: its radius with the margin, raised to the minimum turn radius.
+  const auto orbit_radius = [&](const Cylinder& c) { return std::max(c.radius + margin, rho); };
+  // Begins avoiding a cylinder: clockwise when it lies on the right of the path to the rejoining
+  // waypoint (or on it), the way round its nearer edge, unless that orbit would enter another
+  // obstacle and the other way round is clear and can be turned to.
+  const auto begin = [&](const Cylinder& c) {
+    status_ = AvoidanceStatus{};
+    status_.avoiding = true;
+    status_.episode = ++episodes_;
+    clear_cycles_ = 0;
+    status_.obstacle = c;
+    status_.direction = lateral(c) >= 0 ? 1 : -1;
+    const double r = orbit_radius(c);
+    if (orbit_conflict(s, c, r, status_.direction, rejoin_goal, cylinders) &&
+        !orbit_conflict(s, c, r, -status_.direction, rejoin_goal, cylinders) &&
+        can_turn_away(-status_.direction, c))
+      status_.direction = -status_.direction;
+    status_.cannot_avoid = !can_turn_away(status_.direction, c);
+  };
   if (status_.avoiding) {
     if (params_.model == ObstacleModel::Cylinder) {
       // The paper's: follow the avoided obstacle's updated cylinder, the nearest one within the
@@ -165,12 +258,53 @@ VehicleCommand AvoidanceManager::update(const VehicleState& s, std::span<const C
       }
       if (same) status_.obstacle = cylinders[*same];
     } else {
-      grow(*status_.obstacle, cylinders, params_.association_distance, margin);
+      grow(*status_.obstacle, cylinders, here.z(), params_.association_distance, margin);
     }
-    if (!route_blocked(*status_.obstacle, rejoin_route_, margin)) {
+    // Clear when neither the model nor any cylinder of the map within it (the parts it was grown
+    // from, as seen now) stands in the way: the model's leaving rule alone let a part of it block
+    // the route again in the same cycle, which then began a new avoidance every frame. The paper's
+    // model is clear when its cylinder is.
+    const Cylinder& model = *status_.obstacle;
+    const bool grown = params_.model == ObstacleModel::Grown;
+    const bool part_blocks =
+        grown && std::any_of(cylinders.begin(), cylinders.end(), [&](const Cylinder& c) {
+          return (c.centre - model.centre).norm() <= model.radius + params_.association_distance &&
+                 route_blocked(c, rejoin_route_, margin).has_value();
+        });
+    // And clear for kResumeCycles cycles in a row: a cluster that flickers in and out of the map
+    // at the obstacle's end made the vehicle resume and begin again every other frame.
+    const bool clear = !part_blocks && !route_blocked(model, rejoin_route_, margin);
+    clear_cycles_ = clear ? clear_cycles_ + 1 : 0;
+    if (clear && clear_cycles_ >= kResumeCycles) {
       status_ = AvoidanceStatus{};
+      status_.episode = episodes_;
       status_.message = "path to waypoint clear: resuming waypoint following";
       follower_.rejoin(rejoin, {s.north, s.east});
+      route_ = rejoin_route_;  // the route ahead is now the rejoined one
+    } else {
+      // The model has grown: when its centre has moved over to the other side of the path, by
+      // more than the hysteresis, the other way round is the shorter one, and it is taken if the
+      // vehicle can still turn that way. The paper's model keeps the direction it began with.
+      const Cylinder& c = *status_.obstacle;
+      const double hysteresis = kDirectionHysteresis * c.radius;
+      if (params_.model == ObstacleModel::Grown && status_.direction * lateral(c) < -hysteresis &&
+          can_turn_away(-status_.direction, c)) {
+        status_.direction = -status_.direction;
+        ++status_.direction_changes;
+      }
+      // The orbit ahead against the rest of the map: when it would enter another obstacle, the
+      // other way round is taken if it is clear and the vehicle can still turn that way; else that
+      // obstacle is avoided instead, the way its own orbit is clear.
+      const double r = orbit_radius(c);
+      if (const auto other = orbit_conflict(s, c, r, status_.direction, rejoin_goal, cylinders)) {
+        if (!orbit_conflict(s, c, r, -status_.direction, rejoin_goal, cylinders) &&
+            can_turn_away(-status_.direction, c)) {
+          status_.direction = -status_.direction;
+          ++status_.direction_changes;
+        } else {
+          begin(cylinders[*other]);
+        }
+      }
     }
   }
   if (!status_.avoiding) {
@@ -183,26 +317,7 @@ VehicleCommand AvoidanceManager::update(const VehicleState& s, std::span<const C
     if (nearest && params_.horizon > 0 && nearest_distance > params_.horizon)
       nearest.reset();  // beyond the horizon: keep mapping
     if (nearest) {
-      const Cylinder& c = cylinders[*nearest];
-      status_ = AvoidanceStatus{};
-      status_.avoiding = true;
-      status_.obstacle = c;
-      // Clockwise when the obstacle lies on the right of the path to the rejoining waypoint (or on
-      // it).
-      const Eigen::Vector2d path =
-          Eigen::Vector2d(rejoin_goal.x() - here.x(), rejoin_goal.y() - here.y());
-      const Eigen::Vector2d to_obstacle = c.centre - Eigen::Vector2d(here.x(), here.y());
-      status_.direction = path.x() * to_obstacle.y() - path.y() * to_obstacle.x() >= 0 ? 1 : -1;
-      // Can it still turn away? At full bank the vehicle turns about a centre one minimum turn
-      // radius to the side it turns to (left for a clockwise orbit); that circle must pass the
-      // cylinder.
-      const double rho = model_.min_turn_radius(s.airspeed + model_.params().wind.norm());
-      const double forward =
-          to_obstacle.x() * std::cos(s.course) + to_obstacle.y() * std::sin(s.course);
-      const double right =
-          -to_obstacle.x() * std::sin(s.course) + to_obstacle.y() * std::cos(s.course);
-      const double side = status_.direction > 0 ? right + rho : right - rho;
-      status_.cannot_avoid = std::hypot(forward, side) < rho + c.radius;
+      begin(cylinders[*nearest]);
     }
   }
   VehicleCommand nominal;
@@ -226,10 +341,18 @@ VehicleCommand AvoidanceManager::update(const VehicleState& s, std::span<const C
       << c.radius << " m, " << (status_.direction > 0 ? "clockwise" : "counter-clockwise") << " at "
       << status_.orbit_radius << " m";
     if (status_.radius_raised) m << " (raised from " << wanted << " m to the minimum turn radius)";
-    if (status_.cannot_avoid) m << "; too close to turn away in time: the vehicle may hit it";
-    status_.message = m.str();
     nominal.course = orbit_.command(s, c.centre, status_.orbit_radius, status_.direction);
     nominal.altitude = target.altitude;
+    if (status_.cannot_avoid) {
+      // The escape: the orbit's turn at full bank, and a climb toward the top plus the margin
+      // (under the ceiling) at the vehicle's full rate, which an obstacle a little higher than the
+      // flight may be cleared by.
+      const double over = std::min(-c.top + margin, params_.terrain.max_altitude);
+      nominal.altitude = std::max(target.altitude, over);
+      m << "; too close to turn away in time: the vehicle may hit it";
+      if (over > target.altitude) m << " (climbing to " << over << " m to clear its top)";
+    }
+    status_.message = m.str();
     nominal.airspeed = airspeed;
     if (guard_.active())
       law = [this, centre = c.centre, radius = status_.orbit_radius,

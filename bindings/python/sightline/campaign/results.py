@@ -27,7 +27,7 @@ def _cell(value):
 _FIGURE_COLUMNS = [
     "collided", "reached_final_waypoint", "min_clearance_m", "safety_margin_m", "frames", "duration_s",
     "localized", "outlier_fraction", "median_error_m", "avoidances", "avoidance_began_s", "avoidance_direction",
-    "orbit_radius_m", "cannot_avoid", "collided_with", "collision_s", "min_terrain_clearance_m",
+    "orbit_radius_m", "cannot_avoid", "direction_changes", "handovers", "collided_with", "collision_s", "min_terrain_clearance_m",
     "min_terrain_slant_m", "terrain_climb_s", "terrain_turn_s", "track_outside_view_s",
     "cylinder_centre_error_m", "cylinder_radius_error_m", "first_sight_s",
     "first_sight_range_m", "rejected_ambiguous", "rejected_forward_backward", "rejected_epipolar",

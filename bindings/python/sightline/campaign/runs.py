@@ -45,6 +45,8 @@ def _figures_of_run(summary, run_dir):
         "orbit_radius_m": avoidances[0]["orbit_radius_m"] if avoidances else None,
         "cannot_avoid": any(a.get("cannot_avoid", False) for a in avoidances)
         or (summary.get("terrain_guard") or {}).get("escapes", 0) > 0,
+        "direction_changes": sum(a.get("direction_changes", 0) for a in avoidances),
+        "handovers": sum(a.get("handed_over_s") is not None for a in avoidances),
         "collided_with": ((summary.get("collision") or {}).get("with") or ""),
         "collision_s": (summary.get("collision") or {}).get("time_s"),
         "min_terrain_clearance_m": (summary.get("min_terrain_clearance_m") or {}).get("vertical"),

@@ -21,11 +21,15 @@ struct AvoidanceStatus {
   bool avoiding = false;
   std::optional<Cylinder> obstacle;  // the cylinder being avoided (updated frame by frame)
   int direction = 0;                 // +1 clockwise, -1 counter-clockwise (0 when not avoiding)
-  double orbit_radius = 0;           // cylinder radius + margin, raised to the minimum turn radius
-  bool radius_raised = false;        // the orbit was tighter than the vehicle can fly
-  bool cannot_avoid = false;  // the crossing is too close to turn away in time, or we are inside,
-                              // or no turn or climb clears the known terrain ahead
-  std::string message;        // a human-readable account of the above
+  int direction_changes = 0;   // times this avoidance's direction changed (the model grew over
+                               // the path, or the orbit would have entered another obstacle)
+  int episode = 0;             // the avoidances begun so far: a new one when the orbit hands over
+                               // to another obstacle in its way, as when one starts from the path
+  double orbit_radius = 0;     // cylinder radius + margin, raised to the minimum turn radius
+  bool radius_raised = false;  // the orbit was tighter than the vehicle can fly
+  bool cannot_avoid = false;   // the crossing is too close to turn away in time, or we are inside,
+                               // or no turn or climb clears the known terrain ahead
+  std::string message;         // a human-readable account of the above
   // The terrain guard's part, refreshed every update (both false and empty without terrain):
   bool climbing = false;        // the altitude was raised over the known terrain ahead
   bool terrain_escape = false;  // the course was replaced by a turn away from the terrain
@@ -62,14 +66,15 @@ struct AvoidanceParams {
 
 // Each cycle: checks the cylinders against the route ahead (from the vehicle to its next waypoint
 // and on along the following legs, route_lookahead metres past it); the crossing nearest the
-// vehicle is flown around with the orbit law (direction chosen once per obstacle: clockwise if it
-// lies on the right of the path or on it) until the route is clear, then waypoint following
-// resumes. A detour rejoins the route at the first waypoint at least route_lookahead metres from
-// the vehicle (the last one if none is), skipping the ones before it, and waypoints are passed by
-// the follower's half-plane rule during a detour too: a path of many short legs is left and
-// rejoined as the single leg it draws would be. With known
-// terrain, the command of either mode is checked against it (TerrainGuard): a climb when one
-// clears in time, else a turn away.
+// vehicle is flown around with the orbit law (clockwise if it lies on the right of the path or on
+// it; the grown model changes direction when its centre moves past the path, to the other side, by
+// a quarter of its radius, and the vehicle can still turn that way) until the route is clear, then
+// waypoint following resumes. A detour rejoins the route at the first waypoint at least
+// route_lookahead metres from the vehicle (the last one if none is), skipping the ones before it,
+// and waypoints are passed by the follower's half-plane rule during a detour too: a path of many
+// short legs is left and rejoined as the single leg it draws would be. With known terrain, the
+// command of either mode is checked against it (TerrainGuard): a climb when one clears in time,
+// else a turn away.
 class AvoidanceManager {
  public:
   // terrain: the known terrain the commands are checked against (must outlive the manager); null:
@@ -84,13 +89,24 @@ class AvoidanceManager {
   bool finished() const noexcept { return follower_.finished(); }
 
  private:
+  // The first cylinder other than the avoided model that the orbit (radius around the model,
+  // direction) enters, flown ahead from the state with the vehicle model until the way on to the
+  // goal clears the model (half a turn at most); none when the orbit is clear.
+  std::optional<std::size_t> orbit_conflict(const VehicleState& state, const Cylinder& model,
+                                            double radius, int direction,
+                                            const Eigen::Vector3d& goal,
+                                            std::span<const Cylinder> cylinders) const;
+
   VehicleModel model_;
   AvoidanceParams params_;
   WaypointFollower follower_;
   OrbitController orbit_;
   TerrainGuard guard_;
   AvoidanceStatus status_;
-  // This cycle's route ahead (NED at the vehicle's altitude) from the waypoint flown to, and from
+  int episodes_ = 0;      // avoidances begun
+  int clear_cycles_ = 0;  // cycles in a row the route has been clear of the avoided obstacle
+  // This cycle's route ahead (NED, each waypoint at the lower of its altitude and the vehicle's)
+  // from the waypoint flown to, and from
   // the one a detour rejoins.
   std::vector<Eigen::Vector3d> route_, rejoin_route_;
 };

@@ -97,7 +97,11 @@ struct FlightSummary {
   std::optional<CylinderEstimate> cylinder_truth;
   struct Avoidance {
     double began = 0, resumed = -1;  // seconds (resumed -1: never)
-    int direction = 0;               // +1 clockwise, -1 counter-clockwise
+    double handed_over = -1;    // seconds: when another obstacle in the orbit's way was avoided
+                                // instead (the next avoidance); -1: it was not
+    int direction = 0;          // +1 clockwise, -1 counter-clockwise, when it began
+    int direction_changes = 0;  // the grown model's centre moved over the path, or the orbit
+                                // would have entered another obstacle
     double orbit_radius = 0;
     bool cannot_avoid = false;  // when it began: too close to turn away in time (AvoidanceStatus)
     std::optional<CylinderEstimate> cylinder;        // this avoidance's, averaged over its frames
