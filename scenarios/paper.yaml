@@ -112,7 +112,7 @@ localization:
 mapping:
   cluster_threshold: 12
   linkage: single
-  min_cluster_size: 12                        # a plain face gives few points; the grown model sets the turn
+  min_cluster_size: 40                        # the face, not its first corner, sets the turn
   terrain_floors: true
 
 avoidance:

@@ -20,3 +20,9 @@ vehicle:
 waypoints:
   - [0, -200, 40]
   - [0, 500, 40]
+
+# A quarter of the paper camera's pixels at half its frame rate finds about an eighth of the features
+# on a face, so a cluster counts from 12 points, not the paper's 40: a plain face gives few, and the
+# grown model takes the rest as it is mapped (scenarios/README.md).
+mapping:
+  min_cluster_size: 12

@@ -351,6 +351,20 @@ TEST(Avoidance, TheGrownModelHoldsAllThatIsSeenOfTheObstacleAndNeverShrinks) {
   EXPECT_GE(f.min_clearance, params.safety_margin - 3.0);
 }
 
+TEST(Avoidance, TheGrownModelTakesNothingBelowTheFlight) {
+  // The clutter a map holds on the ground (a cluster 3 m high) beside the avoided tower is not in
+  // the way at 50 m: the model stays the tower's. (Taken in, a chain of it grew a wall's model by
+  // 400 m and the vehicle orbited it until the run's time ran out.)
+  Cylinder clutter = tower(300, -30, 40);
+  clutter.top = -3;
+  AvoidanceParams params;
+  params.safety_margin = 15;
+  const GrownFlight f = fly_seen({tower(300, 8, 10), clutter, 60}, params);
+  ASSERT_FALSE(f.radii.empty());
+  EXPECT_NEAR(*std::max_element(f.radii.begin(), f.radii.end()), 10, 1e-9);
+  EXPECT_TRUE(f.reached);
+}
+
 TEST(Avoidance, TheDirectionTurnsOnceToTheShorterWayAsTheModelGrowsAcrossThePath) {
   // First seen right of the path, the wall turns out to lie mostly left of it: clockwise (round
   // its left end) at first, then counter-clockwise round the right end, the shorter way, once.

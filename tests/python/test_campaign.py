@@ -229,3 +229,22 @@ def test_command_line_exit_codes(tmp_path):
     p = subprocess.run([sys.executable, "-m", "sightline", "campaign", "--help"], capture_output=True, text=True,
                        env=env, timeout=60)
     assert p.returncode == 0 and "--scheduler" in p.stdout and "--keep-runs" in p.stdout
+
+
+def test_the_paths_figure_leaves_out_obstacles_parked_far_from_every_flight():
+    # encounters_extended.yaml parks a field's unused boxes 100 km north: drawn, they made
+    # paths.png 100 km tall and every path a dot.
+    from sightline.campaign.figures import obstacles_near_paths
+
+    def box(north, east, size=20):
+        return {"shape": "box", "north": north, "east": east, "size_north": size, "size_east": size, "yaw_deg": 0}
+
+    records = [
+        {"path": [[0, -200], [0, 0], [10, 450]], "obstacles": [box(0, 100), box(100000, 50)]},
+        {"path": [[0, -150], [-30, 200]], "obstacles": [{"shape": "cylinder", "north": 40, "east": 0, "radius": 20},
+                                                      box(100000, 120)]},
+        {"path": [], "obstacles": [box(-600, 0)]},  # within reach (650 m of path): kept
+    ]
+    near = obstacles_near_paths(records)
+    assert [(o["north"], o["east"]) for o in near] == [(0, 100), (40, 0), (-600, 0)]
+    assert obstacles_near_paths([{"path": [], "obstacles": [box(0, 0)]}]) == []

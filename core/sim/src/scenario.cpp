@@ -448,11 +448,12 @@ Scenario default_scenario() {
   // west face's cylinder passes the building's far corner with room to spare (the camera has seen
   // only that face: the cylinder cannot know how deep the building is).
   s.waypoints = {{0, -400, 40}, {0, 600, 40}};
-  // A 25 m margin (the orbit is the cylinder's radius plus it) and clusters of at least 12 points:
-  // a plain face gives few (scenarios/encounters_extended.yaml: 40 left 35 of 51 plain faces
-  // unseen until too late), and the grown model, not the first corner localised, sets the turn.
+  // A 25 m margin (the orbit is the cylinder's radius plus it) and clusters of at least 40 points,
+  // so the first corner of the face to be localised does not set the turn before the face is
+  // mapped, and stray points do not (paper_short.yaml's camera, with an eighth of the features,
+  // takes 12).
   s.pipeline.avoidance.safety_margin = 25;
-  s.pipeline.min_cluster_size = 12;
+  s.pipeline.min_cluster_size = 40;
   // Localise with 3 degrees of parallax (about 3% range error at 640 px), within 5..120 m: the
   // obstacles that matter are near, and far ground at grazing angles is where the outliers came
   // from.

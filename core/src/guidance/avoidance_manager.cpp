@@ -245,6 +245,7 @@ VehicleCommand AvoidanceManager::update(const VehicleState& s, std::span<const C
         can_turn_away(-status_.direction, c))
       status_.direction = -status_.direction;
     status_.cannot_avoid = !can_turn_away(status_.direction, c);
+    too_close_ = status_.cannot_avoid;
   };
   if (status_.avoiding) {
     if (params_.model == ObstacleModel::Cylinder) {
@@ -343,13 +344,14 @@ VehicleCommand AvoidanceManager::update(const VehicleState& s, std::span<const C
     if (status_.radius_raised) m << " (raised from " << wanted << " m to the minimum turn radius)";
     nominal.course = orbit_.command(s, c.centre, status_.orbit_radius, status_.direction);
     nominal.altitude = target.altitude;
-    if (status_.cannot_avoid) {
-      // The escape: the orbit's turn at full bank, and a climb toward the top plus the margin
-      // (under the ceiling) at the vehicle's full rate, which an obstacle a little higher than the
-      // flight may be cleared by.
+    if (status_.cannot_avoid) m << "; too close to turn away in time: the vehicle may hit it";
+    if (too_close_) {
+      // The escape from an obstacle found too close to turn away from: the orbit's turn at full
+      // bank, and a climb toward the top plus the margin (under the ceiling) at the vehicle's full
+      // rate, which an obstacle a little higher than the flight may be cleared by. (Not when the
+      // vehicle is merely inside a grown model: a circle round a box holds open air.)
       const double over = std::min(-c.top + margin, params_.terrain.max_altitude);
       nominal.altitude = std::max(target.altitude, over);
-      m << "; too close to turn away in time: the vehicle may hit it";
       if (over > target.altitude) m << " (climbing to " << over << " m to clear its top)";
     }
     status_.message = m.str();

@@ -97,7 +97,7 @@ TEST(Scenario, DefaultIsThePapersExperiment) {
   EXPECT_NEAR(s.pipeline.localization.min_parallax, 3 * kPi / 180, 1e-15);
   EXPECT_EQ(s.pipeline.localization.max_range, 120);
   EXPECT_EQ(s.pipeline.avoidance.safety_margin, 25);
-  EXPECT_EQ(s.pipeline.min_cluster_size, 12);
+  EXPECT_EQ(s.pipeline.min_cluster_size, 40);
   EXPECT_EQ(s.pipeline.avoidance.path.chi_inf, PathParams{}.chi_inf);
   EXPECT_EQ(s.vehicle.model.limits.max_bank, VehicleLimits{}.max_bank);
 }

@@ -60,6 +60,8 @@ def campaign_figures(out_dir, records=None, spec=None):
             ax.bar(x - 0.2, np.divide(s, n), 0.4, label="no collision")
             ax.bar(x + 0.2, np.divide(c, n), 0.4, label="clearance ≥ margin/2")
             ax.set_xticks(x, [l.strip('"') for l in labels])
+            if len(labels) > 3:  # names side by side overlap: slant them
+                ax.tick_params(axis="x", labelrotation=40, labelsize=7)
         ax.set_ylim(-0.02, 1.05)
         ax.set_xlabel(name)
         ax.set_ylabel("fraction of runs")
@@ -105,8 +107,8 @@ def campaign_figures(out_dir, records=None, spec=None):
             colour = "tab:red" if r["figures"]["collided"] else "tab:blue"
             ax.plot(p[:, 1], p[:, 0], color=colour, lw=0.9 if r["figures"]["collided"] else 0.6,
                     alpha=0.9 if r["figures"]["collided"] else 0.3)
-        for o in r.get("obstacles") or []:
-            _draw_footprint(ax, o)
+    for o in obstacles_near_paths(ok):
+        _draw_footprint(ax, o)
     ax.set_aspect("equal")
     ax.set_xlabel("east (m)")
     ax.set_ylabel("north (m)")
@@ -116,16 +118,44 @@ def campaign_figures(out_dir, records=None, spec=None):
     return paths
 
 
-def _draw_footprint(ax, o):
+def obstacles_near_paths(records):
+    """The obstacles of the runs whose footprint lies within reach of what was flown (the larger of
+    300 m and the flown paths' extent): a campaign parks the obstacles a run does not use 100 km
+    away, and drawn, they made the figure 100 km tall and every path a dot."""
+    flown = [np.asarray(r["path"], dtype=float) for r in records if len(r.get("path") or [])]
+    if not flown:
+        return []
+    p = np.concatenate(flown)
+    p = p[np.all(np.isfinite(p[:, :2]), axis=1)]
+    if not p.size:
+        return []
+    lo, hi = p[:, :2].min(axis=0), p[:, :2].max(axis=0)
+    reach = max(300.0, float(np.max(hi - lo)))
+    near = []
+    for r in records:
+        for o in r.get("obstacles") or []:
+            n, e = _footprint(o)
+            if (np.min(n) <= hi[0] + reach and np.max(n) >= lo[0] - reach
+                    and np.min(e) <= hi[1] + reach and np.max(e) >= lo[1] - reach):
+                near.append(o)
+    return near
+
+
+def _footprint(o):
+    """An obstacle's outline from above: (north, east) arrays, closed."""
     n, e = _float(o["north"]), _float(o["east"])
     if o["shape"] == "cylinder":
         t = np.linspace(0, 2 * np.pi, 48)
         r = _float(o["radius"])
-        ax.plot(e + r * np.sin(t), n + r * np.cos(t), color="0.3", lw=0.4, alpha=0.25)
-        return
+        return n + r * np.cos(t), e + r * np.sin(t)
     yaw = math.radians(_float(o["yaw_deg"]))
     hn, he = _float(o["size_north"]) / 2, _float(o["size_east"]) / 2
     corners = np.array([[hn, he], [hn, -he], [-hn, -he], [-hn, he], [hn, he]])
     rot = np.array([[math.cos(yaw), -math.sin(yaw)], [math.sin(yaw), math.cos(yaw)]])
     c = corners @ rot.T
-    ax.plot(e + c[:, 1], n + c[:, 0], color="0.3", lw=0.4, alpha=0.25)
+    return n + c[:, 0], e + c[:, 1]
+
+
+def _draw_footprint(ax, o):
+    n, e = _footprint(o)
+    ax.plot(e, n, color="0.3", lw=0.4, alpha=0.25)

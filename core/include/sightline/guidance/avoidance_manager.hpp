@@ -103,8 +103,9 @@ class AvoidanceManager {
   OrbitController orbit_;
   TerrainGuard guard_;
   AvoidanceStatus status_;
-  int episodes_ = 0;      // avoidances begun
-  int clear_cycles_ = 0;  // cycles in a row the route has been clear of the avoided obstacle
+  int episodes_ = 0;        // avoidances begun
+  int clear_cycles_ = 0;    // cycles in a row the route has been clear of the avoided obstacle
+  bool too_close_ = false;  // this avoidance began too close to turn away: it climbs as it turns
   // This cycle's route ahead (NED, each waypoint at the lower of its altitude and the vehicle's)
   // from the waypoint flown to, and from
   // the one a detour rejoins.
