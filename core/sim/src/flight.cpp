@@ -214,8 +214,13 @@ bool Flight::step(int frame) {
 }
 
 FlightSummary Flight::run() {
-  const int max_frames =
-      std::max(1, static_cast<int>(std::ceil(scenario_.duration * scenario_.camera.frame_rate)));
+  // A scenario built in code is bounded here as the reader bounds a file (kMaxFrames).
+  const double frame_count = std::ceil(scenario_.duration * scenario_.camera.frame_rate);
+  if (!(frame_count <= kMaxFrames))
+    throw Error("Flight: duration " + std::to_string(scenario_.duration) + " s at " +
+                std::to_string(scenario_.camera.frame_rate) + " frames/s is more than " +
+                std::to_string(static_cast<long long>(kMaxFrames)) + " frames");
+  const int max_frames = std::max(1, static_cast<int>(frame_count));
   const Stopwatch wall;
   int frames = 0;
   while (frames < max_frames) {

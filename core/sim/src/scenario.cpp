@@ -361,6 +361,14 @@ std::string read_name(const Field& f) {
 
 // Checks that involve several sections.
 void cross_check(const Section& top, const Scenario& s) {
+  const double frames = std::ceil(s.duration * s.camera.frame_rate);
+  if (!(frames <= kMaxFrames)) {
+    const Field at = top.field("duration_s").present() ? top.field("duration_s")
+                                                       : locate(top, "camera", "frame_rate");
+    at.fail(yaml::format_number(s.duration) + " s at camera.frame_rate " +
+            yaml::format_number(s.camera.frame_rate) + " /s makes " + yaml::format_number(frames) +
+            " frames, more than the " + yaml::format_number(kMaxFrames) + " a flight may have");
+  }
   if (s.pipeline.localization.min_observations > s.pipeline.tracker.max_history) {
     const bool in_localization = top.field("localization").present();
     const Field at = in_localization ? locate(top, "localization", "min_observations")

@@ -211,6 +211,15 @@ TEST(ScenarioErrors, WrongType) {
   expect_error("[1, 2]\n", "test.yaml", 1, "", "a scenario is a map");
 }
 
+TEST(ScenarioErrors, AFlightOfMoreFramesThanItMayHave) {
+  // 1e9 s at 30 frames/s overflowed the frame count's int and flew one frame, exit 0.
+  expect_error("duration_s: 1e9\n", "test.yaml", 1, "duration_s",
+               "makes 30000000000 frames, more than the 100000000 a flight may have");
+  expect_error("camera:\n  frame_rate: 1e7\n", "test.yaml", 2, "camera.frame_rate",
+               "more than the 100000000 a flight may have");
+  EXPECT_NO_THROW(parse("duration_s: 3e6\ncamera:\n  frame_rate: 30\n"));  // 9e7 frames
+}
+
 TEST(ScenarioErrors, NonFinite) {
   expect_error("duration_s: .nan\n", "test.yaml", 1, "duration_s", "finite");
   expect_error("vehicle:\n  start:\n    north: -.inf\n", "test.yaml", 3, "vehicle.start.north",

@@ -126,6 +126,10 @@ struct Scenario {
   std::uint64_t seed = 1;
 };
 
+// The most frames a flight may have (duration x frame rate): 38 days at 30 frames/s. More was
+// flown as one frame (the count overflowed an int); now it is an error naming duration_s.
+inline constexpr double kMaxFrames = 1e8;
+
 // The built-in scenario: the reference paper's experiment (scenarios/paper.yaml spells it out).
 Scenario default_scenario();
 
