@@ -332,9 +332,8 @@ VehicleCommand AvoidanceManager::update(const VehicleState& s, std::span<const C
   } else {
     const Cylinder& c = *status_.obstacle;
     const double wanted = c.radius + margin;
-    const double min_radius = model_.min_turn_radius(s.airspeed + model_.params().wind.norm());
-    status_.radius_raised = wanted < min_radius;
-    status_.orbit_radius = std::max(wanted, min_radius);
+    status_.radius_raised = wanted < rho;
+    status_.orbit_radius = orbit_radius(c);
     const double distance = (Eigen::Vector2d(s.north, s.east) - c.centre).norm();
     if (distance < c.radius) status_.cannot_avoid = true;  // inside the obstacle
     std::ostringstream m;

@@ -7,7 +7,6 @@ import pathlib
 import numpy as np
 
 from .._atomic import save_figure_atomically
-from .runs import _float
 from .results import _Journal
 
 
@@ -122,6 +121,10 @@ def obstacles_near_paths(records):
     """The obstacles of the runs whose footprint lies within reach of what was flown (the larger of
     300 m and the flown paths' extent): a campaign parks the obstacles a run does not use 100 km
     away, and drawn, they made the figure 100 km tall and every path a dot."""
+    # The outline overhead.png draws, from the same obstacle keys (imported here: importing
+    # sightline.figures with the package would break `python3 -m sightline.figures`).
+    from ..figures import _footprint
+
     flown = [np.asarray(r["path"], dtype=float) for r in records if len(r.get("path") or [])]
     if not flown:
         return []
@@ -141,21 +144,8 @@ def obstacles_near_paths(records):
     return near
 
 
-def _footprint(o):
-    """An obstacle's outline from above: (north, east) arrays, closed."""
-    n, e = _float(o["north"]), _float(o["east"])
-    if o["shape"] == "cylinder":
-        t = np.linspace(0, 2 * np.pi, 48)
-        r = _float(o["radius"])
-        return n + r * np.cos(t), e + r * np.sin(t)
-    yaw = math.radians(_float(o["yaw_deg"]))
-    hn, he = _float(o["size_north"]) / 2, _float(o["size_east"]) / 2
-    corners = np.array([[hn, he], [hn, -he], [-hn, -he], [-hn, he], [hn, he]])
-    rot = np.array([[math.cos(yaw), -math.sin(yaw)], [math.sin(yaw), math.cos(yaw)]])
-    c = corners @ rot.T
-    return n + c[:, 0], e + c[:, 1]
-
-
 def _draw_footprint(ax, o):
+    from ..figures import _footprint
+
     n, e = _footprint(o)
     ax.plot(e, n, color="0.3", lw=0.4, alpha=0.25)
